@@ -1,0 +1,1 @@
+"""climb's planner: scenario files, the CasADi/Ipopt transcription of the 3-2-3 gait, plans, the CLI."""

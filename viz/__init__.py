@@ -1,0 +1,1 @@
+"""climb's views: matplotlib figures and rerun recordings, drawn from `models` results and plans."""
