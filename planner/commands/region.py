@@ -1,0 +1,107 @@
+"""`climb region STANCE.toml [--json]`: every region of one stance, as a table or JSON.
+
+Frictional strip and robust polygon (Or & Rimon Thm. 1-2), frictionless
+equilibrium and stable regions (Rimon et al. Prop. 5.1, Sec. V).
+"""
+
+import json
+import math
+
+from models import equilibrium, stability
+
+from ..stance import load_stance
+
+
+def register(subparsers):
+    parser = subparsers.add_parser("region", help="regions of the center of mass for one stance",
+                                   description=__doc__)
+    parser.add_argument("stance", help="stance file (.toml): contacts, optional [wrench] and [box]")
+    parser.add_argument("--json", action="store_true", help="print JSON (infinite bounds as null)")
+    parser.set_defaults(run=run)
+
+
+def _finite_or_none(value):
+    return float(value) if math.isfinite(value) else None
+
+
+def _interval(pair):
+    return None if pair is None else [_finite_or_none(v) for v in pair]
+
+
+def _vertical(strip):
+    return abs(strip.direction[0]) < 1e-12
+
+
+def compute_regions(stance):
+    """All regions of ``stance`` as one JSON-ready dict."""
+    strip = equilibrium.feasible_region(stance.contacts, stance.wrench)
+    robust = equilibrium.robust_region(stance.contacts, stance.box)
+    frictionless = stability.equilibrium_region(stance.contacts)
+    stable = stability.stable_region(stance.contacts)
+    return {
+        "contacts": [{"point": list(c.point), "normal": list(c.normal), "mu": c.mu,
+                      "pad_curvature": _finite_or_none(c.pad_curvature),
+                      "terrain_curvature": c.terrain_curvature} for c in stance.contacts],
+        "wrench": {"force": list(stance.wrench.force), "torque": stance.wrench.torque},
+        "box": {"p": list(stance.box.p), "q": list(stance.box.q)},
+        "strip": {"empty": strip.is_empty,
+                  "tau_min": None if strip.is_empty else _finite_or_none(strip.tau_min),
+                  "tau_max": None if strip.is_empty else _finite_or_none(strip.tau_max),
+                  "direction": list(strip.direction),
+                  "x_interval": _interval(strip.x_interval) if _vertical(strip) and not strip.is_empty else None},
+        "robust": {"empty": robust.is_empty, "bounded": robust.is_bounded,
+                   "vertices": robust.vertices.tolist() if robust.is_bounded and not robust.is_empty else None},
+        "equilibrium": {"kind": frictionless.kind, "empty": frictionless.is_empty,
+                        "x_interval": None if frictionless.is_empty else _interval(frictionless.x_interval)},
+        "stable": {"kind": stable.kind, "empty": stable.is_empty,
+                   "x_interval": None if stable.is_empty else _interval(stable.x_interval),
+                   "y_max": _finite_or_none(getattr(stable, "y_max", math.nan))},
+    }
+
+
+def _text_interval(pair):
+    return "[" + ", ".join("-inf" if v is None and i == 0 else "+inf" if v is None else f"{v:.6g}"
+                           for i, v in enumerate(pair)) + "]"
+
+
+def format_table(path, regions):
+    """The human-readable report of `climb region`."""
+    lines = [f"stance {path}: {len(regions['contacts'])} contact(s)",
+             f"  {'#':>2}  {'point':>20}  {'normal':>20}  {'mu':>6}  pad"]
+    for i, c in enumerate(regions["contacts"]):
+        pad = "point" if c["pad_curvature"] is None else f"r = {1 / c['pad_curvature']:.4g} m"
+        lines.append(f"  {i:>2}  ({c['point'][0]:8.4f}, {c['point'][1]:8.4f})  "
+                     f"({c['normal'][0]:8.4f}, {c['normal'][1]:8.4f})  {c['mu']:6.3f}  {pad}")
+    strip, robust = regions["strip"], regions["robust"]
+    wrench = regions["wrench"]
+    lines.append(f"frictional strip R(w), Or & Rimon Thm. 1 (force {wrench['force']}, torque {wrench['torque']:g}):")
+    if strip["empty"]:
+        lines.append("  empty: these contacts cannot hold the wrench anywhere")
+    else:
+        lines.append(f"  tau range   {_text_interval([strip['tau_min'], strip['tau_max']])}")
+        if strip["x_interval"] is not None:
+            lines.append(f"  COM x in    {_text_interval(strip['x_interval'])} m")
+    box = regions["box"]
+    lines.append(f"robust region R(W), Or & Rimon Thm. 2 (box p {box['p']}, q {box['q']}):")
+    if robust["empty"]:
+        lines.append("  empty: no COM resists the whole box")
+    elif robust["vertices"] is None:
+        lines.append("  unbounded (some vertex strip has an infinite side)")
+    else:
+        lines.append("  vertices (ccw): " + ", ".join(f"({x:.4g}, {y:.4g})" for x, y in robust["vertices"]))
+    frictionless, stable = regions["equilibrium"], regions["stable"]
+    lines.append(f"frictionless equilibrium E, Rimon et al. Prop. 5.1: {frictionless['kind']}"
+                 + ("" if frictionless["empty"] else f", COM x in {_text_interval(frictionless['x_interval'])} m"))
+    stable_text = f"stable region E^S, Rimon et al. Sec. V: {stable['kind']}"
+    if not stable["empty"]:
+        stable_text += f", COM x in {_text_interval(stable['x_interval'])} m"
+        if stable["y_max"] is not None:
+            stable_text += f", COM y < {stable['y_max']:.6g} m"
+    lines.append(stable_text)
+    return "\n".join(lines)
+
+
+def run(args):
+    regions = compute_regions(load_stance(args.stance))
+    print(json.dumps(regions, indent=2) if args.json else format_table(args.stance, regions))
+    return 0

@@ -1,0 +1,41 @@
+"""The planner's errors; the CLI maps each to an exit code (README, "Exit codes").
+
+ClimbError (models.errors)
+ +-- ScenarioError    a scenario or stance file is wrong          -> exit 2
+ +-- PlanFileError    a plan file is wrong                        -> exit 2
+ +-- InfeasibleError  the NLP has no solution (with a diagnosis)  -> exit 3
+ +-- SolverError      Ipopt failed for another reason             -> exit 3
+"""
+
+from models.errors import ClimbError
+
+EXIT_BAD_INPUT = 2
+EXIT_NO_PLAN = 3
+
+
+class ScenarioError(ClimbError):
+    """A scenario or stance file cannot be used; the message names file, key and what is allowed."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class PlanFileError(ClimbError):
+    """A plan file cannot be read (schema, missing field, bad number)."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class InfeasibleError(ClimbError):
+    """The planning problem has no solution: says which phase, knot and constraint family failed."""
+
+    exit_code = EXIT_NO_PLAN
+
+    def __init__(self, message, phase=None, knot=None, family=None, violation=None):
+        super().__init__(message)
+        self.phase, self.knot, self.family, self.violation = phase, knot, family, violation
+
+
+class SolverError(ClimbError):
+    """Ipopt stopped without a solution for a reason other than infeasibility."""
+
+    exit_code = EXIT_NO_PLAN
