@@ -67,8 +67,10 @@ class Contact:
 
     @property
     def pad_radius(self):
-        """[m] 1 / kappa_B (0 for a point pad, negative for a concave pad)."""
-        return 0.0 if math.isinf(self.pad_curvature) else 1.0 / self.pad_curvature
+        """[m] 1 / kappa_B: 0 for a point pad, math.inf for a flat pad, negative for a concave pad."""
+        if math.isinf(self.pad_curvature):
+            return 0.0
+        return math.inf if self.pad_curvature == 0.0 else 1.0 / self.pad_curvature
 
 
 @dataclass(frozen=True)

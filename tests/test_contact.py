@@ -20,6 +20,7 @@ def test_cone_edges_make_the_friction_angle_with_the_normal():
 def test_point_pad_is_the_default_and_radius_is_reported():
     assert Contact((0, 0), (0, 1), 0.5).pad_radius == 0.0
     assert Contact((0, 0), (0, 1), 0.5, pad_curvature=0.4).pad_radius == pytest.approx(2.5)
+    assert Contact((0, 0), (0, 1), 0.5, pad_curvature=0.0, terrain_curvature=0.5).pad_radius == math.inf
 
 
 def test_box_vertices_are_the_four_corners():

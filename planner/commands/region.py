@@ -50,7 +50,8 @@ def compute_regions(stance):
                   "direction": list(strip.direction),
                   "x_interval": _interval(strip.x_interval) if _vertical(strip) and not strip.is_empty else None},
         "robust": {"empty": robust.is_empty, "bounded": robust.is_bounded,
-                   "vertices": robust.vertices.tolist() if robust.is_bounded and not robust.is_empty else None},
+                   "vertices": robust.vertices.tolist() if robust.is_bounded and not robust.is_empty else None,
+                   "halfplanes": [{"a": list(map(float, a)), "b": float(b)} for a, b in zip(robust.A, robust.b)]},
         "equilibrium": {"kind": frictionless.kind, "empty": frictionless.is_empty,
                         "x_interval": None if frictionless.is_empty else _interval(frictionless.x_interval)},
         "stable": {"kind": stable.kind, "empty": stable.is_empty,
@@ -86,7 +87,8 @@ def format_table(path, regions):
     if robust["empty"]:
         lines.append("  empty: no COM resists the whole box")
     elif robust["vertices"] is None:
-        lines.append("  unbounded (some vertex strip has an infinite side)")
+        lines.append("  unbounded: the COM may be anywhere with " + " and ".join(
+            f"{h['a'][0]:.4g} x + {h['a'][1]:.4g} y <= {h['b']:.6g}" for h in robust["halfplanes"]))
     else:
         lines.append("  vertices (ccw): " + ", ".join(f"({x:.4g}, {y:.4g})" for x, y in robust["vertices"]))
     frictionless, stable = regions["equilibrium"], regions["stable"]

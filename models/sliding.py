@@ -1,0 +1,224 @@
+"""Bounded sliding of a frictionless two-contact stance (Rimon et al. Sec. VI-A, Lemmas 6.1-6.2, App. II).
+
+A body on two contacts with non-parallel normals, in stable equilibrium with its COM at
+``com0`` on the vertical through ``p`` (the intersection of the normal lines), has its
+COM shifted by ``shift`` (world axes = body axes at the nominal stance). Body frame:
+origin at ``p``, axes aligned with the world at the nominal stance (Appendix II).
+
+Derivation (checked against exact rolling geometry in tests/test_sliding.py). On the
+double-contact stratum the body turns about ``p`` to first order, so the origin moves
+only to second order: ``n_i . d + kappa_i theta^2 / 2 = 0`` with ``kappa_i`` of eq. (14) at
+``rho_i`` (``rho_i - rB_i`` on a straight segment). Then
+``U(theta) = e . (R(theta) g + d(theta))`` with ``g = com0 - p + shift`` gives
+``U'(theta) = dx - (y0 + dy + kappa) theta + O(theta^2)``, ``kappa = sum lambda_i kappa_i``,
+``y0 = com0_y - p_y``. Its root is eq. (25),
+``delta_theta = dx / (y0 + dy + kappa) = dx / (com_y - y_max)`` (no OCR slip: the sign makes
+a stable stance turn so the COM goes back under ``p``), and
+``delta_d = -1/2 [n_1 n_2]^-T (kappa_1, kappa_2) delta_theta^2`` (Lemma 6.1). The lemma is stated
+for straight segments; the same first-order argument holds with eq. (14) for curved ones.
+
+Lemma 6.2: released at rest at ``theta_0``, the body swings in ``[theta_0, theta_0 + 2 delta_theta]``,
+so ``2 |delta_theta| <= theta_max`` gives the cone
+``A = {|dx| <= theta_max / 2 (y_max - com_y)}`` with apex at the top of the stable half-line.
+The paper writes ``|kappa + y0 + dy|``; its mirror image above the apex lies in the unstable
+half-line, where the lemma does not apply, so A is the downward cone only.
+"""
+
+import functools
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+
+from .errors import ModelInputError
+from .geometry import finite_scalar, finite_vector
+from . import stability as _st
+
+COM_LINE_TOL = 1e-6   # [m] how far com0 may sit from the equilibrium line through p
+
+
+@dataclass(frozen=True)
+class SlidingCone:
+    """The bounded-sliding cone A(theta_max) of Lemma 6.2, in COM-shift coordinates.
+
+    Attributes
+    ----------
+    com0 : (float, float)   # [m] nominal COM, on the stable half-line
+    apex : (float, float)   # [m] world point (p_x, y_max): top of the stable half-line
+    theta_max : float       # [rad] allowed rotation excursion |theta - theta_0|
+    """
+
+    com0: tuple
+    apex: tuple
+    theta_max: float
+
+    @property
+    def apex_shift(self):
+        """[m] the apex as a shift from ``com0``."""
+        return (self.apex[0] - self.com0[0], self.apex[1] - self.com0[1])
+
+    @property
+    def slope(self):
+        """[-] half-width of the cone per metre below the apex: ``theta_max / 2``."""
+        return 0.5 * self.theta_max
+
+    def margin(self, shift):
+        """[m] signed horizontal slack ``theta_max / 2 (y_max - com_y) - |dx|``: >= 0 inside A."""
+        dx, dy = finite_vector(shift, "shift")
+        return self.slope * (self.apex[1] - (self.com0[1] + dy)) - abs(dx)
+
+    def contains(self, shift):
+        """True when the COM shift keeps the rotation excursion within ``theta_max`` (Lemma 6.2)."""
+        return self.margin(shift) >= 0.0
+
+    def delta_theta(self, shift):
+        """[rad] the rotation of the new equilibrium, eq. (25)."""
+        dx, dy = finite_vector(shift, "shift")
+        return dx / (self.com0[1] + dy - self.apex[1])
+
+
+def _stance(contacts, com0, tol):
+    """(p, rho, lambda, kappa_i, y_max) of a stable two-contact stance with COM ``com0``."""
+    contacts = _st._contacts(contacts, count=2)
+    x0, y0 = finite_vector(com0, "com0")
+    p, rho, lam, kap = _st._two_contact_curvatures(contacts)
+    if min(lam) <= _st.LAMBDA_TOL:
+        raise ModelInputError(
+            f"contacts: the normals must positively span the vertical strictly (lambda = {lam}); "
+            f"bounded sliding needs two active contacts")
+    if abs(x0 - p[0]) > tol:
+        raise ModelInputError(
+            f"com0 must lie on the equilibrium line x = {p[0]:.9g} (vertical through p), "
+            f"got x = {x0:.9g}")
+    y_max = p[1] - lam[0] * kap[0] - lam[1] * kap[1]
+    return contacts, p, rho, lam, kap, y_max
+
+
+def equilibrium_shift(contacts, com0, shift, tol=COM_LINE_TOL):
+    """Change of the two-contact equilibrium for a COM shift, Lemma 6.1 (eq. 25 and delta_d).
+
+    Parameters
+    ----------
+    contacts : two Contact with non-parallel normals spanning e
+    com0 : (x, y)   # [m] nominal COM, on the vertical through p (within ``tol``)
+    shift : (dx, dy) # [m] COM shift in body axes (= world axes at the nominal stance)
+
+    Returns
+    -------
+    (delta_theta, delta_d) : float [rad] (counter-clockwise), (float, float) [m], the second-order
+    displacement of the body point that sits at ``p`` at the nominal stance.
+    """
+    contacts, p, _, _, kap, y_max = _stance(contacts, com0, tol)
+    dx, dy = finite_vector(shift, "shift")
+    den = com0[1] + dy - y_max
+    if abs(den) <= 1e-12:
+        raise ModelInputError(
+            f"shift puts the COM at the top of the stable half-line (y = {y_max:.9g}): "
+            f"the new equilibrium is degenerate (eq. 25 divides by kappa_G = 0)")
+    dtheta = dx / den
+    (n1x, n1y), (n2x, n2y) = contacts[0].normal, contacts[1].normal
+    r1, r2 = -0.5 * kap[0] * dtheta ** 2, -0.5 * kap[1] * dtheta ** 2
+    det = n1x * n2y - n1y * n2x
+    return dtheta, ((r1 * n2y - n1y * r2) / det, (n1x * r2 - r1 * n2x) / det)
+
+
+def sliding_cone(contacts, com0, theta_max, tol=COM_LINE_TOL):
+    """The bounded-sliding cone A(theta_max) of Lemma 6.2 for a stable two-contact stance."""
+    theta_max = finite_scalar(theta_max, "theta_max")
+    if theta_max <= 0.0:
+        raise ModelInputError(f"theta_max must be > 0 [rad], got {theta_max}")
+    _, p, _, _, _, y_max = _stance(contacts, com0, tol)
+    com0 = finite_vector(com0, "com0")
+    if not com0[1] < y_max:
+        raise ModelInputError(
+            f"com0 must be on the stable half-line y < {y_max:.9g} (Lemma 6.2), got y = {com0[1]:.9g}")
+    return SlidingCone(com0=com0, apex=(p[0], y_max), theta_max=theta_max)
+
+
+def sliding_lever_arms(contacts):
+    """[m / rad] footprint displacement of each contact per radian of rotation about p.
+
+    Under a rotation ``omega`` about ``p`` the pad's centre of curvature ``x_i + rB_i n_i`` (at
+    distance ``rho_i - rB_i`` from p) moves by ``(rho_i - rB_i) omega`` along the tangent; the
+    contact point follows on the terrain at the ratio ``rA / (rA + rB) = kB / (kA + kB)``:
+    ``|rho_i kB_i - 1| / (kA_i + kB_i)``, i.e. ``|rho_i - rB_i|`` on a straight segment (the pad
+    centre and the contact point move together) and ``|rho_i|`` for a point pad.
+    """
+    contacts = _st._contacts(contacts, count=2)
+    _, rho = _st.normal_intersection(contacts)
+    arms = []
+    for r, c in zip(rho, contacts):
+        kb, ka = c.pad_curvature, c.terrain_curvature
+        arms.append(abs(r) if math.isinf(kb) else abs(r * kb - 1.0) / (ka + kb))
+    return tuple(arms)
+
+
+def theta_max_from_tolerance(contacts, com0, tolerance_m, tol=COM_LINE_TOL):
+    """[rad] the rotation bound of Lemma 6.2 that keeps every footprint within ``tolerance_m`` [m].
+
+    First order: during the sliding event the body turns at most ``theta_max`` from ``theta_0``
+    (Lemma 6.2), which moves contact i by ``arm_i * |theta - theta_0|`` along its support
+    (`sliding_lever_arms`); the worst contact sets ``theta_max = tolerance_m / max_i arm_i``
+    (``inf`` when both arms vanish). ``com0`` is checked to be a stable two-contact COM; the
+    conversion itself does not depend on it to first order.
+    """
+    tolerance_m = finite_scalar(tolerance_m, "tolerance_m")
+    if tolerance_m <= 0.0:
+        raise ModelInputError(f"tolerance_m must be > 0 [m], got {tolerance_m}")
+    _, _, _, _, _, y_max = _stance(contacts, com0, tol)
+    if not finite_vector(com0, "com0")[1] < y_max:
+        raise ModelInputError(f"com0 must be on the stable half-line y < {y_max:.9g} (Lemma 6.2)")
+    worst = max(sliding_lever_arms(contacts))
+    return math.inf if worst <= 1e-15 else tolerance_m / worst
+
+
+# ----------------------------------------------------------------------------- symbolic twins
+
+def _sx_inputs():
+    return (ca.SX.sym("points", 2, 2), ca.SX.sym("normals", 2, 2), ca.SX.sym("pad_curvature", 1, 2),
+            ca.SX.sym("terrain_curvature", 1, 2), ca.SX.sym("com0", 2), ca.SX.sym("com", 2))
+
+
+def _sx_y_max(points, normals, kb, ka):
+    p, rho, lam = _st._sx_pair(points, normals)
+    curv = (lam[0] * _st._sx_rotation_curvature(rho[0], kb[0], ka[0])
+            + lam[1] * _st._sx_rotation_curvature(rho[1], kb[1], ka[1]))
+    return p[1] - curv
+
+
+@functools.lru_cache(maxsize=None)
+def sliding_margin_function():
+    """CasADi twin of `SlidingCone.margin` (Lemma 6.2) and of eq. (25).
+
+    Inputs ``points`` (2 x 2), ``normals`` (2 x 2), ``pad_curvature`` (1 x 2, inf for a point
+    pad, not 0), ``terrain_curvature`` (1 x 2), ``com0`` (2 x 1), ``com`` (2 x 1, = com0 + shift),
+    ``theta_max`` (1 x 1). Outputs ``margin`` (>= 0 inside A, non-smooth at dx = 0),
+    ``delta_theta``, ``margin_sides`` (2 x 1, ``theta_max/2 (y_max - com_y) -+ dx``: both >= 0 iff
+    inside, smooth, for NLP constraints) and ``y_max``.
+    """
+    points, normals, kb, ka, com0, com = _sx_inputs()
+    theta_max = ca.SX.sym("theta_max")
+    y_max = _sx_y_max(points, normals, kb, ka)
+    dx = com[0] - com0[0]
+    depth = 0.5 * theta_max * (y_max - com[1])
+    margin = depth - ca.fabs(dx)
+    sides = ca.vertcat(depth - dx, depth + dx)
+    return ca.Function("sliding_margin", [points, normals, kb, ka, com0, com, theta_max],
+                       [margin, dx / (com[1] - y_max), sides, y_max],
+                       ["points", "normals", "pad_curvature", "terrain_curvature", "com0", "com", "theta_max"],
+                       ["margin", "delta_theta", "margin_sides", "y_max"])
+
+
+@functools.lru_cache(maxsize=None)
+def delta_theta_function():
+    """CasADi twin of eq. (25): inputs as `sliding_margin_function` without ``theta_max``; output ``delta_theta``."""
+    points, normals, kb, ka, com0, com = _sx_inputs()
+    y_max = _sx_y_max(points, normals, kb, ka)
+    return ca.Function("delta_theta", [points, normals, kb, ka, com0, com],
+                       [(com[0] - com0[0]) / (com[1] - y_max)],
+                       ["points", "normals", "pad_curvature", "terrain_curvature", "com0", "com"],
+                       ["delta_theta"])
+
+
+__all__ = ["SlidingCone", "equilibrium_shift", "sliding_cone", "sliding_lever_arms",
+           "theta_max_from_tolerance", "sliding_margin_function", "delta_theta_function"]
