@@ -114,3 +114,21 @@ class WrenchBox:
     def vertices(self):
         """The four corner wrenches, in the order (p_lo,q_lo), (p_lo,q_hi), (p_hi,q_lo), (p_hi,q_hi)."""
         return [Wrench.from_box_point(p, q) for p in self.p for q in self.q]
+
+
+def check_contacts(contacts, name="contacts", count=None):
+    """Return ``contacts`` as a non-empty tuple of `Contact` (of exactly ``count`` if given), or raise naming ``name``."""
+    if isinstance(contacts, Contact):
+        raise ModelInputError(f"{name} must be a sequence of Contact, got a single Contact (wrap it in a list)")
+    try:
+        items = tuple(contacts)
+    except TypeError:
+        raise ModelInputError(f"{name} must be a sequence of Contact, got {type(contacts).__name__}: {contacts!r}") from None
+    if not items:
+        raise ModelInputError(f"{name} must hold at least one Contact, got none")
+    for i, contact in enumerate(items):
+        if not isinstance(contact, Contact):
+            raise ModelInputError(f"{name}[{i}] must be a Contact, got {type(contact).__name__}: {contact!r}")
+    if count is not None and len(items) != count:
+        raise ModelInputError(f"{name} must hold exactly {count} contacts here, got {len(items)}")
+    return items

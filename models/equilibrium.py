@@ -26,7 +26,7 @@ from functools import lru_cache
 import casadi
 import numpy as np
 
-from .contact import Contact, Wrench, WrenchBox
+from .contact import Wrench, WrenchBox, check_contacts
 from .errors import ClimbError, ModelInputError
 from .geometry import finite_scalar
 
@@ -52,22 +52,6 @@ class UnboundedRegionError(ClimbError, ValueError):
 
 
 # ---------------------------------------------------------------- input checks
-
-def _check_contacts(contacts):
-    """Return ``contacts`` as a non-empty tuple of `Contact`, or raise naming the argument."""
-    if isinstance(contacts, Contact):
-        raise ModelInputError("contacts must be a sequence of Contact, got a single Contact (wrap it in a list)")
-    try:
-        items = tuple(contacts)
-    except TypeError:
-        raise ModelInputError(f"contacts must be a sequence of Contact, got {type(contacts).__name__}") from None
-    if not items:
-        raise ModelInputError("contacts must hold at least one Contact, got none")
-    for i, contact in enumerate(items):
-        if not isinstance(contact, Contact):
-            raise ModelInputError(f"contacts[{i}] must be a Contact, got {type(contact).__name__}: {contact!r}")
-    return items
-
 
 def _check_type(value, kind, name):
     if not isinstance(value, kind):
@@ -359,7 +343,7 @@ def feasible_region(contacts, wrench=Wrench()):
     -------
     Strip
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     wrench = _check_type(wrench, Wrench, "wrench")
     G, t = _edge_data(contacts)
     G, b = casadi.DM(G), casadi.DM(-np.array(wrench.force))
@@ -369,8 +353,16 @@ def feasible_region(contacts, wrench=Wrench()):
     kind_high, high, _ = _solve_lp(G, b, -t)
     if kind_high == "infeasible":   # cannot happen after a feasible min, but never trust it silently
         raise ClimbError("equilibrium LP: the max problem is infeasible although the min problem was not")
-    return Strip(wrench, -math.inf if kind == "unbounded" else low,
-                 math.inf if kind_high == "unbounded" else -high)
+    low = -math.inf if kind == "unbounded" else low
+    high = math.inf if kind_high == "unbounded" else -high
+    if low > high:
+        # Both LPs share one feasible set, so min <= max: a line region (one contact, or
+        # frictionless pairs) comes back with its ends swapped by an ulp. Strip would read
+        # that as empty; keep it as the line it is.
+        if low - high > 1e-9 * (1.0 + abs(low) + abs(high)):
+            raise ClimbError(f"equilibrium LP: tau_min = {low!r} > tau_max = {high!r} on a feasible problem")
+        low = high = 0.5 * (low + high)
+    return Strip(wrench, low, high)
 
 
 def equilibrium_multipliers(contacts, com, wrench=Wrench()):
@@ -379,7 +371,7 @@ def equilibrium_multipliers(contacts, com, wrench=Wrench()):
     Of all solutions, the one of least total multiplier (a deterministic choice).
     Ordered ccw-edge, cw-edge per contact, as `equilibrium_residual_function` expects.
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     wrench = _check_type(wrench, Wrench, "wrench")
     com = _as_points(com, "com")
     if com.shape != (2,) or not np.all(np.isfinite(com)):
@@ -438,7 +430,7 @@ def pairwise_region(contacts, wrench=Wrench()):
     -------
     Strip    # equal to `feasible_region` (tested on random stances)
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     wrench = _check_type(wrench, Wrench, "wrench")
     fx, fy = wrench.force
     gx, gy = -fx, -fy
@@ -707,7 +699,7 @@ def robust_region(contacts, box):
     -------
     RobustRegion
     """
-    contacts = _check_contacts(contacts)
+    contacts = check_contacts(contacts)
     box = _check_type(box, WrenchBox, "box")
     ranges = {}
     strips = []

@@ -14,12 +14,6 @@ def cross(a, b):
     return a[0] * b[1] - a[1] * b[0]
 
 
-def rotate_ccw(v, angle):
-    """Rotate the 2-vector ``v`` counter-clockwise by ``angle`` radians."""
-    c, s = math.cos(angle), math.sin(angle)
-    return (c * v[0] - s * v[1], s * v[0] + c * v[1])
-
-
 def perp(v):
     """``v`` rotated by +90 degrees (the paper's ``J v``)."""
     return (-v[1], v[0])
@@ -28,6 +22,8 @@ def perp(v):
 def finite_vector(value, name, length=2):
     """Return ``value`` as a tuple of ``length`` finite floats, or raise naming ``name``."""
     try:
+        if isinstance(value, (str, bytes)):
+            raise TypeError(value)
         items = tuple(float(x) for x in value)
     except (TypeError, ValueError):
         raise ModelInputError(
@@ -42,6 +38,8 @@ def finite_vector(value, name, length=2):
 def finite_scalar(value, name, minimum=None, allow_inf=False):
     """Return ``value`` as a float, checking it is a number, finite (unless allowed) and >= minimum."""
     try:
+        if isinstance(value, (str, bytes)):
+            raise TypeError(value)
         number = float(value)
     except (TypeError, ValueError):
         raise ModelInputError(f"{name} must be a number, got {value!r}") from None

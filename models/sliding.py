@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from .contact import check_contacts
 from .errors import ModelInputError
 from .geometry import finite_scalar, finite_vector
 from . import stability as _st
@@ -74,14 +75,21 @@ class SlidingCone:
     def delta_theta(self, shift):
         """[rad] the rotation of the new equilibrium, eq. (25)."""
         dx, dy = finite_vector(shift, "shift")
-        return dx / (self.com0[1] + dy - self.apex[1])
+        den = self.com0[1] + dy - self.apex[1]
+        if abs(den) <= 1e-12:
+            raise ModelInputError(
+                f"shift puts the COM at the apex height y = {self.apex[1]:.9g}: eq. 25 divides by kappa_G = 0")
+        return dx / den
 
 
-def _stance(contacts, com0, tol):
-    """(p, rho, lambda, kappa_i, y_max) of a stable two-contact stance with COM ``com0``."""
-    contacts = _st._contacts(contacts, count=2)
+def _stance(contacts, com0, tol, stable=False):
+    """(contacts, p, rho, lambda, kappa_i, y_max) of a two-contact stance with COM ``com0`` on its line.
+
+    ``stable``: also require ``com0`` on the stable half-line ``y < y_max`` (Lemma 6.2).
+    """
+    contacts = check_contacts(contacts, count=2)
     x0, y0 = finite_vector(com0, "com0")
-    p, rho, lam, kap = _st._two_contact_curvatures(contacts)
+    p, rho, lam, kap, y_max = _st._two_contact_curvatures(contacts)
     if min(lam) <= _st.LAMBDA_TOL:
         raise ModelInputError(
             f"contacts: the normals must positively span the vertical strictly (lambda = {lam}); "
@@ -90,7 +98,9 @@ def _stance(contacts, com0, tol):
         raise ModelInputError(
             f"com0 must lie on the equilibrium line x = {p[0]:.9g} (vertical through p), "
             f"got x = {x0:.9g}")
-    y_max = p[1] - lam[0] * kap[0] - lam[1] * kap[1]
+    if stable and not y0 < y_max:
+        raise ModelInputError(
+            f"com0 must be on the stable half-line y < {y_max:.9g} (Lemma 6.2), got y = {y0:.9g}")
     return contacts, p, rho, lam, kap, y_max
 
 
@@ -127,12 +137,8 @@ def sliding_cone(contacts, com0, theta_max, tol=COM_LINE_TOL):
     theta_max = finite_scalar(theta_max, "theta_max")
     if theta_max <= 0.0:
         raise ModelInputError(f"theta_max must be > 0 [rad], got {theta_max}")
-    _, p, _, _, _, y_max = _stance(contacts, com0, tol)
-    com0 = finite_vector(com0, "com0")
-    if not com0[1] < y_max:
-        raise ModelInputError(
-            f"com0 must be on the stable half-line y < {y_max:.9g} (Lemma 6.2), got y = {com0[1]:.9g}")
-    return SlidingCone(com0=com0, apex=(p[0], y_max), theta_max=theta_max)
+    _, p, _, _, _, y_max = _stance(contacts, com0, tol, stable=True)
+    return SlidingCone(com0=finite_vector(com0, "com0"), apex=(p[0], y_max), theta_max=theta_max)
 
 
 def sliding_lever_arms(contacts):
@@ -144,7 +150,7 @@ def sliding_lever_arms(contacts):
     ``|rho_i kB_i - 1| / (kA_i + kB_i)``, i.e. ``|rho_i - rB_i|`` on a straight segment (the pad
     centre and the contact point move together) and ``|rho_i|`` for a point pad.
     """
-    contacts = _st._contacts(contacts, count=2)
+    contacts = check_contacts(contacts, count=2)
     _, rho = _st.normal_intersection(contacts)
     arms = []
     for r, c in zip(rho, contacts):
@@ -165,9 +171,7 @@ def theta_max_from_tolerance(contacts, com0, tolerance_m, tol=COM_LINE_TOL):
     tolerance_m = finite_scalar(tolerance_m, "tolerance_m")
     if tolerance_m <= 0.0:
         raise ModelInputError(f"tolerance_m must be > 0 [m], got {tolerance_m}")
-    _, _, _, _, _, y_max = _stance(contacts, com0, tol)
-    if not finite_vector(com0, "com0")[1] < y_max:
-        raise ModelInputError(f"com0 must be on the stable half-line y < {y_max:.9g} (Lemma 6.2)")
+    _stance(contacts, com0, tol, stable=True)
     worst = max(sliding_lever_arms(contacts))
     return math.inf if worst <= 1e-15 else tolerance_m / worst
 
@@ -180,9 +184,7 @@ def _sx_inputs():
 
 
 def _sx_y_max(points, normals, kb, ka):
-    p, rho, lam = _st._sx_pair(points, normals)
-    curv = (lam[0] * _st._sx_rotation_curvature(rho[0], kb[0], ka[0])
-            + lam[1] * _st._sx_rotation_curvature(rho[1], kb[1], ka[1]))
+    p, _, curv = _st._sx_two_contact(points, normals, kb, ka)
     return p[1] - curv
 
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .contact import Contact
+from .contact import check_contacts
 from .errors import ModelInputError
 from .geometry import cross, finite_vector
 
@@ -70,6 +70,16 @@ class Region:
     def __post_init__(self):
         if self.kind not in KINDS:
             raise ModelInputError(f"Region.kind must be one of {KINDS}, got {self.kind!r}")
+        try:
+            lo, hi = (float(v) for v in self.x_interval)
+            y_max = float(self.y_max)
+        except (TypeError, ValueError):
+            raise ModelInputError(f"Region.x_interval must be a pair (lo, hi) and Region.y_max a number [m], "
+                                  f"got {self.x_interval!r}, {self.y_max!r}") from None
+        if math.isnan(lo) or math.isnan(hi) or math.isnan(y_max):
+            raise ModelInputError(f"Region.x_interval and Region.y_max must not be NaN, got {self.x_interval!r}, {self.y_max!r}")
+        object.__setattr__(self, "x_interval", (lo, hi))
+        object.__setattr__(self, "y_max", y_max)
 
     @property
     def is_empty(self):
@@ -111,21 +121,6 @@ def _from_interval(lo, hi, closed, note="", neutral=False):
 
 # ----------------------------------------------------------------------------- input checks
 
-def _contacts(contacts, name="contacts", count=None):
-    try:
-        items = tuple(contacts)
-    except TypeError:
-        raise ModelInputError(f"{name} must be a sequence of Contact, got {contacts!r}") from None
-    if not items:
-        raise ModelInputError(f"{name} must hold at least one Contact, got none")
-    for i, c in enumerate(items):
-        if not isinstance(c, Contact):
-            raise ModelInputError(f"{name}[{i}] must be a models.Contact, got {type(c).__name__}")
-    if count is not None and len(items) != count:
-        raise ModelInputError(f"{name} must hold exactly {count} contacts here, got {len(items)}")
-    return items
-
-
 def _is_up(n):
     return abs(n[0]) <= PARALLEL_TOL and n[1] > 0.0
 
@@ -150,6 +145,9 @@ def rotation_curvature(rho, pad_curvature, terrain_curvature):
     segment (``kA = 0``) it is ``rho - rB`` (Lemma 6.1).
     """
     kb, ka = pad_curvature, terrain_curvature
+    if not kb + ka > 0.0:
+        raise ModelInputError(
+            f"pad_curvature + terrain_curvature must be > 0 (eq. 14 divides by it), got {kb} + {ka}")
     if math.isinf(kb):
         return rho * (rho * ka + 1.0)
     if kb == 0.0:
@@ -177,7 +175,7 @@ def normal_intersection(contacts):
     ``rho_i`` is the signed distance from contact i to ``p`` along its normal, positive on
     the body's side. Raises when the normals are parallel.
     """
-    c1, c2 = _contacts(contacts, count=2)
+    c1, c2 = check_contacts(contacts, count=2)
     (n1, n2), (x1, x2) = (c1.normal, c2.normal), (c1.point, c2.point)
     det = cross(n1, n2)
     if abs(det) <= PARALLEL_TOL:
@@ -196,13 +194,15 @@ def _force_multipliers(n1, n2):
     return (-n2[0] / det, n1[0] / det)
 
 
-def _two_contact_curvatures(contacts, p=None, rho=None):
-    """(p, rho, lambda, kappa_i) of a non-parallel two-contact stance (eqs. 14, 20, 21)."""
-    if p is None:
-        p, rho = normal_intersection(contacts)
+def _two_contact_curvatures(contacts):
+    """(p, rho, lambda, kappa_i, y_max) of a non-parallel two-contact stance (eqs. 14, 20, 21).
+
+    ``y_max = p_y - sum_i lambda_i kappa_i``: the COM height at which kappa_G (eq. 20) vanishes.
+    """
+    p, rho = normal_intersection(contacts)
     lam = _force_multipliers(contacts[0].normal, contacts[1].normal)
     kap = tuple(rotation_curvature(r, c.pad_curvature, c.terrain_curvature) for r, c in zip(rho, contacts))
-    return p, rho, lam, kap
+    return p, rho, lam, kap, p[1] - lam[0] * kap[0] - lam[1] * kap[1]
 
 
 def relative_curvature(contacts, com):
@@ -213,9 +213,9 @@ def relative_curvature(contacts, com):
     height enters: the value is meaningful at equilibrium, i.e. for ``com`` on the vertical
     through ``p`` (`equilibrium_region`).
     """
-    contacts = _contacts(contacts, count=2)
+    contacts = check_contacts(contacts, count=2)
     _, cy = finite_vector(com, "com")
-    p, _, lam, kap = _two_contact_curvatures(contacts)
+    p, _, lam, kap, _ = _two_contact_curvatures(contacts)
     return (cy - p[1]) + lam[0] * kap[0] + lam[1] * kap[1]
 
 
@@ -227,7 +227,7 @@ def stability_points_z(contacts):
     ``z_1 + sin(a1) cos(a2) / sin(a1 + a2) (z_2 - z_1)`` (``a_i``: angle of ``n_i`` from the
     vertical). Returns ``(z_1, z_2, top)``, each a point (x, y).
     """
-    contacts = _contacts(contacts, count=2)
+    contacts = check_contacts(contacts, count=2)
     for i, c in enumerate(contacts):
         if c.terrain_curvature != 0.0:
             raise ModelInputError(
@@ -284,6 +284,10 @@ def _interval(u, w, strict):
             lo = max(lo, bound)
         else:
             hi = min(hi, bound)
+    if not strict and hi < lo <= hi + 1e-9 * (1.0 + abs(lo) + abs(hi)):
+        # A one-point interval (e along one normal, the others unable to help: the line l_i)
+        # comes back with its ends swapped by rounding; keep it as the closed line it is.
+        lo = hi = 0.5 * (lo + hi)
     return lo, hi
 
 
@@ -307,7 +311,7 @@ def frictionless_multipliers(contacts, com):
     -------
     numpy.ndarray, shape (k,)
     """
-    contacts = _contacts(contacts)
+    contacts = check_contacts(contacts)
     cx, _ = finite_vector(com, "com")
     k = len(contacts)
     if k == 1:
@@ -361,7 +365,7 @@ def is_stable_normal_cone(contacts, com, tol=LINE_TOL):
     independent 3-subset; the hull lies in the interior of N (convexity), where U is Morse.
     Degenerate stances (dependent c-obstacle normals) give False.
     """
-    contacts = _contacts(contacts)
+    contacts = check_contacts(contacts)
     x, _ = finite_vector(com, "com")
     k = len(contacts)
     if k == 1:
@@ -419,7 +423,7 @@ def equilibrium_region(contacts):
     subsets of independent c-obstacle normals (Caratheodory: 3-subsets and the smaller
     ones they reduce to), which is convex (Sec. V-D), hence a strip, half-plane or plane.
     """
-    contacts = _contacts(contacts)
+    contacts = check_contacts(contacts)
     cols = _columns(contacts)
     k = len(contacts)
     if k <= 3:
@@ -524,7 +528,7 @@ def stable_region(contacts):
       (or all parallel) normal lines are not generic: the stratum is not a point and the
       curvature would matter; we return an empty region with a note (conservative).
     """
-    contacts = _contacts(contacts)
+    contacts = check_contacts(contacts)
     k = len(contacts)
     if k == 1:
         return _single_contact_region(contacts[0])
@@ -532,7 +536,7 @@ def stable_region(contacts):
         n1, n2 = contacts[0].normal, contacts[1].normal
         if abs(cross(n1, n2)) <= PARALLEL_TOL:
             return _parallel_region(contacts, _columns(contacts))
-        p, rho, lam, kap = _two_contact_curvatures(contacts)
+        p, _, lam, _, y_max = _two_contact_curvatures(contacts)
         if min(lam) < -LAMBDA_TOL:
             return _empty(_NOT_SPANNING)
         if min(lam) <= LAMBDA_TOL:
@@ -540,7 +544,6 @@ def stable_region(contacts):
             inner = _single_contact_region(active)
             return Region(inner.kind, inner.x_interval, inner.y_max, False, inner.neutral_translation,
                           "e is along one normal: the other contact is inactive; tested on the active one")
-        y_max = p[1] - lam[0] * kap[0] - lam[1] * kap[1]
         return Region("half_line", (p[0], p[0]), y_max)
     lo, hi = _stable_interval_3plus(contacts)
     if lo < hi:
@@ -581,6 +584,13 @@ def _sx_rotation_curvature(rho, pad_curvature, terrain_curvature):
     """
     rb = 1.0 / pad_curvature
     return (rho - rb) * (rho * terrain_curvature + 1.0) / (1.0 + terrain_curvature * rb)
+
+
+def _sx_two_contact(points, normals, kb, ka):
+    """Symbolic p, lambda and ``sum_i lambda_i kappa_i`` (eqs. 14, 20, 21): ``y_max = p_y - sum``."""
+    p, rho, lam = _sx_pair(points, normals)
+    curv = lam[0] * _sx_rotation_curvature(rho[0], kb[0], ka[0]) + lam[1] * _sx_rotation_curvature(rho[1], kb[1], ka[1])
+    return p, lam, curv
 
 
 @functools.lru_cache(maxsize=None)
@@ -625,8 +635,7 @@ def kappa_G_function():
     """
     points, normals = ca.SX.sym("points", 2, 2), ca.SX.sym("normals", 2, 2)
     kb, ka, com = ca.SX.sym("pad_curvature", 1, 2), ca.SX.sym("terrain_curvature", 1, 2), ca.SX.sym("com", 2)
-    p, rho, lam = _sx_pair(points, normals)
-    curv = lam[0] * _sx_rotation_curvature(rho[0], kb[0], ka[0]) + lam[1] * _sx_rotation_curvature(rho[1], kb[1], ka[1])
+    p, lam, curv = _sx_two_contact(points, normals, kb, ka)
     kappa_g = (com[1] - p[1]) + curv
     return ca.Function("kappa_G", [points, normals, kb, ka, com], [kappa_g, p, lam, p[1] - curv],
                        ["points", "normals", "pad_curvature", "terrain_curvature", "com"],
@@ -635,7 +644,7 @@ def kappa_G_function():
 
 def contact_arrays(contacts):
     """Numeric inputs of the twins: (points 2xk, normals 2xk, pad_curvature 1xk, terrain_curvature 1xk)."""
-    contacts = _contacts(contacts)
+    contacts = check_contacts(contacts)
     points = np.array([c.point for c in contacts], dtype=float).T
     normals = np.array([c.normal for c in contacts], dtype=float).T
     pads = np.array([[c.pad_curvature for c in contacts]], dtype=float)

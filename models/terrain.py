@@ -14,6 +14,16 @@ from .errors import ModelInputError
 from .geometry import finite_scalar, finite_vector
 
 
+def _sequence(value, name):
+    """``value`` as a list, or raise naming ``name`` (a string is not a sequence of numbers here)."""
+    if isinstance(value, (str, bytes)):
+        raise ModelInputError(f"{name} must be a sequence of numbers, got {value!r}")
+    try:
+        return list(value)
+    except TypeError:
+        raise ModelInputError(f"{name} must be a sequence, got {type(value).__name__}: {value!r}") from None
+
+
 class Terrain:
     """A polyline of straight segments, each with its own friction coefficient.
 
@@ -24,7 +34,7 @@ class Terrain:
     """
 
     def __init__(self, vertices, mu):
-        points = [finite_vector(v, f"Terrain.vertices[{i}]") for i, v in enumerate(vertices)]
+        points = [finite_vector(v, f"Terrain.vertices[{i}]") for i, v in enumerate(_sequence(vertices, "Terrain.vertices"))]
         if len(points) < 2:
             raise ModelInputError(f"Terrain.vertices needs at least 2 points, got {len(points)}")
         self._vertices = np.array(points, dtype=float)
@@ -39,7 +49,7 @@ class Terrain:
         self._directions = deltas / lengths[:, None]
         self._normals = np.column_stack([-self._directions[:, 1], self._directions[:, 0]])
         count = len(lengths)
-        mus = [mu] * count if np.isscalar(mu) else list(mu)
+        mus = [mu] * count if np.ndim(mu) == 0 and not isinstance(mu, (str, bytes)) else list(_sequence(mu, "Terrain.mu"))
         if len(mus) != count:
             raise ModelInputError(f"Terrain.mu needs 1 or {count} values (one per segment), got {len(mus)}")
         self._mu = tuple(finite_scalar(m, f"Terrain.mu[{i}]", minimum=0.0) for i, m in enumerate(mus))
@@ -49,7 +59,7 @@ class Terrain:
         """Build from ``(length [m], angle [rad] from +x, CCW)`` pairs laid end to end from ``start``."""
         x, y = finite_vector(start, "Terrain.start")
         vertices = [(x, y)]
-        for i, segment in enumerate(segments):
+        for i, segment in enumerate(_sequence(segments, "Terrain.segments")):
             length, angle = finite_vector(segment, f"Terrain.segments[{i}]")
             if length <= 0:
                 raise ModelInputError(f"Terrain.segments[{i}] length must be > 0, got {length}")
@@ -135,10 +145,13 @@ class Terrain:
         ``points`` is a 2-vector or an (N, 2) array. The sign uses the angle-weighted
         pseudo-normal at a closest vertex, so it is exact for any simple polyline.
         """
-        array = np.asarray(points, dtype=float)
+        try:
+            array = np.asarray(points, dtype=float)
+        except (TypeError, ValueError):
+            raise ModelInputError(f"points must be a 2-vector or an (N, 2) array of numbers, got {points!r}") from None
         single = array.ndim == 1
         array = np.atleast_2d(array)
-        if array.shape[1] != 2 or not np.all(np.isfinite(array)):
+        if array.ndim != 2 or array.shape[1] != 2 or not np.all(np.isfinite(array)):
             raise ModelInputError(f"points must be finite 2-vectors, got shape {np.shape(points)}")
         starts = self._vertices[:-1]
         rel = array[:, None, :] - starts[None, :, :]

@@ -38,6 +38,8 @@ def test_box_vertices_are_the_four_corners():
     (lambda: Contact((0, 0), (0, 1), math.nan), "Contact.mu"),
     (lambda: Contact((0, 0), (0, 1), "high"), "Contact.mu"),
     (lambda: Contact((0, 0, 0), (0, 1), 0.5), "Contact.point"),
+    (lambda: Contact("00", (0, 1), 0.5), "Contact.point"),
+    (lambda: Contact((0, 0), (0, 1), "0.5"), "Contact.mu"),
     (lambda: Contact((0, 0), (0, 1), 0.5, pad_curvature=-2.0), "pad_curvature"),
     (lambda: Wrench(force=(0.0, 0.0)), "Wrench.force"),
     (lambda: Wrench(torque=math.inf), "Wrench.torque"),

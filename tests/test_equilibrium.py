@@ -109,6 +109,27 @@ def test_lp_equals_closed_form_on_degenerate_stances(name, wrench):
     assert same_strip(feasible_region(contacts, wrench), pairwise_region(contacts, wrench))
 
 
+def test_single_contact_holding_the_wrench_is_the_line_through_it():
+    # -f_ext inside the cone: f_1 = -f_ext, so the wrench's line of action must pass through x_1:
+    # R(w) is the line x_1 + o + s f_ext, o the offset with cross(o, f_ext) = -tau_ext.
+    # The LP's min and max then differ by rounding only; the line must not read as empty.
+    rng = np.random.default_rng(21)
+    for _ in range(200):
+        wrench = stances.random_wrench(rng)
+        g = math.atan2(-wrench.force[1], -wrench.force[0])
+        mu = float(rng.uniform(0.05, 1.0))
+        normal = stances._unit(g + rng.uniform(-0.9, 0.9) * math.atan(mu))
+        point = tuple(rng.uniform(-50.0, 50.0, 2))
+        contacts = [Contact(point, normal, mu)]
+        (fx, fy), tau = wrench.force, wrench.torque
+        offset = -tau / (fx * fx + fy * fy) * np.array([fy, -fx])
+        on_line = np.array(point) + offset + np.outer(rng.uniform(-5, 5, 3), wrench.force)
+        for strip in (feasible_region(contacts, wrench), pairwise_region(contacts, wrench)):
+            assert not strip.is_empty and strip.width == pytest.approx(0.0, abs=1e-12)
+            assert strip.contains(on_line, tol=1e-9).all()
+            assert not strip.contains(on_line[0] + 1e-3 * np.array([fy, -fx]))
+
+
 def test_degenerate_stances_have_the_expected_regions():
     line = feasible_region(DEGENERATE["one frictionless contact under gravity (a line)"])
     assert line.x_interval == pytest.approx((0.3, 0.3))
@@ -284,6 +305,15 @@ def test_example_3_robust_region_is_a_parallelogram_on_its_four_strips():
         expected &= (c >= strip.tau_min - box.q[0]) & (c <= strip.tau_max - box.q[1])
     assert np.array_equal(region.contains(points), expected)
     assert expected.sum() > 100
+    # Theorem 2's content, by another LP (eq. 1 at a given COM): inside R(W) every wrench of the
+    # box, vertices and interior alike, is held; outside, some vertex is not.
+    wrenches = [w for w in box.vertices()] + [Wrench.from_box_point(rng.uniform(*box.p), rng.uniform(*box.q))
+                                             for _ in range(4)]
+    sample = points[np.abs(region.margin(points)) > 1e-6][:150]
+    for com, inside in zip(sample, region.contains(sample)):
+        held = [equilibrium_multipliers(contacts, com, w) is not None for w in wrenches]
+        assert all(held) if inside else not all(held[:4]), (com, inside, held)
+    assert 20 <= region.contains(sample).sum() <= len(sample) - 20
 
 
 def test_robust_region_is_the_intersection_of_the_vertex_strips_on_random_stances():
@@ -411,17 +441,18 @@ def test_sec_iv_critical_force_is_the_smaller_of_beta1_and_beta2():
     assert regimes["tip"] >= 3 and regimes["slide"] >= 3
 
 
-def test_sec_iv_beta2_as_printed_never_crosses_beta1():
+def test_sec_iv_beta2_as_printed_contradicts_the_lp():
+    # As printed (sin 2g where sin 2a belongs), cot(beta2) = 2h/l - (cos 2a + cos 2g) / sin 2g runs
+    # parallel to cot(beta1) = 2h/l and below it, so min(beta1, beta2) would always be beta1 (tipping,
+    # no switch at h = 517 mm). Above the switch the LP's critical force is well below tipping.
     spacing, alpha, mu = stances.V_SPACING, stances.V_ALPHA, stances.V_MU
     g = math.atan(mu)
-    printed_cot = [2 * h * math.sin(2 * g) / spacing / math.sin(2 * g) - (math.cos(2 * alpha) + math.cos(2 * g)) / math.sin(2 * g)
-                   for h in (0.3, 1.0)]
-    cot1 = [2 * h / spacing for h in (0.3, 1.0)]
-    # Same slope 2/l, constant offset below: min(beta1, beta2_printed) is always beta1.
-    assert printed_cot[1] - printed_cot[0] == pytest.approx(cot1[1] - cot1[0])
-    assert all(p < c for p, c in zip(printed_cot, cot1))
     contacts = stances.v_terrain_stance()
-    assert critical_p(contacts, 1.0) < math.tan(beta1(1.0, spacing)) - 1e-3
+    for h in (0.7, 1.0, 1.4):
+        printed = math.atan(math.sin(2 * g) / (2 * h * math.sin(2 * g) / spacing
+                                               - math.cos(2 * alpha) - math.cos(2 * g)))
+        assert min(beta1(h, spacing), printed) == beta1(h, spacing)
+        assert critical_p(contacts, h) < math.tan(beta1(h, spacing)) - 1e-3
 
 
 # ------------------------------------------------------------------ Strip API

@@ -196,6 +196,9 @@ def test_bad_inputs_name_the_argument():
         equilibrium_shift(st.contacts, com0, (math.nan, 0))
     with pytest.raises(ModelInputError, match="contacts"):
         sliding_cone(st.contacts[:1], com0, 0.1)
+    cone = sliding_cone(st.contacts, com0, 0.1)
+    with pytest.raises(ModelInputError, match="shift"):
+        cone.delta_theta((0.01, cone.apex_shift[1]))
     same_side = [Contact((-1, 0), (0.3, 1), 0), Contact((1, 0), (0.6, 1), 0)]
     with pytest.raises(ModelInputError, match="contacts"):
         sliding_cone(same_side, (0, 0), 0.1)

@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from models import Contact, ModelInputError
+from models.equilibrium import feasible_region
 from models.stability import (
     Region, contact_arrays, equilibrium_region, frictionless_multipliers, is_stable_normal_cone,
-    kappa_G_function, multipliers_function, normal_intersection, relative_curvature, stability_points_z,
-    stable_region)
+    kappa_G_function, multipliers_function, normal_intersection, relative_curvature, rotation_curvature,
+    stability_points_z, stable_region)
 
 INF = math.inf
 
@@ -445,6 +446,28 @@ def test_four_contacts_union_of_three_subsets():
     assert stable_region(floor).is_empty
 
 
+def test_equilibrium_region_equals_the_frictionless_lp_region():
+    """E (Prop. 5.1, Sec. V) is Or & Rimon's R(w) with mu = 0 under gravity: an independent route (an LP)."""
+    rng = np.random.default_rng(5)
+    kinds = {}
+    for _ in range(800):
+        contacts = []
+        for _ in range(int(rng.integers(1, 6))):
+            r = rng.random()     # exact vertical / horizontal normals make the line and parallel cases
+            angle = (math.pi / 2 if r < 0.15 else -math.pi / 2 if r < 0.2 else
+                     rng.choice([0.0, math.pi]) if r < 0.25 else math.pi / 2 + rng.uniform(-2.8, 2.8))
+            contacts.append(Contact(tuple(np.round(rng.uniform(-2, 2, 2), 1)), (math.cos(angle), math.sin(angle)), 0.0))
+        e, lp = equilibrium_region(contacts), feasible_region(contacts)
+        kinds[e.kind] = kinds.get(e.kind, 0) + 1
+        assert e.is_empty == lp.is_empty, (contacts, e, lp)
+        if not e.is_empty:
+            assert e.x_interval == pytest.approx(lp.x_interval, abs=1e-7), (contacts, e, lp)
+            stable = stable_region(contacts)       # E^S is inside E
+            assert stable.is_empty or (stable.x_interval[0] >= e.x_interval[0] - 1e-9
+                                       and stable.x_interval[1] <= e.x_interval[1] + 1e-9)
+    assert all(kinds.get(kind, 0) >= 50 for kind in ("empty", "line", "strip", "half_plane", "plane")), kinds
+
+
 def test_region_contains_and_kinds():
     r = Region("half_line", (1.0, 1.0), 2.0)
     assert r.contains((1.0, 1.9)) and not r.contains((1.0, 2.0)) and not r.contains((1.1, 0.0))
@@ -467,6 +490,8 @@ def test_region_contains_and_kinds():
     (lambda: stability_points_z([Contact((0, 0), (0.3, 1), 0, 1, 0.5), Contact((1, 0), (-0.3, 1), 0, 1)]),
      "terrain_curvature"),
     (lambda: multipliers_function(4), "k"),
+    (lambda: Region("strip", 5), "Region.x_interval"),
+    (lambda: rotation_curvature(0.3, 0.0, 0.0), "pad_curvature \\+ terrain_curvature"),
     (lambda: is_stable_normal_cone([Contact((0, 0), (0, 1), 0)], "ab"), "com"),
 ])
 def test_bad_inputs_name_the_argument(call, match):

@@ -86,6 +86,11 @@ def test_contact_of_a_round_pad_on_a_segment():
     (lambda: zigzag().point(9, 0.0), "segment index"),
     (lambda: zigzag().point(0, 1.5), "s must lie on segment 0"),
     (lambda: zigzag().height(99.0), "x = 99.0"),
+    (lambda: Terrain(None, 0.5), "Terrain.vertices"),
+    (lambda: Terrain([(0, 0), (1, 0)], "0.5"), "Terrain.mu"),
+    (lambda: Terrain.from_segments(None, 0.5), "Terrain.segments"),
+    (lambda: zigzag().signed_distance("here"), "points"),
+    (lambda: zigzag().signed_distance([[0.0, 1.0], [2.0]]), "points"),
 ])
 def test_bad_terrain_input_names_the_argument(build, argument):
     with pytest.raises(ModelInputError, match=argument.replace("[", r"\[").replace("]", r"\]")):
