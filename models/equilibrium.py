@@ -212,7 +212,7 @@ class Strip:
         """CCW (n, 2) polygon of the strip inside the box (for drawing); (0, 2) when they miss."""
         if self.is_empty:
             return np.zeros((0, 2))
-        return _clip_box(*self.halfplanes(), xmin, xmax, ymin, ymax)
+        return clip_halfplanes(*self.halfplanes(), xmin, xmax, ymin, ymax)
 
 
 def _strip(wrench, tau_min, tau_max):
@@ -226,8 +226,8 @@ def _strip(wrench, tau_min, tau_max):
 
 # ----------------------------------------------------------------- polygons
 
-def _clip_box(A, b, xmin, xmax, ymin, ymax):
-    """Sutherland-Hodgman: the box clipped by ``A x <= b``, as a CCW (n, 2) array."""
+def clip_halfplanes(A, b, xmin, xmax, ymin, ymax):
+    """The box clipped by the half-planes ``A x <= b`` (Sutherland-Hodgman), a CCW (n, 2) array; for drawing."""
     xmin, xmax, ymin, ymax = (finite_scalar(v, n) for v, n in
                               ((xmin, "xmin"), (xmax, "xmax"), (ymin, "ymin"), (ymax, "ymax")))
     if not (xmin < xmax and ymin < ymax):
@@ -675,7 +675,7 @@ class RobustRegion:
         """CCW (n, 2) polygon of the region inside the box (for drawing); (0, 2) when they miss."""
         if self.is_empty:
             return np.zeros((0, 2))
-        return _clip_box(self.A, self.b, xmin, xmax, ymin, ymax)
+        return clip_halfplanes(self.A, self.b, xmin, xmax, ymin, ymax)
 
     def __repr__(self):
         kind = "empty" if self.is_empty else ("bounded" if self.is_bounded else "unbounded")

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 import numpy as np  # noqa: E402
 
 from models import Contact, Wrench, WrenchBox  # noqa: E402
-from models.equilibrium import feasible_region, robust_region  # noqa: E402
+from models.equilibrium import clip_halfplanes, feasible_region, robust_region  # noqa: E402
 
 GROUND = "#7a6a58"
 REGION = "#4c9be8"
@@ -60,32 +60,16 @@ def example_3_stance():
 
 # ------------------------------------------------------------------ drawing
 
-def _clip(polygon, a, c):
-    """The part of ``polygon`` with a.y + c <= 0."""
-    out = []
-    for p, q in zip(polygon, polygon[1:] + polygon[:1]):
-        fp, fq = a[0] * p[0] + a[1] * p[1] + c, a[0] * q[0] + a[1] * q[1] + c
-        if fp <= 0:
-            out.append(p)
-        if fp * fq < 0:
-            t = fp / (fp - fq)
-            out.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])))
-    return out
-
-
 def cone_polygon(cones, box):
     """Polygon of the intersection of cone regions ``x_i + s_i C_i`` (s_i = +-1) inside ``box``."""
-    xmin, xmax, ymin, ymax = box
-    polygon = [(xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)]
+    rows, bounds = [], []
     for contact, sign in cones:
         (ux, uy), (wx, wy) = contact.edges
         u, w = (sign * ux, sign * uy), (sign * wx, sign * wy)
-        x = contact.point
         for a in ((w[1], -w[0]), (-u[1], u[0])):
-            polygon = _clip(polygon, a, -(a[0] * x[0] + a[1] * x[1]))
-            if not polygon:
-                return np.zeros((0, 2))
-    return np.array(polygon)
+            rows.append(a)
+            bounds.append(a[0] * contact.point[0] + a[1] * contact.point[1])
+    return clip_halfplanes(np.array(rows), np.array(bounds), *box)
 
 
 def _draw_cone(ax, contact, box, sign=1, color=CONE, label=None, alpha=0.15, label_at=1.0, length=None):
