@@ -4,11 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test bench plan figures clean
+.PHONY: test bench plan figures golden screenshot clean
+
+DEFAULT_SCENARIO := scenarios/zigzag_30.toml
 
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -c requirements.lock -e '.[dev]'
 	touch $(STAMP)
 
@@ -17,6 +18,16 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench --report bench/REPORT.md
+
+plan: $(STAMP)
+	$(BIN)/climb plan $(DEFAULT_SCENARIO) -o out/zigzag_30.plan.json --rrd out/zigzag_30.rrd --figure out/zigzag_30.png
+	@echo "open the plan in rerun with: $(BIN)/rerun out/zigzag_30.rrd   (or: $(BIN)/climb replay out/zigzag_30.plan.json --serve)"
+
+golden: $(STAMP)
+	$(BIN)/python -m planner.golden --update
+
+screenshot: plan
+	$(BIN)/python -m viz.screenshot out/zigzag_30.rrd docs/plan_rerun.png
 
 figures: $(STAMP)
 	$(BIN)/climb figures -o figures

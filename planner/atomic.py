@@ -8,18 +8,36 @@ import tempfile
 from pathlib import Path
 
 
-def write_atomically(path, data):
-    """Write ``data`` (str or bytes) to ``path`` via a temporary file and `os.replace`."""
+def _create_beside(path):
+    """An open descriptor and the path of a new temporary file in ``path``'s directory.
+
+    The file gets the permissions of an ordinary new file under the umask (mkstemp alone makes 0600).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    mode = "w" if isinstance(data, str) else "wb"
-    handle, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    umask = os.umask(0)
+    os.umask(umask)
+    os.fchmod(handle, 0o666 & ~umask)
+    return handle, Path(name)
+
+
+def temporary_beside(path):
+    """Create an empty temporary file next to ``path`` (same directory, so renaming it onto ``path`` is atomic)."""
+    handle, tmp = _create_beside(path)
+    os.close(handle)
+    return tmp
+
+
+def write_atomically(path, data):
+    """Write ``data`` (str or bytes) to ``path`` via a temporary file and `os.replace`."""
+    handle, tmp = _create_beside(path)
     try:
-        with os.fdopen(handle, mode) as tmp:
-            tmp.write(data)
-            tmp.flush()
-            os.fsync(tmp.fileno())
-        os.replace(tmp_name, path)
+        with os.fdopen(handle, "w" if isinstance(data, str) else "wb") as stream:
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, path)
     except BaseException:
-        Path(tmp_name).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise

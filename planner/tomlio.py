@@ -11,6 +11,7 @@ import tomllib
 from pathlib import Path
 
 from .errors import ScenarioError
+from .textfile import read_user_text
 
 _REQUIRED = object()
 
@@ -18,22 +19,7 @@ _REQUIRED = object()
 def load_document(path):
     """Parse the TOML file at ``path`` into a root `Table`; any unreadable file is a ScenarioError."""
     path = Path(path)
-    if not path.exists():
-        raise ScenarioError(f"{path}: no such file")
-    if path.is_dir():
-        raise ScenarioError(f"{path}: is a directory, expected a .toml file")
-    try:
-        raw = path.read_bytes()
-    except OSError as error:
-        raise ScenarioError(f"{path}: cannot be read ({error.strerror})") from None
-    if not raw.strip():
-        raise ScenarioError(f"{path}: is empty, expected a TOML document")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{path}: is not UTF-8 text (a binary file?), expected TOML") from None
-    if "\x00" in text:
-        raise ScenarioError(f"{path}: contains NUL bytes (a binary file?), expected TOML")
+    text = read_user_text(path, ScenarioError, "a .toml file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -69,17 +55,28 @@ class Table:
     def keys(self):
         return list(self._data)
 
-    def _get(self, key, default):
+    def _get(self, key, default, expected=None):
+        """The raw value of ``key``; a missing required key names what it must be (``expected``)."""
         self._known.add(key)
         if key in self._data:
             return self._data[key]
         if default is _REQUIRED:
-            raise self.error(key, "is missing")
+            message = "is missing" + (f"; expected {expected}" if expected else "")
+            # keys not read yet may still be valid, so only a near-identical spelling is a likely typo
+            typo = difflib.get_close_matches(key, [str(k) for k in self._data if k not in self._known], n=1,
+                                             cutoff=0.9)
+            if typo:
+                message += f" (is '{typo[0]}' a misspelling of it?)"
+            raise self.error(key, message)
         return default
+
+    def raw(self, key, default=None):
+        """The unconverted value of ``key`` (for shapes no typed reader covers); a known key from now on."""
+        return self._get(key, default)
 
     def number(self, key, *, minimum=None, maximum=None, positive=False, default=_REQUIRED):
         """A finite float, optionally > 0 or within [minimum, maximum]."""
-        value = self._get(key, default)
+        value = self._get(key, default, self._allowed(minimum, maximum, positive))
         if value is default and default is not _REQUIRED:
             return value
         return self._check_number(key, value, minimum, maximum, positive)
@@ -111,10 +108,10 @@ class Table:
 
     def integer(self, key, *, minimum=None, maximum=None, default=_REQUIRED):
         """An int (booleans and floats rejected), optionally within [minimum, maximum]."""
-        value = self._get(key, default)
+        bounds = self._allowed(minimum, maximum, False).replace("a number", "an integer")
+        value = self._get(key, default, bounds)
         if value is default and default is not _REQUIRED:
             return value
-        bounds = self._allowed(minimum, maximum, False).replace("a number", "an integer")
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(key, f"must be {bounds}, got {_describe(value)}")
         if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
@@ -123,7 +120,7 @@ class Table:
 
     def numbers(self, key, length=None, *, minimum=None, maximum=None, positive=False, default=_REQUIRED):
         """A list of finite floats, of exactly ``length`` items when given."""
-        value = self._get(key, default)
+        value = self._get(key, default, "a list of numbers" if length is None else f"a list of {length} numbers")
         if value is default and default is not _REQUIRED:
             return value
         if not isinstance(value, list):
@@ -147,16 +144,16 @@ class Table:
 
     def string(self, key, choices=None, default=_REQUIRED):
         """A string, one of ``choices`` when given."""
-        value = self._get(key, default)
+        allowed = f"one of {', '.join(repr(c) for c in choices)}" if choices else "a string"
+        value = self._get(key, default, allowed)
         if value is default and default is not _REQUIRED:
             return value
-        allowed = f"one of {', '.join(repr(c) for c in choices)}" if choices else "a string"
         if not isinstance(value, str) or (choices and value not in choices):
             raise self.error(key, f"must be {allowed}, got {_describe(value)}")
         return value
 
     def boolean(self, key, default=_REQUIRED):
-        value = self._get(key, default)
+        value = self._get(key, default, "true or false")
         if value is default and default is not _REQUIRED:
             return value
         if not isinstance(value, bool):
@@ -165,7 +162,7 @@ class Table:
 
     def table(self, key, default=_REQUIRED):
         """The sub-table ``key`` (``[key]`` in TOML)."""
-        value = self._get(key, default)
+        value = self._get(key, default, f"a table [{self.key_path(key)}]")
         if value is default and default is not _REQUIRED:
             return value
         if not isinstance(value, dict):
@@ -174,7 +171,7 @@ class Table:
 
     def tables(self, key, default=_REQUIRED):
         """The array of tables ``key`` (``[[key]]`` in TOML), at least one."""
-        value = self._get(key, default)
+        value = self._get(key, default, f"a non-empty array of tables [[{self.key_path(key)}]]")
         if value is default and default is not _REQUIRED:
             return value
         if not isinstance(value, list) or not value or not all(isinstance(v, dict) for v in value):

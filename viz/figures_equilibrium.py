@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 
 from models import Contact, Wrench, WrenchBox  # noqa: E402
 from models.equilibrium import clip_halfplanes, feasible_region, robust_region  # noqa: E402
+from .png import save_png  # noqa: E402
 
 GROUND = "#7a6a58"
 REGION = "#4c9be8"
@@ -124,12 +125,7 @@ def _finish(ax, box, title):
 
 
 def _save(fig, out_dir, name):
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / f"{name}.png"
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_png(fig, Path(out_dir) / f"{name}.png", DPI, tight=True)
 
 
 # ------------------------------------------------------------------ figures

@@ -19,6 +19,7 @@ from models import Contact  # noqa: E402
 from models.stability import (equilibrium_region, frictionless_multipliers, normal_intersection,  # noqa: E402
                               sliding_cone, sliding_lever_arms, stability_points_z,
                               stable_region)
+from .png import save_png  # noqa: E402
 
 TERRAIN = "#6b4f2a"
 NORMAL = "#1f77b4"
@@ -58,12 +59,7 @@ def _normal_line(ax, c, lo=-1.0, hi=6.0, **kw):
 
 
 def _save(fig, out_dir, name):
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / f"{name}.png"
-    fig.savefig(path, dpi=DPI, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_png(fig, Path(out_dir) / f"{name}.png", DPI, tight=True)
 
 
 def _wrench(c):

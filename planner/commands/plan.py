@@ -1,0 +1,124 @@
+"""`climb plan SCENARIO [-o plan.json] [--steps N] [--keep-failed] [--rrd FILE | --spawn | --serve] [--figure PNG]`.
+
+Plans a climb with the 3-2-3 gait.
+
+Prints a live progress line (iteration, objective, infeasibility) on stderr
+and a summary (status, cost and its terms, iterations, times) on stdout, then
+writes the plan file, once `planner.verify` (what `climb verify` runs) has
+re-checked it independently of the NLP. When Ipopt finds no plan: exit 3 with
+a diagnosis (the phase, knot and constraint family with the largest violation)
+and no plan file, unless --keep-failed writes it marked "failed"; a solution
+that fails verification also ends in exit 3 without a plan file.
+"""
+
+import argparse
+import sys
+
+from viz.options import add_viewer_arguments, wants_viewer
+
+from ..diagnosis import diagnose
+from ..plan import plan_from_solution
+from ..scenario import load_scenario
+from ..solve import solve
+from ..verify import verify_plan
+
+
+def register(subparsers):
+    parser = subparsers.add_parser("plan", help="plan a climb from a scenario file", description=__doc__)
+    parser.add_argument("scenario", help="scenario file (.toml), e.g. scenarios/zigzag_30.toml")
+    parser.add_argument("-o", "--output", default="plan.json", help="plan file to write (default: plan.json)")
+    parser.add_argument("--steps", type=_positive, metavar="N", help="number of swings (overrides gait.swings)")
+    parser.add_argument("--keep-failed", action="store_true", help="write the plan file, marked failed, "
+                                                                   "even when no plan was found")
+    add_viewer_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def _positive(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {value}")
+    return value
+
+
+class ProgressLine:
+    """The live progress line: overwritten in place on a terminal, every 10th iterate otherwise."""
+
+    def __init__(self, stream=None):
+        self.stream = sys.stderr if stream is None else stream
+        self.tty, self.last = self.stream.isatty(), None
+
+    def __call__(self, iterate):
+        self.last = (f"  iteration {iterate.iteration:4d}   objective {iterate.objective: .6e}   "
+                     f"infeasibility {iterate.infeasibility:.2e}")
+        if self.tty:
+            self.stream.write("\r" + self.last)
+            self.stream.flush()
+        elif iterate.iteration % 10 == 0:
+            print(self.last, file=self.stream, flush=True)
+
+    def close(self):
+        if self.tty and self.last is not None:
+            self.stream.write("\n")
+        elif self.last is not None:
+            print(self.last, file=self.stream, flush=True)
+
+
+def run(args):
+    scenario = load_scenario(args.scenario, swings=args.steps)
+    progress = ProgressLine()
+    recorder = None
+    if wants_viewer(args):
+        from viz.live import LiveRecorder  # rerun only when a recording is asked for
+
+        recorder = LiveRecorder.from_args(args, scenario)
+    try:
+        solution = solve(scenario, listener=progress if recorder is None else recorder.listener(progress))
+    except BaseException:
+        if recorder is not None:
+            recorder.abort()
+        raise
+    finally:
+        progress.close()
+    if not solution.success:
+        diagnosis = diagnose(solution)
+        if recorder is not None:
+            # the iterates of a failed solve are what a user needs to see why it failed
+            recorder.finish(None, wait=False, ipopt_history=solution.ipopt_history)
+        if args.keep_failed:
+            plan_from_solution(solution, diagnosis.to_dict()).write(args.output)
+            print(f"failed plan written to {args.output}", file=sys.stderr)
+        raise diagnosis.error()
+    plan = plan_from_solution(solution)
+    report = verify_plan(plan)
+    if not report.ok:
+        if recorder is not None:
+            recorder.abort()
+        raise report.error()
+    plan.write(args.output)
+    print(summary(plan))
+    print(f"plan written to {args.output}")
+    if args.figure:
+        from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
+
+        print(f"figure written to {write_plan_figure(plan, args.figure)}")
+    if recorder is not None:
+        recorder.finish(plan, ipopt_history=solution.ipopt_history)
+    return 0
+
+
+def summary(plan):
+    """The lines printed after a solve: status, cost and its terms, iterations, times, smallest margins."""
+    solver = plan.solver
+    terms = ", ".join(f"{name} {t['value']:.6g} x {t['weight']:g}" for name, t in plan.cost_terms.items())
+    margins = ", ".join(f"{name} {entry['value']:.3g}" for name, entry in plan.worst_margins().items())
+    return "\n".join([
+        f"{plan.scenario['name']}: {plan.status}, cost {plan.cost:.10g} = {terms}",
+        f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
+        f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
+        f"{len(plan.phases)} phases",
+        f"  smallest margins (>= 0 holds; see planner.plan.MARGINS): {margins}",
+    ])

@@ -1,0 +1,43 @@
+"""Robust frictional equilibrium (Or & Rimon eq. 1, Theorems 1-2). Enforced at every knot.
+
+For each of the four vertices ``(p, q)`` of the disturbance box, the cone-edge
+multipliers of the loaded contacts (``sigma + excess``, both ``>= 0`` as variable
+bounds, see `planner.transcription`) balance the
+weight-relative wrench ``(p, -1, q)`` acting at the COM: the residual of
+`models.equilibrium.equilibrium_residual_function` is zero. A COM meeting this
+for the four vertices is in the robust region R(W) (Theorem 2): the region of a
+box is the intersection of its vertex regions. Three loaded contacts at stance
+knots, the two that stay at liftoff and swing knots (the lifted pad carries
+nothing). Caveat: enforced at the knots only, not between them.
+
+The force margin ``sigma`` of a knot bounds all its multipliers from below. For a
+given box vertex the largest such ``sigma`` is zero exactly when the COM is on
+the boundary of that vertex's region (the LP's optimal face has a zero
+multiplier), so ``sigma > 0`` means strictly inside the robust region, every
+contact force strictly inside its friction cone (the robustness cost term).
+"""
+
+import casadi as ca
+
+from models.equilibrium import equilibrium_residual_function
+
+from .rows import Rows, knot_ids, mapped, stack
+
+FAMILY = "robust_equilibrium"
+
+
+def constrain(problem):
+    vertices = problem.vertices
+    rows = []
+    for k in (3, 2):
+        knots = [s for s in problem.knot_symbols if len(s.knot.support) == k]
+        if not knots:
+            continue
+        # one call per (knot, box vertex): the knot's contacts and COM repeated for its four vertices
+        out = mapped(equilibrium_residual_function(k), len(knots) * vertices,
+                     stack(knots, "points", vertices), stack(knots, "normals", vertices),
+                     stack(knots, "mu", vertices), stack(knots, "com", vertices), stack(knots, "forces"),
+                     ca.repmat(problem.params["box"], 1, len(knots)))
+        rows.append(Rows(FAMILY, f"eq. (1) residual, {k} loaded contacts, 4 box vertices",
+                         ca.reshape(out, 3 * vertices, len(knots)), knot_ids(knots), 0.0, 0.0))
+    return rows

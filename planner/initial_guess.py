@@ -1,0 +1,214 @@
+"""The default initial guess: a COM path through the stability regions of the gait (Sec. VI-C).
+
+Footholds: the start footholds and the middle of every target segment (of its
+larger free part when another pad stands on it). The COM then follows the
+paper's recipe:
+
+- in a stance phase it moves on a straight line from where it is (the middle of
+  the first three-leg strip, `models.stability.stable_region`, at the start) to
+  the liftoff point: the two-leg equilibrium line ``x = p_x`` of the legs that
+  stay, NOMINAL_HEIGHT above the mean foothold, lowered if needed below the top
+  ``y_max`` of the stable half-line (eq. 20) by the kappa margin plus
+  SLIDING_ROOM for the sliding cone;
+- while the leg swings (and at touchdown) the COM stays at its liftoff value: the
+  base moves against the pad, so the guess predicts no sliding at all;
+- the final stance moves it to the middle of the last three-leg strip.
+
+The base follows from the COM and the pads; the swinging pad travels on a
+half-sine arc from its old foothold to its new one, lifted above the terrain
+by the pad clearance plus ARC_HEIGHT. Forces are the least-norm solution of
+eq. (1) at each box vertex (from the twin, which is linear in them), floored at
+FORCE_FLOOR so that Ipopt starts inside the bounds; ``sigma`` starts at 0.
+
+Measured on the shipped scenarios (Ipopt iterations from this guess):
+zigzag_30 25, rough_slope 35, stairs 48, ledge 85, long_zigzag 28; the
+infeasible icy_infeasible is detected in 53. Two alternatives were tried and
+rejected: all multipliers at a constant 0.1 (ledge stops at the 500-iteration
+limit), and a base that stays still while the leg swings, so the COM follows
+the pad (ledge stops at the limit too; long_zigzag lands in another local
+optimum). The guess costs a few ms, so no feasibility pre-solve or homotopy is
+needed. The NLP is not convex: another guess can end in another local optimum;
+the golden costs are those reached from this one.
+"""
+
+import functools
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from models import Contact
+from models.equilibrium import equilibrium_residual_function
+from models.stability import kappa_G_function, multipliers_function, stable_region
+
+from .schedule import LIFTOFF, STANCE
+
+NOMINAL_HEIGHT = 0.6   # [m] COM above the mean foothold (before the y_max cap)
+SLIDING_ROOM = 0.5     # [m] kept between the COM and y_max at liftoff, for the sliding cone
+ARC_HEIGHT = 0.15      # [m] extra lift of the swinging pad above pad_clearance
+FORCE_FLOOR = 0.02     # [-] smallest initial cone-edge multiplier (weight-relative)
+
+
+@dataclass(frozen=True)
+class Guess:
+    """Initial values of the decision variables, knot-indexed; plain numpy."""
+
+    foothold_s: np.ndarray    # (new footholds,) [m]
+    base: np.ndarray          # (knots, 2) [m]
+    air: np.ndarray           # (air knots, 2) [m]
+    com: np.ndarray           # (knots, 2) [m] the COM path the guess is built from
+    forces: tuple             # per knot: (2k, 4) cone-edge multipliers, weight-relative
+    sigma: np.ndarray         # (knots,)
+
+
+def foothold_points(scenario, schedule, new_s):
+    """(footholds, 2) contact points [m] of the start footholds and of the new ones at ``new_s``."""
+    terrain = scenario.terrain_model
+    s_values = [f.s for f in scenario.start] + list(new_s)
+    return np.array([terrain.point(seg, s) for seg, s in zip(schedule.segments, s_values)])
+
+
+def contacts_of(scenario, schedule, points, footholds):
+    """`models.Contact` of each foothold index in ``footholds`` (straight segments, kappa_A = 0)."""
+    terrain = scenario.terrain_model
+    return [Contact(point=tuple(points[f]), normal=terrain.normal(schedule.segments[f]),
+                    mu=terrain.mu(schedule.segments[f]), pad_curvature=scenario.robot.pad_curvature)
+            for f in footholds]
+
+
+def initial_guess(scenario, schedule):
+    """The default `Guess` of ``scenario`` laid out on ``schedule``."""
+    robot = scenario.robot
+    new_s = new_footholds(scenario, schedule)
+    points = foothold_points(scenario, schedule, new_s)
+    knots = schedule.knots
+    com = np.zeros((len(knots), 2))
+    waypoints = _com_waypoints(scenario, schedule, points)
+    for phase in schedule.phases:
+        ids = phase.knots
+        start, end = waypoints[ids[0]], waypoints[ids[-1]]
+        # before a liftoff the last stance knot stops short of the line (lambda > 0 there)
+        steps = len(ids) if _before_liftoff(schedule, ids[-1]) else len(ids) - 1
+        for i, k in enumerate(ids):
+            com[k] = start + (i / steps) * (end - start) if phase.kind == STANCE else start
+    air = np.zeros((schedule.air_count, 2))
+    pads = np.zeros((len(knots), robot.legs, 2))
+    for k, knot in enumerate(knots):
+        for leg, foothold in enumerate(knot.footholds):
+            if foothold is not None:
+                pads[k, leg] = points[foothold]
+        if knot.air is not None:
+            air[knot.air] = _arc_point(scenario, schedule, points, knot)
+            pads[k, knot.lifted_leg] = air[knot.air]
+    base = (robot.total_mass * com - robot.pad_mass * pads.sum(axis=1)) / robot.base_mass
+    forces = tuple(_forces(scenario, schedule, points, knot, com[k]) for k, knot in enumerate(knots))
+    return Guess(foothold_s=new_s, base=base, air=air, com=com, forces=forces, sigma=np.zeros(len(knots)))
+
+
+def new_footholds(scenario, schedule):
+    """Arc parameter of every new foothold: the middle of its segment, or of the larger free part of it
+    when another pad stands on that segment at touchdown."""
+    terrain = scenario.terrain_model
+    s_values = [f.s for f in scenario.start]
+    for swing, (leg, foothold) in enumerate(schedule.swings):
+        segment = schedule.segments[foothold]
+        length = terrain.length(segment)
+        touchdown = next(k for k in schedule.knots if k.touchdown and k.swing == swing)
+        taken = [s_values[f] for other, f in enumerate(touchdown.footholds)
+                 if other != leg and schedule.segments[f] == segment]
+        if taken:
+            s = taken[0] / 2 if taken[0] > length / 2 else (taken[0] + length) / 2
+        else:
+            s = length / 2
+        s_values.append(s)
+    return np.array(s_values[schedule.start_count:])
+
+
+def _before_liftoff(schedule, k):
+    return k + 1 < len(schedule.knots) and schedule.knots[k + 1].kind == LIFTOFF
+
+
+def _com_waypoints(scenario, schedule, points):
+    """COM at the end points of every phase: ``{knot id: com}`` for phase first and last knots."""
+    knots = schedule.knots
+    waypoints = {}
+    current = None
+    for phase in schedule.phases:
+        first, last = phase.knots[0], phase.knots[-1]
+        if phase.kind == STANCE:
+            begin = current if current is not None else _strip_middle(scenario, schedule, points, knots[first])
+            nxt = last + 1
+            end = (_liftoff_com(scenario, schedule, points, knots[nxt]) if nxt < len(knots)
+                   else _strip_middle(scenario, schedule, points, knots[last]))
+            waypoints[first], waypoints[last] = begin, end
+            current = end
+        else:
+            waypoints[first] = waypoints[last] = current
+    return waypoints
+
+
+def _mean_height(points, knot):
+    return float(np.mean([points[f][1] for f in knot.footholds if f is not None]))
+
+
+def _strip_middle(scenario, schedule, points, knot):
+    """Middle of the three-leg stable strip of ``knot``'s footholds, at the nominal height."""
+    region = stable_region(contacts_of(scenario, schedule, points, knot.footholds))
+    lo, hi = region.x_interval
+    xs = [points[f][0] for f in knot.footholds]
+    lo, hi = max(lo, min(xs)), min(hi, max(xs))
+    return np.array([0.5 * (lo + hi), _mean_height(points, knot) + NOMINAL_HEIGHT])
+
+
+def _liftoff_com(scenario, schedule, points, knot):
+    """On the two-leg equilibrium line, at the nominal height capped below the stable half-line."""
+    support = [knot.footholds[leg] for leg in knot.support]
+    xs = np.array([points[f] for f in support]).T
+    normals = np.array([scenario.terrain_model.normal(schedule.segments[f]) for f in support]).T
+    trial = np.array([0.0, _mean_height(points, knot) + NOMINAL_HEIGHT])
+    _, line_x = multipliers_function(2)(xs, normals, trial)
+    curvature = np.full((1, 2), scenario.robot.pad_curvature)
+    _, _, _, y_max = kappa_G_function()(xs, normals, curvature, np.zeros((1, 2)), trial)
+    height = min(trial[1], float(y_max) - scenario.stability.kappa_margin - SLIDING_ROOM)
+    return np.array([float(line_x), height])
+
+
+def _arc_point(scenario, schedule, points, knot):
+    """The swinging pad at ``knot``: a half-sine arc from the old foothold to the new one."""
+    swing = knot.swing
+    leg, new = schedule.swings[swing]
+    old = schedule.knots[schedule.liftoff_knot(swing)].footholds[leg]
+    t = knot.index / scenario.knots.swing
+    start, end = points[old], points[new]
+    x = start[0] + t * (end[0] - start[0])
+    lift = scenario.robot.pad_clearance + ARC_HEIGHT
+    y = start[1] + t * (end[1] - start[1]) + lift * np.sin(np.pi * t)
+    return np.array([x, max(y, scenario.terrain_model.height(x) + lift)])
+
+
+def _forces(scenario, schedule, points, knot, com):
+    """Least-norm cone-edge multipliers of eq. (1) at each box vertex, floored at FORCE_FLOOR."""
+    support = [knot.footholds[leg] for leg in knot.support]
+    k = len(support)
+    terrain = scenario.terrain_model
+    xs = np.array([points[f] for f in support]).T
+    normals = np.array([terrain.normal(schedule.segments[f]) for f in support]).T
+    mu = np.array([[terrain.mu(schedule.segments[f]) for f in support]])
+    out = np.zeros((2 * k, 4))
+    for v, wrench in enumerate(scenario.disturbance.vertices()):
+        w = np.array([wrench.force[0], wrench.force[1], wrench.torque])
+        matrix, offset = (np.array(value) for value in _linearised_residual(k)(xs, normals, mu, com, w))
+        f, *_ = np.linalg.lstsq(matrix, -offset.ravel(), rcond=None)
+        out[:, v] = np.maximum(f, FORCE_FLOOR)
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _linearised_residual(k):
+    """The residual of eq. (1) is linear in the multipliers: (matrix, residual at zero) from the twin."""
+    twin = equilibrium_residual_function(k)
+    inputs = [ca.SX.sym(twin.name_in(i), twin.sparsity_in(i)) for i in range(twin.n_in())]
+    residual = twin(*inputs)
+    forces = inputs[4]
+    zero = ca.substitute(residual, forces, ca.DM.zeros(forces.shape))
+    return ca.Function("linearised_residual", inputs[:4] + inputs[5:], [ca.jacobian(residual, forces), zero])

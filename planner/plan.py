@@ -1,0 +1,226 @@
+"""Plans: the result of a solve as plain data, and the plan file (JSON, ``"schema": "climb.plan/1"``).
+
+A `Plan` never holds CasADi objects: `plan_from_solution` evaluates the
+transcription's report function once and keeps floats. The file holds the
+status, cost and cost terms, the disturbance box, solver statistics, the
+validated scenario, the footholds, and every phase with its knots (COM, base,
+pads, supporting contacts, forces per box vertex, frictionless multipliers,
+margins and predicted sliding). Files are written atomically (temporary file,
+then rename), so a reader never sees half a plan.
+
+Units: metres, newtons, radians; ``lambdas`` are weight-relative (M g = 1).
+Reading a plan file back, trusting nothing in it, is `planner.plan_reader.read_plan`.
+"""
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from models import Contact
+
+from .atomic import write_atomically
+from .schedule import LIFTOFF, STANCE
+
+SCHEMA = "climb.plan/1"
+MARGINS = ("force", "lambda", "kappa_G", "sliding", "reach", "clearance")
+"""Per-knot margins, each positive when its condition holds with room to spare:
+
+force       [-] sigma, the smallest cone-edge multiplier over the box vertices (weight-relative)
+lambda      [-] min_i lambda_i - stability.lambda_margin (stance knots)
+kappa_G     [m] -kappa_G - stability.kappa_margin (liftoff knots)
+sliding     [m] horizontal room left in the Lemma 6.2 cone (swing and touchdown knots)
+reach       [m] distance of the nearest pad to the ends of the reach annulus
+clearance   [m] signed distance to the terrain minus the clearance, base and swinging pad
+A margin that does not apply at a knot is null.
+"""
+
+
+@dataclass(frozen=True)
+class PlanContact:
+    leg: int
+    point: tuple              # [m]
+    normal: tuple             # unit, into the body
+    mu: float
+    pad_curvature: float | None   # [1/m]; None for a point pad
+
+
+@dataclass(frozen=True)
+class PlanKnot:
+    com: tuple                # [m]
+    base: tuple               # [m]
+    pads: tuple               # [m] one (x, y) per leg, the lifted one included
+    liftoff: bool
+    touchdown: bool
+    contacts: tuple           # PlanContact of the loaded pads
+    forces: tuple             # [N] per box vertex (WrenchBox.vertices order), per contact: (f_x, f_y)
+    lambdas: tuple            # [-] frictionless multipliers of the loaded contacts
+    margins: dict             # name -> float or None (see MARGINS)
+    kappa_G: float | None     # [m] eq. 20 at liftoff knots
+    predicted_sliding: dict | None   # {"rotation" [rad], "footprint" [m] per loaded contact}
+
+
+@dataclass(frozen=True)
+class PlanPhase:
+    kind: str                 # "stance" or "swing"
+    swing_leg: int | None
+    knots: tuple
+
+
+@dataclass(frozen=True)
+class Plan:
+    status: str               # "optimal" or "failed"
+    cost: float
+    cost_terms: dict          # name -> {"weight", "value", "weighted"}
+    disturbance: dict         # {"p": [lo, hi], "q": [lo, hi]}
+    solver: dict              # return_status, iterations, solve_time_s, build_time_s
+    scenario: dict
+    footholds: tuple          # [{"segment", "s", "point"}], start footholds first
+    phases: tuple
+    diagnosis: dict | None = None
+    schema: str = field(default=SCHEMA)
+
+    @property
+    def knots(self):
+        """Every knot in plan order, with its phase index: ``[(phase, index, PlanKnot)]``."""
+        return [(p, i, knot) for p, phase in enumerate(self.phases) for i, knot in enumerate(phase.knots)]
+
+    def worst_margins(self):
+        """``{margin name: {"value", "phase", "knot"}}``: the smallest value of every margin of `MARGINS`."""
+        worst = {}
+        for p, i, knot in self.knots:
+            for name, value in knot.margins.items():
+                if value is not None and (name not in worst or value < worst[name]["value"]):
+                    worst[name] = {"value": value, "phase": p, "knot": i}
+        return worst
+
+    def worst_margin(self):
+        """The single worst margin ``{"name", "value", "phase", "knot"}`` (all margins are >= 0 when feasible)."""
+        name, entry = min(self.worst_margins().items(), key=lambda item: item[1]["value"])
+        return {"name": name, **entry}
+
+    def to_dict(self):
+        return _json_ready(asdict(self))
+
+    def write(self, path):
+        """Write the plan file atomically."""
+        write_atomically(path, json.dumps(self.to_dict(), indent=1) + "\n")
+
+
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+# --- from a solution ------------------------------------------------------------------------------
+
+def plan_from_solution(solution, diagnosis=None):
+    """The `Plan` of a `planner.solve.Solution` (marked failed unless Ipopt succeeded)."""
+    scenario, tr = solution.scenario, solution.transcription
+    report = {name: np.array(value) for name, value in tr.report_function(x=solution.x, p=solution.p).items()}
+    per_knot = _per_knot(tr, report)
+    blocks = tr.x_layout.split(solution.x)
+    terrain = scenario.terrain_model
+    schedule = tr.schedule
+    weight = scenario.robot.total_mass * scenario.gravity
+    s_values = [f.s for f in scenario.start] + list(blocks["foothold_s"].ravel())
+    footholds = tuple({"segment": seg, "s": float(s), "point": tuple(report["footholds"][:, f])}
+                      for f, (seg, s) in enumerate(zip(schedule.segments, s_values)))
+    phases = []
+    for phase in schedule.phases:
+        knots = []
+        for k in phase.knots:
+            knot = schedule.knots[k]
+            block, column = tr.force_column[k]
+            multipliers = (blocks[block][:, column].reshape(2 * len(knot.support), tr.vertices, order="F")
+                           + blocks["sigma"][0, k])
+            contacts = tuple(_contact(scenario, schedule, report, knot, leg) for leg in knot.support)
+            knots.append(PlanKnot(
+                com=tuple(report["com"][:, k]), base=tuple(blocks["base"][:, k]),
+                pads=tuple(tuple(p) for p in report["pads"][:, k].reshape(-1, 2)),
+                liftoff=knot.kind == LIFTOFF, touchdown=knot.touchdown, contacts=contacts,
+                forces=_forces(contacts, multipliers, weight),
+                lambdas=tuple(float(v) for v in per_knot["lambda"][k]),
+                margins=_margins(scenario, terrain, knot, k, blocks, report, per_knot),
+                kappa_G=_scalar(per_knot, "kappa_G", k),
+                predicted_sliding=_sliding(per_knot, k)))
+        phases.append(PlanPhase(phase.kind, phase.swing_leg, tuple(knots)))
+    status = "optimal" if solution.success else "failed"
+    return Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
+                disturbance={"p": list(scenario.disturbance.p), "q": list(scenario.disturbance.q)},
+                solver={"return_status": solution.return_status, "iterations": solution.iterations,
+                        "solve_time_s": solution.solve_time_s, "build_time_s": solution.build_time_s},
+                scenario=scenario.to_dict(), footholds=footholds, phases=tuple(phases), diagnosis=diagnosis)
+
+
+def _per_knot(tr, report):
+    """``{family report name: {knot id: column}}`` from the blocked report outputs."""
+    out = {}
+    for output, ids in tr.report_knots.items():
+        name = output.rsplit("_", 1)[0]
+        values = report[output]
+        for column, k in enumerate(ids):
+            out.setdefault(name, {})[k] = values[:, column]
+    return out
+
+
+def _contact(scenario, schedule, report, knot, leg):
+    foothold = knot.footholds[leg]
+    segment = schedule.segments[foothold]
+    terrain = scenario.terrain_model
+    curvature = scenario.robot.pad_curvature
+    return PlanContact(leg=leg, point=tuple(report["footholds"][:, foothold]), normal=terrain.normal(segment),
+                       mu=terrain.mu(segment), pad_curvature=None if math.isinf(curvature) else curvature)
+
+
+def _forces(contacts, multipliers, weight):
+    """[N] contact force vectors per box vertex from the cone-edge multipliers (weight-relative)."""
+    out = []
+    for v in range(multipliers.shape[1]):
+        vertex = []
+        for i, c in enumerate(contacts):
+            ccw, cw = Contact(c.point, c.normal, c.mu).edges
+            f = multipliers[2 * i, v] * np.array(ccw) + multipliers[2 * i + 1, v] * np.array(cw)
+            vertex.append(tuple(weight * f))
+        out.append(tuple(vertex))
+    return tuple(out)
+
+
+def _scalar(per_knot, name, k):
+    column = per_knot.get(name, {}).get(k)
+    return None if column is None else float(column[0])
+
+
+def _sliding(per_knot, k):
+    rotation = per_knot.get("delta_theta", {}).get(k)
+    if rotation is None:
+        return None
+    return {"rotation": float(rotation[0]), "footprint": [float(v) for v in per_knot["footprint"][k]]}
+
+
+def _margins(scenario, terrain, knot, k, blocks, report, per_knot):
+    stability, robot = scenario.stability, scenario.robot
+    base = blocks["base"][:, k]
+    pads = report["pads"][:, k].reshape(-1, 2)
+    distance = np.hypot(*(pads - base).T)
+    clearance = terrain.signed_distance(base) - robot.base_clearance
+    if knot.air is not None:
+        clearance = min(clearance, terrain.signed_distance(pads[knot.lifted_leg]) - robot.pad_clearance)
+    kappa = _scalar(per_knot, "kappa_G", k)
+    sides = per_knot.get("sliding_side", {}).get(k)
+    return {
+        "force": float(blocks["sigma"][0, k]),
+        "lambda": float(min(per_knot["lambda"][k]) - stability.lambda_margin) if knot.kind == STANCE else None,
+        "kappa_G": None if kappa is None else -kappa - stability.kappa_margin,
+        "sliding": None if sides is None else float(min(sides)),
+        "reach": float(min(distance.min() - robot.reach[0], robot.reach[1] - distance.max())),
+        "clearance": float(clearance),
+    }

@@ -1,0 +1,292 @@
+"""Reading plan files (``"schema": "climb.plan/1"``, written by `planner.plan.Plan.write`) for `climb verify`
+and `climb replay`, trusting nothing in them.
+
+`read_plan` turns a file into the `planner.plan` dataclasses; `plan_from_dict`
+does the same for already parsed JSON. Every problem is one `PlanFileError`
+naming the file and the field as a path into the JSON document, e.g.
+``plan.json: field 'phases[1].knots[2].com': must be a list of 2 finite numbers, got [1.0, 'x']``.
+The embedded scenario is rebuilt and re-validated as a `planner.scenario.Scenario`
+(`scenario_from_dict`), so a tampered robot or terrain is caught too.
+
+What is checked here is the *shape* of the file (types, finiteness, lengths,
+counts consistent with the robot and the phases); whether the numbers describe
+a sound plan is `planner.verify`'s job.
+"""
+
+import json
+import math
+from pathlib import Path
+
+from models import WrenchBox
+from models.errors import ModelInputError
+
+from .errors import PlanFileError, ScenarioError
+from .plan import MARGINS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
+from .scenario import (CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions, Stability,
+                       TerrainSpec)
+from .textfile import read_user_text
+
+STATUSES = ("optimal", "failed")
+PHASE_KINDS = ("stance", "swing")
+BOX_VERTICES = 4     # WrenchBox.vertices()
+
+
+def _describe(value):
+    text = json.dumps(value, allow_nan=True) if _jsonable(value) else repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _jsonable(value):
+    try:
+        json.dumps(value, allow_nan=True)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+class _Node:
+    """One JSON value at a dotted path; typed accessors raise `PlanFileError` naming file and path."""
+
+    def __init__(self, value, source, path):
+        self.value, self.source, self.path = value, source, path
+
+    def error(self, message, path=None):
+        return PlanFileError(f"{self.source}: field '{path or self.path or '<top level>'}': {message}")
+
+    def _child_path(self, key):
+        if isinstance(key, int):
+            return f"{self.path}[{key}]"
+        return f"{self.path}.{key}" if self.path else key
+
+    # --- containers
+
+    def obj(self):
+        if not isinstance(self.value, dict):
+            raise self.error(f"must be an object, got {_describe(self.value)}")
+        return self
+
+    def __getitem__(self, key):
+        self.obj()
+        if key not in self.value:
+            raise self.error("is missing", self._child_path(key))
+        return _Node(self.value[key], self.source, self._child_path(key))
+
+    def get(self, key):
+        """The child ``key``, or None when it is absent or null."""
+        self.obj()
+        if self.value.get(key) is None:
+            return None
+        return self[key]
+
+    def items(self, length=None, minimum=0):
+        """The list's elements as nodes; exactly ``length`` of them, or at least ``minimum``."""
+        if not isinstance(self.value, list):
+            raise self.error(f"must be a list, got {_describe(self.value)}")
+        if length is not None and len(self.value) != length:
+            raise self.error(f"must have {length} items, got {len(self.value)}")
+        if len(self.value) < minimum:
+            raise self.error(f"must have at least {minimum} item(s), got {len(self.value)}")
+        return [_Node(v, self.source, self._child_path(i)) for i, v in enumerate(self.value)]
+
+    # --- scalars
+
+    def number(self, allow_null=False, minimum=None):
+        """A finite float (JSON ``NaN``/``Infinity`` rejected); ``None`` for null when ``allow_null``."""
+        v = self.value
+        if v is None and allow_null:
+            return None
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            allowed = "a finite number or null" if allow_null else "a finite number"
+            raise self.error(f"must be {allowed}, got {_describe(v)}")
+        if not math.isfinite(v):
+            raise self.error(f"must be a finite number, got {v}")
+        if minimum is not None and v < minimum:
+            raise self.error(f"must be a number >= {minimum:g}, got {v:g}")
+        return float(v)
+
+    def integer(self, lo=None, hi=None, allow_null=False):
+        v = self.value
+        if v is None and allow_null:
+            return None
+        bounds = f" in [{lo}, {hi}]" if lo is not None and hi is not None else f" >= {lo}" if lo is not None else ""
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.error(f"must be an integer{bounds}{' or null' if allow_null else ''}, got {_describe(v)}")
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise self.error(f"must be an integer{bounds}, got {v}")
+        return v
+
+    def boolean(self):
+        if not isinstance(self.value, bool):
+            raise self.error(f"must be true or false, got {_describe(self.value)}")
+        return self.value
+
+    def string(self, choices=None):
+        v = self.value
+        if not isinstance(v, str) or (choices and v not in choices):
+            allowed = f"one of {', '.join(repr(c) for c in choices)}" if choices else "a string"
+            raise self.error(f"must be {allowed}, got {_describe(v)}")
+        return v
+
+    def vector(self, length=2):
+        """A tuple of ``length`` finite floats."""
+        v = self.value
+        if (not isinstance(v, list) or len(v) != length
+                or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v)):
+            raise self.error(f"must be a list of {length} finite numbers, got {_describe(v)}")
+        return tuple(float(x) for x in v)
+
+    def interval(self):
+        lo, hi = self.vector(2)
+        if lo > hi:
+            raise self.error(f"must be [lo, hi] with lo <= hi, got [{lo:g}, {hi:g}]")
+        return lo, hi
+
+
+# --- files ------------------------------------------------------------------------------------------
+
+def read_plan(path):
+    """Read and validate the plan file at ``path``; every problem is one `PlanFileError` naming file and field."""
+    path = Path(path)
+    text = read_user_text(path, PlanFileError, "a plan file (.json)")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise PlanFileError(f"{path}: is not valid JSON ({error.msg} at line {error.lineno}, column {error.colno}); "
+                            f"a truncated file?") from None
+    except RecursionError:
+        raise PlanFileError(f"{path}: is not a plan file (JSON nested too deeply)") from None
+    return plan_from_dict(data, source=path)
+
+
+def plan_from_dict(data, source="<plan>"):
+    """The `Plan` of parsed plan-file JSON ``data``; ``source`` names the file in error messages."""
+    root = _Node(data, source, "")
+    if not isinstance(data, dict):
+        raise root.error(f"a plan file must be a JSON object with \"schema\": {SCHEMA!r}, got {_describe(data)}")
+    schema = root.get("schema")
+    if schema is None or schema.value != SCHEMA:
+        found = None if schema is None else schema.value
+        raise root.error(f"must be {SCHEMA!r} (this climb reads only that plan format), got {_describe(found)}",
+                         "schema")
+    scenario = scenario_from_dict(root["scenario"])
+    legs = scenario.robot.legs
+    status = root["status"].string(STATUSES)
+    cost = root["cost"].number(allow_null=status == "failed")
+    cost_terms = {}
+    for name in root["cost_terms"].obj().value:
+        node = root["cost_terms"][name]
+        cost_terms[name] = {key: node[key].number(allow_null=status == "failed")
+                            for key in ("weight", "value", "weighted")}
+    disturbance = root["disturbance"]
+    disturbance = {"p": list(disturbance["p"].interval()), "q": list(disturbance["q"].interval())}
+    solver = root["solver"]
+    solver_info = {"return_status": solver["return_status"].string(),
+                   "iterations": solver["iterations"].integer(lo=0),
+                   "solve_time_s": solver["solve_time_s"].number(allow_null=True),
+                   "build_time_s": solver["build_time_s"].number(allow_null=True)}
+    phases_node = root["phases"]
+    phase_nodes = phases_node.items(minimum=1)
+    swings = sum(1 for node in phase_nodes if node["kind"].string(PHASE_KINDS) == "swing")
+    footholds = _footholds(root["footholds"], scenario, legs + swings)
+    phases = tuple(_phase(node, legs) for node in phase_nodes)
+    diagnosis = root.get("diagnosis")
+    return Plan(status=status, cost=math.nan if cost is None else cost, cost_terms=cost_terms,
+                disturbance=disturbance, solver=solver_info, scenario=data["scenario"], footholds=footholds,
+                phases=phases, diagnosis=None if diagnosis is None else diagnosis.obj().value)
+
+
+def _footholds(node, scenario, count):
+    out = []
+    segments = scenario.terrain.segment_count
+    for item in node.items(length=count):
+        out.append({"segment": item["segment"].integer(0, segments - 1), "s": item["s"].number(),
+                    "point": item["point"].vector(2)})
+    return tuple(out)
+
+
+def _phase(node, legs):
+    kind = node["kind"].string(PHASE_KINDS)
+    if kind == "swing":
+        swing_leg = node["swing_leg"].integer(0, legs - 1)
+    else:
+        swing_leg = node["swing_leg"].integer(allow_null=True)
+        if swing_leg is not None:
+            raise node["swing_leg"].error(f"must be null in a stance phase, got {swing_leg}")
+    loaded = legs if kind == "stance" else legs - 1
+    knots = tuple(_knot(k, legs, loaded) for k in node["knots"].items(minimum=1))
+    return PlanPhase(kind, swing_leg, knots)
+
+
+def _knot(node, legs, loaded):
+    contacts = tuple(_contact(c, legs) for c in node["contacts"].items(length=loaded))
+    forces = []
+    for vertex in node["forces"].items(length=BOX_VERTICES):
+        forces.append(tuple(f.vector(2) for f in vertex.items(length=loaded)))
+    margins_node = node["margins"].obj()
+    margins = {}
+    for name in MARGINS:
+        margins[name] = margins_node[name].number(allow_null=True)
+    sliding = node.get("predicted_sliding")
+    predicted = None
+    if sliding is not None:
+        predicted = {"rotation": sliding["rotation"].number(),
+                     "footprint": [f.number() for f in sliding["footprint"].items(length=legs - 1)]}
+    return PlanKnot(
+        com=node["com"].vector(2), base=node["base"].vector(2),
+        pads=tuple(p.vector(2) for p in node["pads"].items(length=legs)),
+        liftoff=node["liftoff"].boolean(), touchdown=node["touchdown"].boolean(), contacts=contacts,
+        forces=tuple(forces), lambdas=tuple(v.number() for v in node["lambdas"].items(length=loaded)),
+        margins=margins, kappa_G=node["kappa_G"].number(allow_null=True), predicted_sliding=predicted)
+
+
+def _contact(node, legs):
+    curvature = node["pad_curvature"].number(allow_null=True, minimum=0.0)
+    return PlanContact(leg=node["leg"].integer(0, legs - 1), point=node["point"].vector(2),
+                       normal=node["normal"].vector(2), mu=node["mu"].number(minimum=0.0), pad_curvature=curvature)
+
+
+# --- the embedded scenario --------------------------------------------------------------------------
+
+def scenario_from_dict(node_or_data, source="<plan>"):
+    """Rebuild the validated `Scenario` embedded in a plan (``Scenario.to_dict`` inverted).
+
+    Accepts a raw dict (e.g. ``plan.scenario``) or a node of `plan_from_dict`.
+    """
+    node = node_or_data if isinstance(node_or_data, _Node) else _Node(node_or_data, source, "scenario")
+    node.obj()
+    try:
+        terrain_node = node["terrain"]
+        vertices = tuple(v.vector(2) for v in terrain_node["vertices"].items(minimum=2))
+        terrain = TerrainSpec(vertices=vertices, mu=tuple(m.number(minimum=0.0)
+                                                          for m in terrain_node["mu"].items(minimum=1)))
+        r = node["robot"]
+        robot = Robot(base_mass=r["base_mass"].number(), pad_mass=r["pad_mass"].number(),
+                      pad_radius=r["pad_radius"].number(), reach=r["reach"].vector(2),
+                      base_clearance=r["base_clearance"].number(), pad_clearance=r["pad_clearance"].number(),
+                      foothold_margin=r["foothold_margin"].number(), legs=r["legs"].integer())
+        start = tuple(Foothold(segment=f["segment"].integer(0, terrain.segment_count - 1), s=f["s"].number())
+                      for f in node["start"].items(minimum=1))
+        g = node["gait"]
+        targets = g.get("targets")
+        gait = Gait(swings=g["swings"].integer(lo=1), order=tuple(o.integer() for o in g["order"].items(minimum=1)),
+                    targets=None if targets is None else tuple(t.integer() for t in targets.items()))
+        d = node["disturbance"]
+        disturbance = WrenchBox(p=d["p"].interval(), q=d["q"].interval())
+        s = node["stability"]
+        stability = Stability(sliding_tolerance=s["sliding_tolerance"].number(),
+                              lambda_margin=s["lambda_margin"].number(), kappa_margin=s["kappa_margin"].number())
+        k = node["knots"]
+        knots = Knots(stance=k["stance"].integer(lo=2), swing=k["swing"].integer(lo=2))
+        c = node["cost"]
+        cost = CostWeights(**{name: c[name].number() for name in ("robustness", "sliding", "smoothness")})
+        sv = node["solver"]
+        solver = SolverOptions(max_iter=sv["max_iter"].integer(lo=1), tol=sv["tol"].number())
+        return Scenario(name=node["name"].string(), description=node["description"].string(),
+                        gravity=node["gravity"].number(), terrain=terrain, robot=robot, start=start, gait=gait,
+                        disturbance=disturbance, stability=stability, knots=knots, cost=cost, solver=solver)
+    except ScenarioError as error:      # a FieldError of the scenario dataclasses: "key 'robot.reach': ..."
+        key = getattr(error, "key", None)
+        detail = getattr(error, "detail", str(error))
+        raise node.error(detail, f"{node.path}.{key}" if key else node.path) from None
+    except ModelInputError as error:
+        raise node.error(str(error)) from None

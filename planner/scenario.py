@@ -1,0 +1,461 @@
+"""Scenario files: the validated, frozen description of one climbing problem (scenarios/README.md).
+
+A `Scenario` is plain data: terrain, robot, start footholds, gait, disturbance
+box, stability margins, knots, cost weights and solver options. It never
+touches CasADi; `planner.transcription` turns it into an NLP.
+
+Every dataclass checks itself on construction and raises `ScenarioError` with
+the dotted key of the offending field; `load_scenario` adds the file name, so a
+bad file always ends in one line such as
+``scenarios/x.toml: key 'robot.reach': must be [lo, hi] with 0 < lo < hi, got [1, 0.5]``.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from models import Terrain, WrenchBox
+from models.errors import ModelInputError
+from models.stability import equilibrium_region
+
+from .errors import ScenarioError
+from .tomlio import load_document
+
+LEGS = 3  # the 3-2-3 gait of Rimon et al. Sec. VI-C is for a three-legged robot
+
+
+class FieldError(ScenarioError):
+    """A field of a scenario dataclass is invalid; `load_scenario` prefixes the file name."""
+
+    def __init__(self, key, message):
+        super().__init__(f"key '{key}': {message}")
+        self.key, self.detail = key, message
+
+
+def _require(condition, key, message):
+    if not condition:
+        raise FieldError(key, message)
+
+
+@dataclass(frozen=True)
+class TerrainSpec:
+    """Piecewise-linear terrain, walked left to right (the body lives on the left of the walk)."""
+
+    vertices: tuple   # [m] ((x, y), ...), at least two
+    mu: tuple         # [-] friction coefficient per segment, >= 0
+
+    def __post_init__(self):
+        _require(len(self.vertices) >= 2, "terrain.vertices", "needs at least 2 points")
+        _require(len(self.mu) == len(self.vertices) - 1, "terrain.mu",
+                 f"needs one value per segment ({len(self.vertices) - 1}), got {len(self.mu)}")
+        try:
+            self.build()
+        except ModelInputError as error:
+            raise FieldError("terrain", str(error)) from None
+
+    def build(self):
+        """The `models.Terrain` of this spec."""
+        return Terrain(self.vertices, self.mu)
+
+    @property
+    def segment_count(self):
+        return len(self.vertices) - 1
+
+
+@dataclass(frozen=True)
+class Robot:
+    """The three-legged mechanism of Sec. VI-C: a base and three pads on massless legs."""
+
+    base_mass: float          # [kg] > 0
+    pad_mass: float           # [kg] >= 0, each pad
+    pad_radius: float         # [m] >= 0, radius of the pads' circular contact surface; 0 = point pad
+    reach: tuple              # [m] (lo, hi): every pad stays in this annulus around the base
+    base_clearance: float     # [m] >= 0, base height above the terrain (normal distance)
+    pad_clearance: float      # [m] >= 0, swinging pad above the terrain
+    foothold_margin: float    # [m] >= 0, footholds stay this far from their segment's ends
+    legs: int = LEGS          # must be 3
+
+    def __post_init__(self):
+        _require(self.legs == LEGS, "robot.legs", f"must be {LEGS} (the 3-2-3 gait), got {self.legs}")
+        _require(self.base_mass > 0, "robot.base_mass", f"must be > 0 kg, got {self.base_mass:g}")
+        _require(self.pad_mass >= 0, "robot.pad_mass", f"must be >= 0 kg, got {self.pad_mass:g}")
+        _require(self.pad_radius >= 0, "robot.pad_radius", f"must be >= 0 m, got {self.pad_radius:g}")
+        lo, hi = self.reach
+        _require(0 <= lo < hi, "robot.reach", f"must be [lo, hi] with 0 <= lo < hi, got [{lo:g}, {hi:g}]")
+        for name in ("base_clearance", "pad_clearance", "foothold_margin"):
+            value = getattr(self, name)
+            _require(value >= 0, f"robot.{name}", f"must be >= 0 m, got {value:g}")
+
+    @property
+    def total_mass(self):
+        """[kg] base plus all pads (legs are massless)."""
+        return self.base_mass + self.legs * self.pad_mass
+
+    @property
+    def pad_curvature(self):
+        """[1/m] kappa_B of every pad; math.inf for a point pad."""
+        return math.inf if self.pad_radius == 0 else 1.0 / self.pad_radius
+
+
+@dataclass(frozen=True)
+class Foothold:
+    """A pad resting on terrain segment ``segment`` at arc parameter ``s`` [m] from its first vertex."""
+
+    segment: int
+    s: float
+
+
+@dataclass(frozen=True)
+class Gait:
+    """The swings of the 3-2-3 gait: which leg moves, and onto which segment."""
+
+    swings: int               # number of swings (two-legged phases), >= 1
+    order: tuple              # legs to swing, cycled: swing j moves leg order[j % len(order)]
+    targets: tuple | None = None   # target segment per swing; None: the segment after the front-most foothold
+
+    def __post_init__(self):
+        _require(self.swings >= 1, "gait.swings", f"must be an integer >= 1, got {self.swings}")
+        _require(len(self.order) >= 1 and all(0 <= leg < LEGS for leg in self.order), "gait.order",
+                 f"must be a non-empty list of leg indices in [0, {LEGS - 1}], got {list(self.order)}")
+        if self.targets is not None:
+            _require(len(self.targets) >= self.swings, "gait.targets",
+                     f"needs a target segment for each of the {self.swings} swings, got {len(self.targets)} "
+                     f"(or omit it to step onto the segment after the front-most foothold)")
+
+    def leg(self, swing):
+        """The leg that moves in swing ``swing`` (0-based)."""
+        return self.order[swing % len(self.order)]
+
+
+@dataclass(frozen=True)
+class Stability:
+    """Margins of the SMT conditions and the bounded-sliding tolerance (Rimon et al. Sec. V-VI)."""
+
+    sliding_tolerance: float  # [m] > 0, allowed footprint displacement when a leg lifts (Lemma 6.2)
+    lambda_margin: float      # [-] >= 0, three-leg frictionless multipliers >= this (weight-relative)
+    kappa_margin: float       # [m] >= 0, kappa_G <= -kappa_margin at liftoff (eq. 20)
+
+    def __post_init__(self):
+        _require(self.sliding_tolerance > 0, "stability.sliding_tolerance",
+                 f"must be > 0 m, got {self.sliding_tolerance:g}")
+        _require(self.lambda_margin >= 0, "stability.lambda_margin", f"must be >= 0, got {self.lambda_margin:g}")
+        _require(self.kappa_margin >= 0, "stability.kappa_margin", f"must be >= 0 m, got {self.kappa_margin:g}")
+
+
+@dataclass(frozen=True)
+class Knots:
+    """Knots per phase: configurations where every constraint of the phase is enforced."""
+
+    stance: int               # >= 2, knots of a three-legged phase (the last one before liftoff)
+    swing: int                # >= 2, knots of a swing phase: the liftoff knot, then the pad in the air
+
+    def __post_init__(self):
+        _require(self.stance >= 2, "knots.stance", f"must be an integer >= 2, got {self.stance}")
+        _require(self.swing >= 2, "knots.swing", f"must be an integer >= 2, got {self.swing}")
+
+
+@dataclass(frozen=True)
+class CostWeights:
+    """Weights of the named cost terms (planner/cost.py documents each term)."""
+
+    robustness: float = 1.0   # [1] on minus the mean force margin
+    sliding: float = 1.0      # [1/rad^2] on the predicted rotation while a leg swings
+    smoothness: float = 1.0   # [1/m^2] on knot-to-knot motion of the base and the swinging pad
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            _require(value >= 0, f"cost.{f.name}", f"must be >= 0, got {value:g}")
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Ipopt options exposed to scenarios."""
+
+    max_iter: int = 500       # Ipopt iteration limit
+    tol: float = 1e-8         # Ipopt convergence tolerance
+
+    def __post_init__(self):
+        _require(self.max_iter >= 1, "solver.max_iter", f"must be an integer >= 1, got {self.max_iter}")
+        _require(self.tol > 0, "solver.tol", f"must be > 0, got {self.tol:g}")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One validated climbing problem."""
+
+    name: str
+    terrain: TerrainSpec
+    robot: Robot
+    start: tuple              # one `Foothold` per leg
+    gait: Gait
+    disturbance: WrenchBox    # weight-relative box: p = f_x / (M g), q = tau / (M g) [m]
+    stability: Stability
+    knots: Knots
+    cost: CostWeights = field(default_factory=CostWeights)
+    solver: SolverOptions = field(default_factory=SolverOptions)
+    gravity: float = 9.81     # [m/s^2] > 0
+    description: str = ""
+
+    def __post_init__(self):
+        _require(self.gravity > 0, "gravity", f"must be > 0 m/s^2, got {self.gravity:g}")
+        _require(len(self.start) == self.robot.legs, "start.footholds",
+                 f"needs one foothold per leg ({self.robot.legs}), got {len(self.start)}")
+        for leg, foothold in enumerate(self.start):
+            self._check_foothold(foothold, f"start.footholds[{leg}]")
+        self._check_start_stance()
+        self.swing_targets()  # validates the gait against the terrain
+
+    def _check_foothold(self, foothold, key):
+        count = self.terrain.segment_count
+        _require(0 <= foothold.segment < count, f"{key}.segment",
+                 f"must be a segment index in [0, {count - 1}], got {foothold.segment}")
+        length = self.terrain_model.length(foothold.segment)
+        margin = self.robot.foothold_margin
+        _require(margin <= foothold.s <= length - margin, f"{key}.s",
+                 f"must lie on segment {foothold.segment} at least robot.foothold_margin = {margin:g} m "
+                 f"from its ends, in [{margin:g}, {length - margin:g}] m, got {foothold.s:g}")
+
+    def _check_start_stance(self):
+        """The robot must be able to stand on its start footholds: normals spanning the vertical, pads in reach."""
+        terrain = self.terrain_model
+        contacts = [terrain.contact(f.segment, f.s, self.robot.pad_radius) for f in self.start]
+        _require(not equilibrium_region(contacts).is_empty, "start.footholds",
+                 f"the normals of segments {[f.segment for f in self.start]} do not positively span the vertical, "
+                 f"so no equilibrium exists on them (Rimon et al. Prop. 5.1); use segments leaning both ways")
+        radius = _enclosing_radius([c.point for c in contacts])
+        _require(radius <= self.robot.reach[1], "start.footholds",
+                 f"no base position is within robot.reach[1] = {self.robot.reach[1]:g} m of all three pads "
+                 f"(their smallest enclosing circle has radius {radius:.3g} m); move the footholds closer")
+
+    @cached_property
+    def terrain_model(self):
+        """The `models.Terrain` built from `terrain`."""
+        return self.terrain.build()
+
+    def swing_targets(self):
+        """``[(leg, target_segment), ...]`` for every swing, checked against the terrain."""
+        count = self.terrain.segment_count
+        segments = [f.segment for f in self.start]
+        result = []
+        for swing in range(self.gait.swings):
+            leg = self.gait.leg(swing)
+            if self.gait.targets is not None:
+                target, key = self.gait.targets[swing], f"gait.targets[{swing}]"
+                _require(0 <= target < count, key, f"must be a segment index in [0, {count - 1}], got {target}")
+            else:
+                target = max(segments) + 1
+                _require(target < count, "gait.swings",
+                         f"swing {swing} would step onto segment {target}, but the terrain has only {count} "
+                         f"segments; lengthen the terrain or lower gait.swings to {swing}")
+            length = self.terrain_model.length(target)
+            _require(length > 2 * self.robot.foothold_margin, f"gait.targets[{swing}]" if self.gait.targets
+                     else "robot.foothold_margin",
+                     f"segment {target} ({length:g} m) is too short for a foothold "
+                     f"robot.foothold_margin = {self.robot.foothold_margin:g} m from both ends")
+            segments[leg] = target
+            result.append((leg, target))
+        return result
+
+    def with_swings(self, swings):
+        """A copy with ``swings`` swings (``climb plan --steps``), validated like the original."""
+        return dataclasses.replace(self, gait=dataclasses.replace(self.gait, swings=swings))
+
+    def to_dict(self):
+        """The scenario as plain JSON-ready data (embedded in plan files)."""
+        data = dataclasses.asdict(self)
+        data["disturbance"] = {"p": list(self.disturbance.p), "q": list(self.disturbance.q)}
+        return _jsonable(data)
+
+
+def _enclosing_radius(points):
+    """[m] radius of the smallest circle containing three points (half the longest side if obtuse)."""
+    a, b, c = (np.asarray(p, dtype=float) for p in points)
+    sides = sorted([np.linalg.norm(b - c), np.linalg.norm(c - a), np.linalg.norm(a - b)])
+    if sides[2] ** 2 >= sides[0] ** 2 + sides[1] ** 2:          # right or obtuse: the longest side is a diameter
+        return sides[2] / 2
+    area = abs(np.cross(np.append(b - a, 0), np.append(c - a, 0))[2]) / 2
+    return sides[0] * sides[1] * sides[2] / (4 * area)         # circumradius
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+# --- reading files ------------------------------------------------------------------------------
+
+def load_scenario(path, swings=None):
+    """Read and validate the scenario file at ``path``; every problem is one `ScenarioError` naming file and key.
+
+    ``swings`` overrides ``gait.swings`` (``climb plan --steps``) and is validated with the file.
+    """
+    root = load_document(path)
+    try:
+        scenario = _scenario(root, Path(path))
+        if swings is not None:
+            scenario = scenario.with_swings(swings)
+    except FieldError as error:
+        suffix = f" (with --steps {swings})" if swings is not None else ""
+        raise ScenarioError(f"{root.path}: {error}{suffix}") from None
+    return scenario
+
+
+def _scenario(root, path):
+    name = root.string("name", default=path.stem)
+    description = root.string("description", default="")
+    gravity = root.number("gravity", positive=True, default=9.81)
+    terrain = _terrain(root.table("terrain"))
+    robot = _robot(root.table("robot"))
+    start = _start(root.table("start"))
+    gait = _gait(root.table("gait"))
+    disturbance = _disturbance(root.table("disturbance", default=None))
+    stability = _stability(root.table("stability"))
+    knots = _knots(root.table("knots"))
+    cost = _cost(root.table("cost", default=None))
+    solver = _solver(root.table("solver", default=None))
+    root.finish()
+    return Scenario(name=name, description=description, gravity=gravity, terrain=terrain, robot=robot,
+                    start=start, gait=gait, disturbance=disturbance, stability=stability, knots=knots,
+                    cost=cost, solver=solver)
+
+
+def _terrain(table):
+    if table.has("vertices") == table.has("segments"):
+        raise table.error("segments", "give exactly one of 'vertices' ([[x, y], ...] in m) or "
+                                      "'segments' ([[length m, angle deg], ...])")
+    repeat = table.integer("repeat", minimum=1, default=1)
+    if table.has("vertices"):
+        for key in ("start", "repeat"):
+            if table.has(key):
+                raise table.error(key, "only applies with 'segments', not 'vertices'")
+        vertices = _pairs(table, "vertices", "[x, y] points in m")
+        per_pattern = len(vertices) - 1
+    else:
+        pieces = _pairs(table, "segments", "[length m, angle deg] pairs")
+        for i, (length, angle) in enumerate(pieces):
+            if length <= 0:
+                raise table.error(f"segments[{i}]", f"length must be > 0 m, got {length:g}")
+            if not -90 < angle < 90:
+                raise table.error(f"segments[{i}]", f"angle must be in (-90, 90) deg "
+                                                    f"(terrain is walked left to right), got {angle:g}")
+        x, y = table.vector("start", default=(0.0, 0.0))
+        vertices = [(x, y)]
+        for length, angle in pieces * repeat:
+            x, y = x + length * math.cos(math.radians(angle)), y + length * math.sin(math.radians(angle))
+            vertices.append((x, y))
+        per_pattern = len(pieces)
+    count = len(vertices) - 1
+    if isinstance(table.raw("mu"), list):
+        mu = table.numbers("mu", minimum=0.0)
+        if len(mu) == per_pattern:
+            mu = mu * repeat
+        if len(mu) != count:
+            raise table.error("mu", f"needs a single number or one value per segment ({per_pattern}), got {len(mu)}")
+    else:
+        mu = [table.number("mu", minimum=0.0)] * count
+    table.finish()
+    return TerrainSpec(vertices=tuple(vertices), mu=tuple(mu))
+
+
+def _pairs(table, key, what):
+    raw = table.raw(key)
+    if not isinstance(raw, list) or not raw:
+        raise table.error(key, f"must be a non-empty list of {what}")
+    for index, item in enumerate(raw):
+        if (not isinstance(item, list) or len(item) != 2 or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in item)):
+            raise table.error(f"{key}[{index}]", f"must be a pair of finite numbers, got {item!r}")
+    return [(float(a), float(b)) for a, b in raw]
+
+
+def _robot(table):
+    robot = Robot(
+        legs=table.integer("legs", default=LEGS),
+        base_mass=table.number("base_mass", positive=True),
+        pad_mass=table.number("pad_mass", minimum=0.0),
+        pad_radius=table.number("pad_radius", minimum=0.0),
+        reach=table.interval("reach"),
+        base_clearance=table.number("base_clearance", minimum=0.0),
+        pad_clearance=table.number("pad_clearance", minimum=0.0),
+        foothold_margin=table.number("foothold_margin", minimum=0.0, default=0.05),
+    )
+    table.finish()
+    return robot
+
+
+def _start(table):
+    footholds = []
+    for item in table.tables("footholds"):
+        footholds.append(Foothold(segment=item.integer("segment", minimum=0), s=item.number("s")))
+        item.finish()
+    table.finish()
+    return tuple(footholds)
+
+
+def _gait(table):
+    swings = table.integer("swings", minimum=1)
+    order = tuple(_integers(table, "order", default=(0, 1, 2)))
+    targets = _integers(table, "targets", default=None)
+    table.finish()
+    return Gait(swings=swings, order=order, targets=None if targets is None else tuple(targets))
+
+
+def _integers(table, key, default):
+    value = table.raw(key)
+    if value is None:
+        return default
+    if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
+        raise table.error(key, f"must be a list of integers, got {value!r}")
+    return value
+
+
+def _disturbance(table):
+    if table is None:
+        return WrenchBox()
+    box = WrenchBox(p=table.interval("p", default=(0.0, 0.0)), q=table.interval("q", default=(0.0, 0.0)))
+    table.finish()
+    return box
+
+
+def _stability(table):
+    stability = Stability(
+        sliding_tolerance=table.number("sliding_tolerance", positive=True),
+        lambda_margin=table.number("lambda_margin", minimum=0.0, default=0.02),
+        kappa_margin=table.number("kappa_margin", minimum=0.0, default=0.05),
+    )
+    table.finish()
+    return stability
+
+
+def _knots(table):
+    knots = Knots(stance=table.integer("stance", minimum=2), swing=table.integer("swing", minimum=2))
+    table.finish()
+    return knots
+
+
+def _cost(table):
+    if table is None:
+        return CostWeights()
+    defaults = CostWeights()
+    cost = CostWeights(**{f.name: table.number(f.name, minimum=0.0, default=getattr(defaults, f.name))
+                          for f in dataclasses.fields(CostWeights)})
+    table.finish()
+    return cost
+
+
+def _solver(table):
+    if table is None:
+        return SolverOptions()
+    defaults = SolverOptions()
+    solver = SolverOptions(max_iter=table.integer("max_iter", minimum=1, default=defaults.max_iter),
+                           tol=table.number("tol", positive=True, default=defaults.tol))
+    table.finish()
+    return solver

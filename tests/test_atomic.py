@@ -1,0 +1,120 @@
+"""Outputs are written atomically: a failure at any point of a write leaves the previous file intact and no
+temporary file behind (planner.atomic.write_atomically, used by Plan.write and climb plan)."""
+
+import json
+import os
+import stat
+from pathlib import Path
+
+import pytest
+
+from planner import atomic, cli
+from planner.atomic import write_atomically
+from planning import solved
+
+ROOT = Path(__file__).resolve().parent.parent
+GOOD = "previous good plan\n"
+
+
+@pytest.fixture
+def target(tmp_path):
+    path = tmp_path / "plan.json"
+    path.write_text(GOOD)
+    return path
+
+
+def leftovers(directory):
+    return sorted(p.name for p in directory.iterdir() if p.name != "plan.json")
+
+
+def test_writes_and_replaces(target):
+    write_atomically(target, "new\n")
+    assert target.read_text() == "new\n" and leftovers(target.parent) == []
+    write_atomically(target, b"\x00bytes")
+    assert target.read_bytes() == b"\x00bytes"
+
+
+@pytest.mark.parametrize("where", ["write", "fsync", "replace"])
+@pytest.mark.parametrize("error", [OSError("disk full"), KeyboardInterrupt()])
+def test_failure_mid_write_keeps_the_previous_file(target, monkeypatch, where, error):
+    def fail(*args, **kwargs):
+        raise error
+    if where == "write":
+        data = "x" * 10_000
+        real_fdopen = os.fdopen
+
+        def fdopen(*args, **kwargs):
+            handle = real_fdopen(*args, **kwargs)
+            real_write = handle.write
+
+            def write(text):
+                real_write(text[:100])       # half a file reaches the disk, then the write fails
+                raise error
+            handle.write = write
+            return handle
+        monkeypatch.setattr(atomic.os, "fdopen", fdopen)
+    else:
+        data = "new\n"
+        monkeypatch.setattr(atomic.os, where, fail)
+    with pytest.raises(type(error)):
+        write_atomically(target, data)
+    assert target.read_text() == GOOD
+    assert leftovers(target.parent) == []
+
+
+def test_failure_on_a_new_path_leaves_nothing(tmp_path, monkeypatch):
+    monkeypatch.setattr(atomic.os, "replace", lambda *a: (_ for _ in ()).throw(OSError("boom")))
+    with pytest.raises(OSError):
+        write_atomically(tmp_path / "sub" / "plan.json", "data")
+    assert list((tmp_path / "sub").iterdir()) == []
+
+
+def test_plan_write_failing_serialization_keeps_the_previous_plan(target, monkeypatch):
+    plan = solved("zigzag_30")[1]
+    import planner.plan as plan_module
+
+    def broken(*args, **kwargs):
+        raise TypeError("Object of type SX is not JSON serializable")
+    monkeypatch.setattr(plan_module.json, "dumps", broken)
+    with pytest.raises(TypeError):
+        plan.write(target)
+    assert target.read_text() == GOOD and leftovers(target.parent) == []
+
+
+def test_plan_write_interrupted_at_rename_keeps_the_previous_plan(target, monkeypatch):
+    plan = solved("zigzag_30")[1]
+    monkeypatch.setattr(atomic.os, "replace", lambda *a: (_ for _ in ()).throw(KeyboardInterrupt()))
+    with pytest.raises(KeyboardInterrupt):
+        plan.write(target)
+    assert target.read_text() == GOOD and leftovers(target.parent) == []
+
+
+def test_interrupted_climb_plan_keeps_the_previous_plan(target, monkeypatch, capsys):
+    from planner.commands import plan as plan_command
+
+    def interrupted(scenario, listener=None):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(plan_command, "solve", interrupted)
+    assert cli.main(["plan", str(ROOT / "scenarios" / "zigzag_30.toml"), "-o", str(target)]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert target.read_text() == GOOD and leftovers(target.parent) == []
+
+
+def test_failed_climb_plan_keeps_the_previous_plan(target, capsys):
+    assert cli.main(["plan", str(ROOT / "scenarios" / "icy_infeasible.toml"), "-o", str(target)]) == 3
+    capsys.readouterr()
+    assert target.read_text() == GOOD and leftovers(target.parent) == []
+
+
+def test_a_written_plan_is_complete_json(tmp_path):
+    path = tmp_path / "plan.json"
+    solved("zigzag_30")[1].write(path)
+    assert json.loads(path.read_text())["schema"] == "climb.plan/1"
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    umask = os.umask(0o022)
+    os.umask(umask)
+    path = tmp_path / "plan.json"
+    write_atomically(path, "x")
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask

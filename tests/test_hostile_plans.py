@@ -1,0 +1,209 @@
+"""Hostile plan files: a seeded mutation corpus of a real plan's JSON.
+
+Wrong schema, missing fields, tampered numbers (NaN, infinities, strings, null,
+wrong lengths), broken files: `climb verify` (and `climb replay`, once it
+exists) ends with exit 2 and one line naming the file and the field; never a
+traceback.
+"""
+
+import copy
+import importlib.util
+import json
+import math
+import random
+import re
+
+import pytest
+
+from planner import cli
+from planner.commands import verify as verify_command
+from planner.errors import PlanFileError
+from planner.plan_reader import read_plan
+from planning import solved
+
+SEED = 1234
+COUNT = 150
+
+# Fields whose value is free-form or optional: a mutation there may be valid.
+FREE = re.compile(r"^(diagnosis|scenario\.(name|description)|solver\.return_status)(\.|\[|$)")
+OPTIONAL = re.compile(r"(^diagnosis$|^scenario\.gait\.targets$|\.predicted_sliding$)")
+NULLABLE = re.compile(r"(\.margins\.\w+|\.kappa_G|\.pad_curvature|solve_time_s|build_time_s|\.predicted_sliding"
+                      r"|^scenario\.gait\.targets|^diagnosis)$")
+
+
+@pytest.fixture(autouse=True)
+def wired(monkeypatch):
+    if verify_command not in cli.COMMANDS:
+        monkeypatch.setattr(cli, "COMMANDS", cli.COMMANDS + (verify_command,))
+
+
+@pytest.fixture(scope="module")
+def good():
+    return solved("zigzag_30")[1].to_dict()
+
+
+def _paths(data, prefix=""):
+    items = data.items() if isinstance(data, dict) else enumerate(data)
+    for key, value in items:
+        path = f"{prefix}[{key}]" if isinstance(key, int) else (f"{prefix}.{key}" if prefix else key)
+        yield path, value
+        if isinstance(value, (dict, list)):
+            yield from _paths(value, path)
+
+
+def _locate(root, path):
+    parent, key = None, None
+    node = root
+    for part in re.findall(r"[^.\[\]]+|\[\d+\]", path):
+        key = int(part[1:-1]) if part.startswith("[") else part
+        parent, node = node, node[key]
+    return parent, key
+
+
+def _corpus(good):
+    """(name, mutated data, path the message must name or be an ancestor of) triples, seeded."""
+    rng = random.Random(SEED)
+    paths = [(p, v) for p, v in _paths(good) if not FREE.search(p) and p != "schema"]
+    numbers = [(p, v) for p, v in paths if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    vectors = [(p, v) for p, v in paths if isinstance(v, list) and len(v) == 2
+               and all(isinstance(x, float) for x in v)]
+    keys = [(p, v) for p, v in paths if re.search(r"\.\w+$|^\w+$", p) and not OPTIONAL.search(p)]
+    out = []
+    while len(out) < COUNT:
+        kind = rng.choice(("nan", "inf", "string", "bool", "null", "long", "short", "delete", "object"))
+        data = copy.deepcopy(good)
+        if kind in ("long", "short"):
+            path, value = rng.choice(vectors)
+            new = value + [1.0] if kind == "long" else value[:1]
+        elif kind == "delete":
+            path, _ = rng.choice(keys)
+            parent, key = _locate(data, path)
+            del parent[key]
+            out.append((f"delete {path}", data, path))
+            continue
+        else:
+            path, value = rng.choice(numbers)
+            if kind == "null" and NULLABLE.search(path):
+                continue
+            new = {"nan": math.nan, "inf": rng.choice((math.inf, -math.inf)), "string": "1.0", "bool": True,
+                   "null": None, "object": {"value": 1.0}}[kind]
+        parent, key = _locate(data, path)
+        parent[key] = new
+        out.append((f"{kind} at {path}", data, path))
+    return out
+
+
+def _named_field(message):
+    found = re.search(r"field '([^']+)'", message)
+    return found.group(1) if found else None
+
+
+def _is_ancestor(ancestor, path):
+    return path == ancestor or path.startswith(ancestor + ".") or path.startswith(ancestor + "[")
+
+
+def test_corpus_rejects_every_mutant_with_exit_2_naming_the_field(good, tmp_path, capsys):
+    path = tmp_path / "mutant.json"
+    failures = []
+    for name, data, mutated in _corpus(good):
+        path.write_text(json.dumps(data, allow_nan=True))
+        code = cli.main(["verify", str(path)])
+        captured = capsys.readouterr()
+        line = captured.err.strip()
+        named = _named_field(line)
+        ok = (code == 2 and captured.out == "" and "\n" not in line and "Traceback" not in line
+              and line.startswith(f"climb: {path}: field '") and named is not None
+              and (_is_ancestor(named, mutated) or _is_ancestor(mutated, named)))
+        if not ok:
+            failures.append(f"{name}: exit {code}: {line or captured.out[:200]}")
+    assert not failures, "\n".join(failures[:20])
+
+
+def test_corpus_covers_every_kind(good):
+    names = " ".join(name for name, _, _ in _corpus(good))
+    for kind in ("nan", "inf", "string", "bool", "null", "long", "short", "delete", "object"):
+        assert f"{kind} " in names
+
+
+@pytest.mark.parametrize("content, message", [
+    (None, "no such file"),
+    ("", "is empty"),
+    ("{\"schema\": \"climb.plan/1\", \"status\": ", "is not valid JSON .*a truncated file"),
+    (b"\x89PNG\r\n\x1a\n\x00\xff\xfe", "is not UTF-8"),
+    ("[1, 2, 3]", "field '<top level>': a plan file must be a JSON object"),
+    ("{\"status\": \"optimal\"}", "field 'schema': must be 'climb.plan/1'"),
+    ("{\"schema\": \"climb.plan/0\"}", "field 'schema': must be 'climb.plan/1' .*got \"climb.plan/0\""),
+    ("{\"schema\": \"climb.plan/1\"}", "field 'scenario': is missing"),
+    ("[" * 100000, r"(is not a plan file \(JSON nested too deeply\)|is not valid JSON)"),
+])
+def test_broken_files(tmp_path, capsys, content, message):
+    path = tmp_path / "plan.json"
+    if content is not None:
+        path.write_bytes(content if isinstance(content, bytes) else content.encode())
+    assert cli.main(["verify", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert re.match(f"climb: {re.escape(str(path))}: {message}", err), err
+    assert "\n" not in err
+
+
+def test_directory(tmp_path, capsys):
+    assert cli.main(["verify", str(tmp_path)]) == 2
+    assert capsys.readouterr().err.strip() == f"climb: {tmp_path}: is a directory, expected a plan file (.json)"
+
+
+@pytest.mark.parametrize("edit, field, message", [
+    (lambda d: d.update(schema="climb.plan/2"), "schema", "must be 'climb.plan/1'"),
+    (lambda d: d["phases"][1]["knots"][2].update(com=[1.0, "x"]), "phases[1].knots[2].com",
+     r"must be a list of 2 finite numbers, got \[1.0, \"x\"\]"),
+    (lambda d: d["phases"][0]["knots"][0].pop("base"), "phases[0].knots[0].base", "is missing"),
+    (lambda d: d["phases"][0]["knots"][0]["pads"].pop(), "phases[0].knots[0].pads", "must have 3 items, got 2"),
+    (lambda d: d["phases"][2]["knots"][0]["lambdas"].append(0.5), "phases[2].knots[0].lambdas",
+     "must have 3 items, got 4"),
+    (lambda d: d["phases"][1].update(kind="hop"), "phases[1].kind", "must be one of 'stance', 'swing'"),
+    (lambda d: d["phases"][1].update(swing_leg=7), "phases[1].swing_leg", r"must be an integer in \[0, 2\]"),
+    (lambda d: d["footholds"][3].update(segment=99), "footholds[3].segment", r"must be an integer in \[0, 7\]"),
+    (lambda d: d["footholds"].pop(), "footholds", "must have 5 items, got 4"),
+    (lambda d: d["scenario"]["robot"].update(reach=[1.8, 0.3]), "scenario.robot.reach", r"must be \[lo, hi\]"),
+    (lambda d: d["scenario"]["robot"].update(base_mass=-1.0), "scenario.robot.base_mass", "must be > 0 kg"),
+    (lambda d: d["scenario"]["terrain"]["mu"].pop(), "scenario.terrain.mu", "needs one value per segment"),
+    (lambda d: d["scenario"]["start"][0].update(s=99.0), "scenario.start.footholds[0].s", "must lie on segment"),
+    (lambda d: d.update(status="great"), "status", "must be one of 'optimal', 'failed'"),
+    (lambda d: d["phases"][0]["knots"][0]["margins"].pop("force"), "phases[0].knots[0].margins.force",
+     "is missing"),
+])
+def test_named_tampering(good, tmp_path, capsys, edit, field, message):
+    data = copy.deepcopy(good)
+    edit(data)
+    path = tmp_path / "plan.json"
+    path.write_text(json.dumps(data))
+    assert cli.main(["verify", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert re.match(f"climb: {re.escape(str(path))}: field '{re.escape(field)}': {message}", err), err
+    with pytest.raises(PlanFileError):
+        read_plan(path)
+
+
+def test_json_nan_literal_is_rejected(good, tmp_path, capsys):
+    text = json.dumps(good).replace(str(good["phases"][0]["knots"][1]["com"][0]), "NaN", 1)
+    path = tmp_path / "plan.json"
+    path.write_text(text)
+    assert cli.main(["verify", str(path)]) == 2
+    assert "field 'phases[0].knots[1].com': must be a list of 2 finite numbers, got [NaN" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(importlib.util.find_spec("planner.commands.replay") is None,
+                    reason="planner/commands/replay.py is not written yet")
+@pytest.mark.parametrize("content, message", [
+    ("", "is empty"),
+    ("{\"schema\": \"climb.plan/2\"}", "schema"),
+    ("{\"schema\": \"climb.plan/1\"}", "is missing"),
+])
+def test_replay_says_what_is_wrong(tmp_path, capsys, monkeypatch, content, message):
+    from planner.commands import replay
+    if replay not in cli.COMMANDS:
+        monkeypatch.setattr(cli, "COMMANDS", cli.COMMANDS + (replay,))
+    path = tmp_path / "plan.json"
+    path.write_text(content)
+    assert cli.main(["replay", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"climb: {path}") and message in err and "\n" not in err

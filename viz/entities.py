@@ -1,0 +1,30 @@
+"""The fixed entity tree of every climb recording (later tools rely on these paths)."""
+
+WORLD = "world"                               # static transform: flips y so gravity points down the screen
+TERRAIN = "world/terrain"                     # static polyline, one strip per segment, coloured by friction
+BASE = "world/robot/base"
+LEGS = "world/robot/legs"                     # base-to-pad lines
+PADS = "world/robot/pads"
+COM = "world/robot/com"
+COM_PATH = "world/robot/com/path"             # the COM path up to the current knot
+CONES = "world/contacts/cones"                # friction-cone edges at each supporting contact
+FORCES = "world/contacts/forces"              # contact forces holding the nominal wrench (arrows)
+ROBUST = "world/regions/robust"               # robust polygon of the current stance (Or & Rimon Thm. 2)
+STRIP = "world/regions/strip"                 # nominal frictional strip (Thm. 1), clipped to the view
+STABLE = "world/regions/stable"               # three-leg strip or two-leg stable half-line (Rimon et al. Sec. V)
+SLIDING_CONE = "world/regions/sliding_cone"   # bounded-sliding cone during swings (Lemma 6.2)
+ITERATE = "world/solve"                       # the current Ipopt iterate's geometry (live solves)
+
+PLOTS = "plots"
+MARGINS = "plots/margins"                     # per-knot margins, one series per name
+LAMBDAS = "plots/lambdas"                     # frictionless multipliers, one series per leg
+KAPPA_G = "plots/kappa_G"                     # relative curvature at liftoff knots
+SLIDING = "plots/sliding"                     # predicted sliding per knot
+COST = "plots/cost"                           # cost terms (per plan, and per Ipopt iterate when live)
+SOLVE = "plots/solve"                         # objective, primal and dual infeasibility per iterate
+
+PHASE = "info/phase"                          # text describing the phase of the current knot
+SUMMARY = "info/summary"                      # static plan summary (status, cost terms, solver)
+
+KNOT_TIMELINE = "knot"
+IPOPT_TIMELINE = "ipopt_iter"

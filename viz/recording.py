@@ -1,0 +1,239 @@
+"""Log a `Plan` to a rerun recording along the `knot` timeline, in the fixed tree of `viz.entities`.
+
+Static: the y-flip of `world` (gravity down the screen), the terrain (friction as colour, segment
+ids as labels), the plan summary and the weighted cost terms. Per knot: the robot (base, legs,
+pads, COM and its path), the supporting contacts' friction cones and nominal forces, the regions
+of `viz.regions`, the margins, lambdas, kappa_G and predicted sliding, and a text on the phase.
+Recordings have log time and log tick disabled, so a plan always gives the same data.
+"""
+
+import os
+import uuid
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+
+from planner.atomic import temporary_beside
+
+from . import entities as E
+from . import regions as R
+from .blueprint import default_blueprint
+
+LEG_COLORS = ((230, 126, 34), (39, 174, 96), (142, 68, 173))    # legs 0, 1, 2
+BASE_COLOR = (52, 73, 94)
+COM_COLOR = (231, 76, 60)
+CONE_COLOR = (243, 156, 18)
+FORCE_COLOR = (192, 57, 43)
+ROBUST_COLOR = (41, 128, 185)
+STRIP_COLOR = (133, 193, 233)
+STABLE_COLOR = (30, 132, 73)
+CONE_REGION_COLOR = (199, 0, 160)
+ICE, GRIP = np.array((120, 190, 235)), np.array((110, 80, 50))   # terrain colour at mu = 0 and mu >= 1
+CONE_LENGTH = 0.25        # [m] drawn length of a friction-cone edge
+FORCE_SCALE = 0.5         # [m] arrow length of a force equal to the robot's weight
+
+
+def new_recording(recording_id=None):
+    """A `rerun.RecordingStream` for climb, without log-time and log-tick timelines (deterministic data)."""
+    rec = rr.RecordingStream("climb", recording_id=recording_id or str(uuid.uuid4()))
+    rec.set_log_time_enabled(False)
+    rec.set_log_tick_enabled(False)
+    return rec
+
+
+def friction_color(mu):
+    """RGB of a terrain segment: pale blue for ice (mu = 0) to brown for mu >= 1."""
+    t = min(max(mu, 0.0), 1.0)
+    return tuple(int(v) for v in np.round(ICE + t * (GRIP - ICE)))
+
+
+def log_world(rec, scenario):
+    """Static: the y-flip of `world` and the terrain of ``scenario`` (a scenario dict, as in plan files)."""
+    rec.log(E.WORLD, rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
+    vertices = np.asarray(scenario["terrain"]["vertices"], dtype=float)
+    mu = scenario["terrain"]["mu"]
+    strips = [vertices[i:i + 2] for i in range(len(mu))]
+    rec.log(E.TERRAIN, rr.LineStrips2D(strips, radii=0.015, colors=[friction_color(m) for m in mu],
+                                       labels=[f"s{i} mu={m:g}" for i, m in enumerate(mu)], show_labels=False,
+                                       class_ids=list(range(len(mu))), draw_order=10.0), static=True)
+    rec.log(f"{E.TERRAIN}/ground", rr.LineStrips2D(_hatch(vertices), radii=0.004, colors=[(150, 130, 110)],
+                                                   draw_order=9.0), static=True)
+
+
+def _hatch(vertices, spacing=0.08, depth=0.06):
+    """Short slanted strokes under the terrain polyline: the ground side, as in mechanics drawings."""
+    strokes = []
+    for a, b in zip(vertices[:-1], vertices[1:]):
+        length = float(np.hypot(*(b - a)))
+        for s in np.arange(spacing / 2, length, spacing):
+            p = a + (b - a) * s / length
+            strokes.append([p, p + (-depth, -depth)])
+    return strokes
+
+
+def log_plan(rec, plan, bounds=None):
+    """Log ``plan`` (a `planner.plan.Plan`): static summary and cost terms, then every knot."""
+    bounds = bounds or R.plan_bounds(plan)
+    view = bounds.padded(1.0)          # strips and cones reach a little past the visible box
+    log_world(rec, plan.scenario)
+    rec.log(E.SUMMARY, rr.TextDocument(summary_markdown(plan), media_type=rr.MediaType.MARKDOWN), static=True)
+    terms = plan.cost_terms
+    rec.log(E.COST, rr.BarChart([terms[name]["weighted"] for name in terms]), static=True)
+    for sparse in (E.KAPPA_G, f"{E.MARGINS}/kappa_G"):          # liftoff knots only: markers, no lines
+        rec.log(sparse, rr.SeriesPoints(marker_sizes=4.0), static=True)
+    box, liftoffs = R.box_of(plan), R.swing_liftoffs(plan)
+    robot = plan.scenario["robot"]
+    weight = (robot["base_mass"] + robot["legs"] * robot["pad_mass"]) * plan.scenario["gravity"]
+    tolerance = plan.scenario["stability"]["sliding_tolerance"]
+    knots = plan.knots
+    com_path = np.array([k.com for _, _, k in knots], dtype=float)
+    for g, (p, i, knot) in enumerate(knots):
+        rec.set_time(E.KNOT_TIMELINE, sequence=g)
+        phase = plan.phases[p]
+        lifted = phase.swing_leg if phase.kind == "swing" else None
+        _log_robot(rec, knot, lifted, com_path[:g + 1])
+        _log_contacts(rec, knot, weight)
+        _log_regions(rec, knot, box, view, liftoffs.get(g), tolerance)
+        _log_series(rec, knot)
+        rec.log(E.PHASE, rr.TextDocument(phase_markdown(plan, g, p, i), media_type=rr.MediaType.MARKDOWN))
+
+
+def _log_robot(rec, knot, lifted, com_path):
+    base, pads = np.asarray(knot.base, dtype=float), np.asarray(knot.pads, dtype=float)
+    legs = range(len(pads))
+    pale = [tuple(int(0.5 * c + 127) for c in LEG_COLORS[leg % 3]) for leg in legs]
+    colors = [pale[leg] if leg == lifted else LEG_COLORS[leg % 3] for leg in legs]
+    rec.log(E.BASE, rr.Points2D([base], radii=0.06, colors=[BASE_COLOR], draw_order=40.0))
+    rec.log(E.LEGS, rr.LineStrips2D([[base, pad] for pad in pads], radii=0.012, colors=colors, draw_order=30.0))
+    rec.log(E.PADS, rr.Points2D(pads, radii=0.04, colors=colors, labels=[
+        f"leg {leg}" + (" (swinging)" if leg == lifted else "") for leg in legs], draw_order=35.0))
+    rec.log(E.COM, rr.Points2D([knot.com], radii=0.05, colors=[COM_COLOR], labels=["COM"], draw_order=50.0))
+    rec.log(E.COM_PATH, rr.LineStrips2D([com_path], radii=0.008, colors=[COM_COLOR], draw_order=45.0))
+
+
+def _log_contacts(rec, knot, weight):
+    cones, origins = [], []
+    for contact in R.contacts_of(knot):
+        ccw, cw = (np.asarray(e) * CONE_LENGTH for e in contact.edges)
+        x = np.asarray(contact.point)
+        cones.append([x + ccw, x, x + cw])
+        origins.append(x)
+    rec.log(E.CONES, rr.LineStrips2D(cones, radii=0.006, colors=[CONE_COLOR], draw_order=20.0))
+    forces = R.nominal_forces(knot)
+    rec.log(E.FORCES, rr.Arrows2D(origins=origins, vectors=forces * (FORCE_SCALE / weight), radii=0.01,
+                                  colors=[FORCE_COLOR], draw_order=25.0))
+
+
+def _closed(polygon):
+    return np.vstack([polygon, polygon[:1]])
+
+
+def _log_polygon(rec, path, polygon, color, radius, label):
+    if len(polygon) == 0:
+        rec.log(path, rr.Clear(recursive=False))
+    else:
+        rec.log(path, rr.LineStrips2D([_closed(polygon)], radii=radius, colors=[color], labels=[label],
+                                      show_labels=False, draw_order=15.0))
+
+
+def _log_regions(rec, knot, box, view, liftoff, tolerance):
+    _log_polygon(rec, E.ROBUST, R.robust_polygon(knot, box, view), ROBUST_COLOR, 0.01, "robust region")
+    _log_polygon(rec, E.STRIP, R.strip_polygon(knot, view), STRIP_COLOR, 0.005, "frictional strip")
+    kind, shape = R.stable_shape(knot, view)
+    if kind == "line":
+        rec.log(E.STABLE, rr.LineStrips2D([shape], radii=0.014, colors=[STABLE_COLOR], labels=["stable half-line"],
+                                          show_labels=False, draw_order=16.0))
+    else:
+        _log_polygon(rec, E.STABLE, shape, STABLE_COLOR, 0.006, "stable strip")
+    if liftoff is None:
+        rec.log(E.SLIDING_CONE, rr.Clear(recursive=False))
+    else:
+        cone = R.sliding_polygon(liftoff, tolerance, view)
+        rec.log(E.SLIDING_CONE, rr.LineStrips2D([cone], radii=0.008, colors=[CONE_REGION_COLOR],
+                                                labels=["sliding cone"], show_labels=False, draw_order=17.0))
+
+
+def _log_series(rec, knot):
+    for name, value in knot.margins.items():
+        if value is not None:
+            rec.log(f"{E.MARGINS}/{name}", rr.Scalars(value))
+    for contact, value in zip(knot.contacts, knot.lambdas):
+        rec.log(f"{E.LAMBDAS}/leg{contact.leg}", rr.Scalars(value))
+    if knot.kappa_G is not None:
+        rec.log(E.KAPPA_G, rr.Scalars(knot.kappa_G))
+    if knot.predicted_sliding is not None:
+        rec.log(f"{E.SLIDING}/rotation", rr.Scalars(knot.predicted_sliding["rotation"]))
+        for contact, value in zip(knot.contacts, knot.predicted_sliding["footprint"]):
+            rec.log(f"{E.SLIDING}/footprint/leg{contact.leg}", rr.Scalars(value))
+
+
+def phase_markdown(plan, g, p, i):
+    """The phase panel's text at global knot ``g`` (phase ``p``, knot ``i`` of it)."""
+    phase, knot = plan.phases[p], plan.phases[p].knots[i]
+    what = f"swing of leg {phase.swing_leg}" if phase.kind == "swing" else "three-leg stance"
+    event = " - **liftoff**" if knot.liftoff else " - **touchdown**" if knot.touchdown else ""
+    legs = ", ".join(str(c.leg) for c in knot.contacts)
+    lines = [f"### Phase {p + 1}/{len(plan.phases)}: {what}",
+             f"knot {i + 1}/{len(phase.knots)} (plan knot {g}){event}", "",
+             f"supporting legs: {legs}; COM ({knot.com[0]:.3f}, {knot.com[1]:.3f}) m", "",
+             "| margin | value |", "|---|---|"]
+    lines += [f"| {name} | {value:.4g} |" for name, value in knot.margins.items() if value is not None]
+    if knot.kappa_G is not None:
+        lines += ["", f"kappa_G = {knot.kappa_G:.4g} m (eq. 20, < 0 is stable)"]
+    if knot.predicted_sliding is not None:
+        lines += ["", f"predicted rotation {knot.predicted_sliding['rotation']:.3g} rad (eq. 25)"]
+    return "\n".join(lines)
+
+
+def summary_markdown(plan):
+    """The static summary panel: scenario, status, cost and its terms, solver statistics, worst margin."""
+    solver = plan.solver
+    lines = [f"## {plan.scenario.get('name', 'plan')}: {plan.status}", plan.scenario.get("description", ""), "",
+             f"cost {plan.cost:.6g}; {solver.get('iterations')} Ipopt iterations ({solver.get('return_status')})", "",
+             "| cost term (bar order) | weight | value | weighted |", "|---|---|---|---|"]
+    lines += [f"| {name} | {t['weight']:g} | {t['value']:.4g} | {t['weighted']:.4g} |"
+              for name, t in plan.cost_terms.items()]
+    worst = plan.worst_margin()
+    lines += ["", f"smallest margin: {worst['name']} {worst['value']:.3g} "
+                  f"(phase {worst['phase']}, knot {worst['knot']})"]
+    return "\n".join(lines)
+
+
+class AtomicRrd:
+    """A .rrd file sink that appears at ``path`` only when `commit` is called (temp file, then rename)."""
+
+    def __init__(self, rec, path):
+        self.rec, self.path = rec, Path(path)
+        self.tmp = temporary_beside(self.path)
+        rec.save(self.tmp)
+
+    def commit(self):
+        """Flush and close the file sink, then rename the file into place."""
+        self.rec.flush()
+        self.rec.disconnect()
+        os.replace(self.tmp, self.path)
+
+    def abort(self):
+        self.rec.disconnect()
+        self.tmp.unlink(missing_ok=True)
+
+
+def send_plan(rec, plan, sink):
+    """Log ``plan`` with the default blueprint into ``rec``; on any failure abort ``sink`` (nothing is left)."""
+    try:
+        bounds = R.plan_bounds(plan)
+        rec.send_blueprint(default_blueprint(bounds))
+        log_plan(rec, plan, bounds)
+    except BaseException:
+        sink.abort()
+        raise
+
+
+def write_rrd(plan, path, recording_id=None):
+    """Write ``plan`` with the default blueprint to the .rrd file ``path``, atomically; returns the path."""
+    rec = new_recording(recording_id)
+    sink = AtomicRrd(rec, path)
+    send_plan(rec, plan, sink)
+    sink.commit()
+    return Path(path)

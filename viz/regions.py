@@ -1,0 +1,137 @@
+"""The regions of a plan's knots, as polygons and lines to draw (shared by rerun recordings and figures).
+
+Every region is recomputed from the knot's supporting contacts with `models`, never read from the
+NLP: the robust polygon (Or & Rimon Thm. 2), the nominal frictional strip (Thm. 1), the stable
+region (Rimon et al. Sec. V: the three-leg strip or the two-leg half-line) and, during swings, the
+bounded-sliding cone (Lemma 6.2) with ``theta_max`` from the scenario's sliding tolerance.
+A degenerate stance that `models` refuses yields an empty region, not an error.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from models import Contact, Wrench, WrenchBox
+from models.equilibrium import feasible_region, robust_region
+from models.errors import ModelInputError
+from models.sliding import sliding_cone, theta_max_from_tolerance
+from models.stability import stable_region
+
+EMPTY = np.zeros((0, 2))
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """An axis-aligned box [m] of the world frame (x right, y up)."""
+
+    xmin: float
+    xmax: float
+    ymin: float
+    ymax: float
+
+    def padded(self, margin):
+        return Bounds(self.xmin - margin, self.xmax + margin, self.ymin - margin, self.ymax + margin)
+
+    @property
+    def box(self):
+        return self.xmin, self.xmax, self.ymin, self.ymax
+
+
+def plan_bounds(plan, margin=0.4):
+    """The box around every knot's base, pads and COM, and the terrain under them, plus ``margin`` [m]."""
+    points = np.array([p for _, _, k in plan.knots for p in (k.com, k.base, *k.pads)], dtype=float)
+    vertices = np.array(plan.scenario["terrain"]["vertices"], dtype=float)
+    xmin, xmax = points[:, 0].min() - margin, points[:, 0].max() + margin
+    under = vertices[(vertices[:, 0] >= xmin) & (vertices[:, 0] <= xmax)]
+    ys = np.concatenate([points[:, 1], under[:, 1], np.interp([xmin, xmax], vertices[:, 0], vertices[:, 1])])
+    return Bounds(float(xmin), float(xmax), float(ys.min() - margin), float(ys.max() + margin))
+
+
+def contacts_of(knot):
+    """`models.Contact` of the knot's loaded pads (a point pad has infinite curvature)."""
+    return [Contact(c.point, c.normal, c.mu, math.inf if c.pad_curvature is None else c.pad_curvature)
+            for c in knot.contacts]
+
+
+def box_of(plan):
+    """The plan's disturbance box (weight-relative p, q)."""
+    return WrenchBox(tuple(plan.disturbance["p"]), tuple(plan.disturbance["q"]))
+
+
+def nominal_forces(knot):
+    """[N] (contacts, 2): the mean of the plan's forces over the box vertices.
+
+    By linearity they hold the box-centre wrench (the nominal weight for a symmetric box), and by
+    convexity they lie in the friction cones.
+    """
+    return np.asarray(knot.forces, dtype=float).reshape(len(knot.forces), -1, 2).mean(axis=0)
+
+
+def robust_polygon(knot, box, bounds):
+    """CCW (n, 2) robust polygon of the knot's stance, clipped to ``bounds``."""
+    try:
+        return robust_region(contacts_of(knot), box).clip(*bounds.box)
+    except ModelInputError:
+        return EMPTY
+
+
+def strip_polygon(knot, bounds):
+    """CCW (n, 2) nominal frictional strip (unit weight, no torque), clipped to ``bounds``."""
+    try:
+        return feasible_region(contacts_of(knot), Wrench()).clip(*bounds.box)
+    except ModelInputError:
+        return EMPTY
+
+
+def stable_shape(knot, bounds):
+    """``("polygon" | "line", (n, 2))``: the stable region of the stance inside ``bounds``.
+
+    Strips and half-planes are polygons; the two-leg half-line ``x = x0, y < y_max`` is a line.
+    """
+    try:
+        region = stable_region(contacts_of(knot))
+    except ModelInputError:
+        return "polygon", EMPTY
+    if region.is_empty:
+        return "polygon", EMPTY
+    lo, hi = region.x_interval
+    lo, hi = max(lo, bounds.xmin), min(hi, bounds.xmax)
+    top = min(region.y_max, bounds.ymax)
+    if hi < lo or top < bounds.ymin:
+        return "polygon", EMPTY
+    if region.kind in ("line", "half_line") or hi - lo < 1e-9:
+        return "line", np.array([[lo, bounds.ymin], [lo, top]])
+    return "polygon", np.array([[lo, bounds.ymin], [hi, bounds.ymin], [hi, top], [lo, top]])
+
+
+def sliding_polygon(liftoff, tolerance, bounds):
+    """(3, 2) the Lemma 6.2 cone of a swing, from its liftoff knot: apex, then its two feet at ``bounds.ymin``.
+
+    ``theta_max`` keeps every footprint within ``tolerance`` [m] (`theta_max_from_tolerance`);
+    the cone holds the COM, so it is drawn in world coordinates from its apex down.
+    """
+    contacts = contacts_of(liftoff)
+    try:
+        theta_max = theta_max_from_tolerance(contacts, liftoff.com, tolerance)
+        cone = sliding_cone(contacts, liftoff.com, min(theta_max, math.pi))
+    except ModelInputError:
+        return EMPTY
+    (ax, ay), depth = cone.apex, max(cone.apex[1] - bounds.ymin, 0.0)
+    half = cone.slope * depth
+    return np.array([[ax - half, ay - depth], [ax, ay], [ax + half, ay - depth]])
+
+
+def swing_liftoffs(plan):
+    """``{global knot index: liftoff PlanKnot}`` for every knot of a swing and the touchdown knot after it."""
+    out, liftoff = {}, None
+    for g, (p, _, knot) in enumerate(plan.knots):
+        phase = plan.phases[p]
+        if phase.kind == "swing":
+            liftoff = knot if knot.liftoff else liftoff
+            if liftoff is not None:
+                out[g] = liftoff
+        elif knot.touchdown and liftoff is not None:
+            out[g] = liftoff
+            liftoff = None
+    return out
