@@ -11,6 +11,7 @@ problem shape only pays for Ipopt.
 import math
 import time
 from dataclasses import dataclass
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
@@ -25,17 +26,58 @@ from .schedule import LIFTOFF, build_schedule
 from .transcription import Structure, transcription_for
 
 
-@dataclass(frozen=True)
-class Iterate:
-    """One Ipopt iterate, as plain arrays (no CasADi types)."""
+class PositionMap:
+    """The exact affine map x -> (COM, base, pads) of one solve, as a sparse matrix in numpy.
 
-    iteration: int
-    objective: float
-    infeasibility: float      # largest violation of a constraint or a bound
-    x: np.ndarray             # the flat decision vector
-    com: np.ndarray           # (knots, 2) [m]
-    base: np.ndarray          # (knots, 2) [m]
-    pads: np.ndarray          # (knots, legs, 2) [m]
+    Evaluating it costs a few microseconds, against most of a millisecond for a CasADi call with
+    its conversions: the live stream must not slow Ipopt down (bench/bench_viz.py).
+    """
+
+    def __init__(self, transcription, p):
+        jacobian, positions = transcription.positions_linearization(np.zeros(transcription.x_layout.size), p)
+        self._rows, self._cols = (np.array(index, dtype=np.intp) for index in jacobian.sparsity().get_triplet())
+        self._values = np.array(jacobian.nonzeros(), dtype=float)
+        self._offset = np.array(positions, dtype=float).ravel()
+        self._knots = transcription.x_layout.split(np.zeros(transcription.x_layout.size))["base"].shape[1]
+
+    def __call__(self, x):
+        """``(com (knots, 2), base (knots, 2), pads (knots, legs, 2))`` at the decision vector ``x``."""
+        flat = self._offset + np.bincount(self._rows, self._values * x[self._cols], minlength=len(self._offset))
+        n = 2 * self._knots
+        com = flat[:n].reshape(self._knots, 2)
+        base = flat[n:2 * n].reshape(self._knots, 2)
+        return com, base, flat[2 * n:].reshape(self._knots, -1, 2)
+
+
+class Iterate:
+    """One Ipopt iterate, as plain arrays (no CasADi types).
+
+    iteration : int; objective : float
+    infeasibility : float     # largest violation of a constraint or a bound
+    x : np.ndarray            # the flat decision vector
+    com, base : (knots, 2)    # [m], computed on first access (a progress line never pays for them)
+    pads : (knots, legs, 2)   # [m]
+    """
+
+    def __init__(self, iteration, objective, infeasibility, x, position_map):
+        self.iteration, self.objective, self.infeasibility, self.x = iteration, objective, infeasibility, x
+        self._position_map = position_map
+
+    @cached_property
+    def _positions(self):
+        return self._position_map(self.x)
+
+    @property
+    def com(self):
+        return self._positions[0]
+
+    @property
+    def base(self):
+        return self._positions[1]
+
+    @property
+    def pads(self):
+        return self._positions[2]
 
 
 class IterationHook(ca.Callback):
@@ -44,9 +86,9 @@ class IterationHook(ca.Callback):
     def __init__(self, transcription):
         ca.Callback.__init__(self)
         self._nx, self._ng = transcription.x_layout.size, len(transcription.lbg)
-        self._positions = transcription.positions_function
         self.listener = None
-        self.bounds = None         # (lbx, ubx, lbg, ubg, p) of the running solve
+        self.bounds = None         # (lbx, ubx, lbg, ubg) of the running solve
+        self.position_map = None   # `PositionMap` of the running solve
         self.count = 0
         self.construct("climb_iteration_hook", {})
 
@@ -78,12 +120,10 @@ class IterationHook(ca.Callback):
         if self.listener is None:
             return [0]
         x, g = np.array(arg[0]).ravel(), np.array(arg[2]).ravel()
-        lbx, ubx, lbg, ubg, p = self.bounds
+        lbx, ubx, lbg, ubg = self.bounds
         violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
                         float(np.max(lbx - x, initial=0.0)), float(np.max(x - ubx, initial=0.0)))
-        com, base, pads = (np.array(v) for v in self._positions(x, p))
-        self.listener(Iterate(iteration, float(arg[1]), violation, x, com.T, base.T,
-                              pads.T.reshape(len(base.T), -1, 2)))
+        self.listener(Iterate(iteration, float(arg[1]), violation, x, self.position_map))
         return [0]
 
 
@@ -242,7 +282,8 @@ def solve(scenario, listener=None):
     p = parameters(scenario, transcription)
     lbx, ubx = bounds(scenario, transcription)
     x0 = np.clip(guess_vector(transcription, guess), lbx, ubx)
-    hook.listener, hook.bounds, hook.count = listener, (lbx, ubx, transcription.lbg, transcription.ubg, p), 0
+    hook.listener, hook.bounds, hook.count = listener, (lbx, ubx, transcription.lbg, transcription.ubg), 0
+    hook.position_map = None if listener is None else PositionMap(transcription, p)
     started = time.perf_counter()
     try:
         result = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=transcription.lbg, ubg=transcription.ubg)

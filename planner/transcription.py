@@ -180,6 +180,18 @@ class Transcription:
                             ca.horzcat(*[ca.vec(s.pads) for s in self.knot_symbols])],
                            ["x", "p"], ["com", "base", "pads"])
 
+    @cached_property
+    def positions_linearization(self):
+        """(x, p) -> (d positions / dx, positions), positions = vec(com, base, pads) of `positions_function`.
+
+        Positions are affine in x for fixed p (COM and pads are linear in base, foothold arc
+        parameters and air-pad variables), so one evaluation per solve gives an exact map.
+        """
+        x, p = self.x_layout.vector(), self.p_layout.vector()
+        stacked = ca.vertcat(*[ca.vec(out) for out in self.positions_function(x, p)])
+        return ca.Function("climb_positions_linearization", [x, p], [ca.jacobian(stacked, x), stacked],
+                           ["x", "p"], ["jacobian", "positions"])
+
 
 _CACHE = {}
 

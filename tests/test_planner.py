@@ -10,7 +10,7 @@ from planner import cli
 from planner.commands import plan as plan_command
 from planner.diagnosis import diagnose
 from planner.errors import InfeasibleError
-from planner.plan import SCHEMA
+from planner.plan import SCHEMA, plan_from_solution
 from planner.plan_reader import read_plan as load_plan
 from planner.scenario import load_scenario
 from planner.solve import solve
@@ -57,6 +57,20 @@ def test_iteration_hook_receives_every_iterate_as_plain_arrays():
         assert isinstance(it.objective, float) and it.infeasibility >= 0
     assert seen[-1].objective == pytest.approx(solution.objective)
     assert seen[-1].infeasibility < 1e-6 < seen[0].infeasibility
+
+
+def test_streamed_positions_equal_the_transcription_and_the_plan():
+    """The hook's sparse affine map gives what the CasADi positions function and the plan say."""
+    seen = []
+    solution = solve(load_scenario(scenario_path("zigzag_30")), listener=seen.append)
+    positions = solution.transcription.positions_function
+    for it in seen[::4] + seen[-1:]:
+        com, base, pads = (np.array(v) for v in positions(it.x, solution.p))
+        np.testing.assert_allclose(it.com, com.T, atol=1e-12)
+        np.testing.assert_allclose(it.base, base.T, atol=1e-12)
+        np.testing.assert_allclose(it.pads, pads.T.reshape(len(base.T), -1, 2), atol=1e-12)
+    plan = plan_from_solution(solution)
+    np.testing.assert_allclose(seen[-1].com, [knot.com for _, _, knot in plan.knots], atol=1e-9)
 
 
 def test_plan_structure_follows_the_3_2_3_gait():
