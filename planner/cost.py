@@ -1,8 +1,8 @@
 """The cost: a named, weighted sum of documented terms (weights from the scenario's ``[cost]``).
 
 robustness   ``- mean_k sigma_k`` [-]: minus the mean force margin over the knots
-             (`constraints.force_margin`: every cone-edge multiplier of knot k is
-             >= sigma_k, weight-relative). Larger margins keep every contact force
+             (`planner.transcription`, `constraints.equilibrium`: every cone-edge
+             multiplier of knot k is >= sigma_k, weight-relative). Larger margins keep every contact force
              further inside its friction cone for every wrench of the box, i.e.
              the COM deeper inside the robust region of Or & Rimon Thm. 2.
 sliding      ``sum delta_theta^2`` [rad^2] over the swing and touchdown knots: the

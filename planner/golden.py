@@ -53,7 +53,7 @@ def matches(expected, actual):
         return False
     if expected["cost"] is None or actual["cost"] is None:
         return expected["cost"] is actual["cost"]
-    return math.isclose(actual["cost"], expected["cost"], rel_tol=RTOL, abs_tol=RTOL)
+    return math.isclose(actual["cost"], expected["cost"], rel_tol=RTOL, abs_tol=1e-12)
 
 
 def main(argv=None):

@@ -58,7 +58,10 @@ class PlanKnot:
     lambdas: tuple            # [-] frictionless multipliers of the loaded contacts
     margins: dict             # name -> float or None (see MARGINS)
     kappa_G: float | None     # [m] eq. 20 at liftoff knots
-    predicted_sliding: dict | None   # {"rotation" [rad], "footprint" [m] per loaded contact}
+    predicted_sliding: dict | None   # {"rotation" [rad], "footprint" [m] per loaded contact}: delta_theta of
+    # eq. 25 and arm_i |delta_theta| (`models.sliding.sliding_lever_arms`), the footprint shift at the new
+    # equilibrium; released at rest the stance swings up to twice that (Lemma 6.2), and it is that
+    # excursion, 2 arm_i |delta_theta|, that stability.sliding_tolerance bounds
 
 
 @dataclass(frozen=True)

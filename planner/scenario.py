@@ -7,7 +7,7 @@ touches CasADi; `planner.transcription` turns it into an NLP.
 Every dataclass checks itself on construction and raises `ScenarioError` with
 the dotted key of the offending field; `load_scenario` adds the file name, so a
 bad file always ends in one line such as
-``scenarios/x.toml: key 'robot.reach': must be [lo, hi] with 0 < lo < hi, got [1, 0.5]``.
+``scenarios/x.toml: key 'robot.reach': must be [lo, hi] with lo <= hi, got [1.8, 0.3]``.
 """
 
 import dataclasses
@@ -26,6 +26,12 @@ from .errors import ScenarioError
 from .tomlio import load_document
 
 LEGS = 3  # the 3-2-3 gait of Rimon et al. Sec. VI-C is for a three-legged robot
+# Size limits: far above every shipped scenario, low enough that a typo cannot build an NLP
+# that exhausts memory or runs for hours (a 10**8 `repeat` used to be killed by the OOM killer).
+MAX_SEGMENTS = 10_000     # terrain segments (after `repeat`)
+MAX_SWINGS = 100          # gait.swings, also through `climb plan --steps`
+MAX_KNOTS = 50            # knots.stance and knots.swing
+MAX_PLAN_KNOTS = 1000     # knots of the whole plan (long_zigzag has 148: 2.3 s to build, 120 MB)
 
 
 class FieldError(ScenarioError):
@@ -50,6 +56,8 @@ class TerrainSpec:
 
     def __post_init__(self):
         _require(len(self.vertices) >= 2, "terrain.vertices", "needs at least 2 points")
+        _require(len(self.vertices) - 1 <= MAX_SEGMENTS, "terrain",
+                 f"must have at most {MAX_SEGMENTS} segments, got {len(self.vertices) - 1}")
         _require(len(self.mu) == len(self.vertices) - 1, "terrain.mu",
                  f"needs one value per segment ({len(self.vertices) - 1}), got {len(self.mu)}")
         try:
@@ -118,7 +126,8 @@ class Gait:
     targets: tuple | None = None   # target segment per swing; None: the segment after the front-most foothold
 
     def __post_init__(self):
-        _require(self.swings >= 1, "gait.swings", f"must be an integer >= 1, got {self.swings}")
+        _require(1 <= self.swings <= MAX_SWINGS, "gait.swings",
+                 f"must be an integer in [1, {MAX_SWINGS}], got {self.swings}")
         _require(len(self.order) >= 1 and all(0 <= leg < LEGS for leg in self.order), "gait.order",
                  f"must be a non-empty list of leg indices in [0, {LEGS - 1}], got {list(self.order)}")
         if self.targets is not None:
@@ -154,8 +163,9 @@ class Knots:
     swing: int                # >= 2, knots of a swing phase: the liftoff knot, then the pad in the air
 
     def __post_init__(self):
-        _require(self.stance >= 2, "knots.stance", f"must be an integer >= 2, got {self.stance}")
-        _require(self.swing >= 2, "knots.swing", f"must be an integer >= 2, got {self.swing}")
+        _require(2 <= self.stance <= MAX_KNOTS, "knots.stance",
+                 f"must be an integer in [2, {MAX_KNOTS}], got {self.stance}")
+        _require(2 <= self.swing <= MAX_KNOTS, "knots.swing", f"must be an integer in [2, {MAX_KNOTS}], got {self.swing}")
 
 
 @dataclass(frozen=True)
@@ -208,6 +218,10 @@ class Scenario:
         for leg, foothold in enumerate(self.start):
             self._check_foothold(foothold, f"start.footholds[{leg}]")
         self._check_start_stance()
+        total = self.knots.stance * (self.gait.swings + 1) + self.knots.swing * self.gait.swings
+        _require(total <= MAX_PLAN_KNOTS, "gait.swings",
+                 f"{self.gait.swings} swings with knots.stance = {self.knots.stance} and knots.swing = "
+                 f"{self.knots.swing} make {total} knots; at most {MAX_PLAN_KNOTS} are allowed")
         self.swing_targets()  # validates the gait against the terrain
 
     def _check_foothold(self, foothold, key):
@@ -216,6 +230,9 @@ class Scenario:
                  f"must be a segment index in [0, {count - 1}], got {foothold.segment}")
         length = self.terrain_model.length(foothold.segment)
         margin = self.robot.foothold_margin
+        _require(2 * margin < length, "robot.foothold_margin",
+                 f"must be < half the length of segment {foothold.segment} ({length:g} m) so that {key} "
+                 f"has room on it, got {margin:g} m")
         _require(margin <= foothold.s <= length - margin, f"{key}.s",
                  f"must lie on segment {foothold.segment} at least robot.foothold_margin = {margin:g} m "
                  f"from its ends, in [{margin:g}, {length - margin:g}] m, got {foothold.s:g}")
@@ -331,7 +348,7 @@ def _terrain(table):
     if table.has("vertices") == table.has("segments"):
         raise table.error("segments", "give exactly one of 'vertices' ([[x, y], ...] in m) or "
                                       "'segments' ([[length m, angle deg], ...])")
-    repeat = table.integer("repeat", minimum=1, default=1)
+    repeat = table.integer("repeat", minimum=1, maximum=MAX_SEGMENTS, default=1)
     if table.has("vertices"):
         for key in ("start", "repeat"):
             if table.has(key):
@@ -340,6 +357,9 @@ def _terrain(table):
         per_pattern = len(vertices) - 1
     else:
         pieces = _pairs(table, "segments", "[length m, angle deg] pairs")
+        if len(pieces) * repeat > MAX_SEGMENTS:
+            raise table.error("repeat", f"{len(pieces)} segments repeated {repeat} times make "
+                                        f"{len(pieces) * repeat}; at most {MAX_SEGMENTS} segments are allowed")
         for i, (length, angle) in enumerate(pieces):
             if length <= 0:
                 raise table.error(f"segments[{i}]", f"length must be > 0 m, got {length:g}")
@@ -401,7 +421,7 @@ def _start(table):
 
 
 def _gait(table):
-    swings = table.integer("swings", minimum=1)
+    swings = table.integer("swings", minimum=1, maximum=MAX_SWINGS)
     order = tuple(_integers(table, "order", default=(0, 1, 2)))
     targets = _integers(table, "targets", default=None)
     table.finish()
@@ -436,7 +456,8 @@ def _stability(table):
 
 
 def _knots(table):
-    knots = Knots(stance=table.integer("stance", minimum=2), swing=table.integer("swing", minimum=2))
+    knots = Knots(stance=table.integer("stance", minimum=2, maximum=MAX_KNOTS),
+                  swing=table.integer("swing", minimum=2, maximum=MAX_KNOTS))
     table.finish()
     return knots
 

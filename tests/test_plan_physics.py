@@ -17,7 +17,7 @@ import pytest
 
 from models import Contact, Terrain, WrenchBox
 from models.equilibrium import robust_region
-from models.sliding import sliding_cone, theta_max_from_tolerance
+from models.sliding import equilibrium_shift, sliding_cone, sliding_lever_arms, theta_max_from_tolerance
 from models.stability import frictionless_multipliers, relative_curvature
 from planner.verify import verify_plan
 from planning import FAST, FEASIBLE, solved
@@ -85,11 +85,22 @@ def test_liftoff_lambda_of_the_lifted_leg_vanishes():
         assert abs(lam[-1]) < 1e-6 and np.all(lam[:-1] > 0)
 
 
-def test_predicted_sliding_within_tolerance():
-    _, plan = solved("zigzag_30")
+@pytest.mark.parametrize("name", PARAMS)
+def test_predicted_sliding_within_tolerance(name):
+    """The plan's predicted rotation and footprints are eq. 25 and the lever arms of the numeric models."""
+    _, plan = solved(name)
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
-    swings = [k for _, _, k in plan.knots if k.predicted_sliding is not None]
-    assert swings
-    for knot in swings:
-        # released at rest, the body swings up to twice the equilibrium rotation (Lemma 6.2)
-        assert 2 * max(knot.predicted_sliding["footprint"]) <= tolerance + 1e-6
+    checked, liftoff = 0, None
+    for p, i, knot in plan.knots:
+        if knot.liftoff:
+            liftoff = (contacts(knot), knot.com)
+        elif knot.predicted_sliding is not None:                 # swing knots and touchdown
+            cs, com0 = liftoff
+            rotation, _ = equilibrium_shift(cs, com0, np.subtract(knot.com, com0))
+            footprint = [arm * abs(rotation) for arm in sliding_lever_arms(cs)]
+            assert knot.predicted_sliding["rotation"] == pytest.approx(rotation, abs=1e-9), (p, i)
+            assert knot.predicted_sliding["footprint"] == pytest.approx(footprint, abs=1e-9), (p, i)
+            # released at rest, the body swings up to twice the equilibrium rotation (Lemma 6.2)
+            assert 2 * max(footprint) <= tolerance + TOL, (p, i)
+            checked += 1
+    assert checked == plan.scenario["gait"]["swings"] * plan.scenario["knots"]["swing"]

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from planner import cli
-from planner.commands import plan as plan_command
 from planner.diagnosis import diagnose
 from planner.errors import InfeasibleError
 from planner.plan import SCHEMA, plan_from_solution
@@ -20,10 +19,8 @@ PARAMS = [pytest.param(name, marks=() if name in FAST else pytest.mark.slow) for
 
 
 @pytest.fixture
-def climb(monkeypatch):
-    """`climb` as a function of argv -> exit code (with `plan` registered, wherever cli.py stands)."""
-    if plan_command not in cli.COMMANDS:
-        monkeypatch.setattr(cli, "COMMANDS", tuple(cli.COMMANDS) + (plan_command,))
+def climb():
+    """`climb` as a function of argv -> exit code."""
     return cli.main
 
 

@@ -74,15 +74,36 @@ def test_steps_override_and_its_errors(tmp_path):
     (r"^segments = .*", "vertices = [[0, 0], [1, 0]]\nsegments = [[1.0, 30.0]]", r"key 'terrain.segments': give exactly one of"),
     (r"^p = \[-0.05, 0.05\]", "p = [0.05, -0.05]", r"key 'disturbance.p': must be \[lo, hi\] with lo <= hi"),
     (r"^sliding_tolerance = 0.2", "sliding_tolerance = 0", r"key 'stability.sliding_tolerance': must be a number > 0"),
-    (r"^stance = 4", "stance = 1", r"key 'knots.stance': must be an integer >= 2, got 1"),
-    (r"^swing = 5", "swing = 2.5", r"key 'knots.swing': must be an integer >= 2, got 2.5"),
+    (r"^stance = 4", "stance = 1", r"key 'knots.stance': must be an integer in \[2, 50\], got 1"),
+    (r"^swing = 5", "swing = 2.5", r"key 'knots.swing': must be an integer in \[2, 50\], got 2.5"),
     (r"^smoothness = 0.1", "smoothness = -1", r"key 'cost.smoothness': must be a number >= 0"),
+    (r"^repeat = 4", "repeat = 100000000", r"key 'terrain.repeat': must be an integer in \[1, 10000\], got 100000000"),
+    (r"^repeat = 4", "repeat = 6000", r"key 'terrain.repeat': 2 segments repeated 6000 times make 12000; at most 10000"),
+    (r"^stance = 4", "stance = 100000", r"key 'knots.stance': must be an integer in \[2, 50\], got 100000"),
+    (r"^swings = 2", "swings = 101", r"key 'gait.swings': must be an integer in \[1, 100\], got 101"),
+    (r"^foothold_margin = 0.2", "foothold_margin = 0.6",
+     r"key 'robot.foothold_margin': must be < half the length of segment 0 \(1 m\)"),
     (r"^\[cost\]", "[costs]", r"key 'costs': is not a known key; did you mean 'cost'"),
 ])
 def test_bad_values_name_file_key_and_what_is_allowed(variant, old, new, message):
     path = variant(old, new)
     with pytest.raises(ScenarioError, match=re.escape(str(path)) + ": " + message):
         load_scenario(path)
+
+
+def test_plan_size_is_capped(tmp_path):
+    """A plan too large to build in reasonable time and memory is refused up front, also through --steps."""
+    text = ZIGZAG.read_text()
+    for old, new in (("repeat = 4", "repeat = 100"), ("stance = 4", "stance = 20")):
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / "huge.toml"
+    path.write_text(text)
+    assert load_scenario(path).gait.swings == 2
+    with pytest.raises(ScenarioError, match=re.escape(str(path)) + r": key 'gait.swings': 60 swings with "
+                       r"knots.stance = 20 and knots.swing = 5 make 1520 knots; at most 1000 are allowed "
+                       r"\(with --steps 60\)"):
+        load_scenario(path, swings=60)
 
 
 def test_missing_section_and_missing_key(variant):

@@ -19,7 +19,6 @@ import pytest
 from models import Contact
 from models.stability import equilibrium_region
 from planner import cli
-from planner.commands import verify as verify_command
 from planner.errors import EXIT_NO_PLAN
 from planner.plan_reader import plan_from_dict, read_plan
 from planner.verify import CONDITIONS, TOL, VerificationError, verify_plan
@@ -27,13 +26,6 @@ from planning import FAST, FEASIBLE, solved
 
 ROOT = Path(__file__).resolve().parent.parent
 PARAMS = [pytest.param(name, marks=() if name in FAST else pytest.mark.slow) for name in FEASIBLE]
-
-
-@pytest.fixture(autouse=True)
-def wired(monkeypatch):
-    """`climb verify` through planner.cli.main, also before cli.py lists the command."""
-    if verify_command not in cli.COMMANDS:
-        monkeypatch.setattr(cli, "COMMANDS", cli.COMMANDS + (verify_command,))
 
 
 @pytest.fixture(scope="module")
@@ -229,13 +221,6 @@ def test_report_error_is_exit_3(zigzag):
     assert str(error).startswith("no plan written: the solution fails independent verification: phase 0 (stance), knot 1")
 
 
-def _plan_calls_verify():
-    from planner.commands import plan as plan_command
-    return hasattr(plan_command, "verify_plan")
-
-
-@pytest.mark.xfail(not _plan_calls_verify(), strict=True,
-                   reason="planner/commands/plan.py does not call verify_plan yet (wiring in the verify report)")
 def test_climb_plan_refuses_to_write_a_plan_failing_verification(zigzag, tmp_path, monkeypatch, capsys):
     from planner.commands import plan as plan_command
     data = copy.deepcopy(zigzag)
@@ -251,10 +236,7 @@ def test_climb_plan_refuses_to_write_a_plan_failing_verification(zigzag, tmp_pat
 def test_verify_through_the_real_entry_point(tmp_path):
     path = tmp_path / "plan.json"
     solved("zigzag_30")[1].write(path)
-    code = ("import sys; from planner import cli; from planner.commands import verify as v\n"
-            "cli.COMMANDS = cli.COMMANDS if v in cli.COMMANDS else cli.COMMANDS + (v,)\n"
-            "sys.exit(cli.main())")
-    result = subprocess.run([sys.executable, "-c", code, "verify", str(path)], capture_output=True, text=True,
-                            cwd=ROOT, timeout=120)
+    climb = Path(sys.executable).with_name("climb")      # the console script of pyproject.toml
+    result = subprocess.run([str(climb), "verify", str(path)], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert result.returncode == 0, result.stderr
     assert "checks hold" in result.stdout
