@@ -34,15 +34,24 @@ class PositionMap:
     """
 
     def __init__(self, transcription, p):
-        jacobian, positions = transcription.positions_linearization(np.zeros(transcription.x_layout.size), p)
-        self._rows, self._cols = (np.array(index, dtype=np.intp) for index in jacobian.sparsity().get_triplet())
-        self._values = np.array(jacobian.nonzeros(), dtype=float)
-        self._offset = np.array(positions, dtype=float).ravel()
-        self._knots = transcription.x_layout.split(np.zeros(transcription.x_layout.size))["base"].shape[1]
+        self._transcription, self._p = transcription, p
+
+    @cached_property
+    def _matrix(self):
+        """``(rows, cols, values, offset)``, built on first use: a progress line alone never needs it."""
+        size = self._transcription.x_layout.size
+        jacobian, positions = self._transcription.positions_linearization(np.zeros(size), self._p)
+        rows, cols = (np.array(index, dtype=np.intp) for index in jacobian.sparsity().get_triplet())
+        return rows, cols, np.array(jacobian.nonzeros(), dtype=float), np.array(positions, dtype=float).ravel()
+
+    @cached_property
+    def _knots(self):
+        return len(self._transcription.knots)
 
     def __call__(self, x):
         """``(com (knots, 2), base (knots, 2), pads (knots, legs, 2))`` at the decision vector ``x``."""
-        flat = self._offset + np.bincount(self._rows, self._values * x[self._cols], minlength=len(self._offset))
+        rows, cols, values, offset = self._matrix
+        flat = offset + np.bincount(rows, values * x[cols], minlength=len(offset))
         n = 2 * self._knots
         com = flat[:n].reshape(self._knots, 2)
         base = flat[n:2 * n].reshape(self._knots, 2)
@@ -114,11 +123,24 @@ class IterationHook(ca.Callback):
             return ca.Sparsity.dense(self._ng)
         return ca.Sparsity(0, 0)
 
-    def eval(self, arg):
+    def has_eval_buffer(self):
+        return True
+
+    def eval_buffer(self, arg, res):
+        """Read the iterate from CasADi's buffers without copies through DM (tens of microseconds each)."""
         iteration = self.count
         self.count += 1
+        np.frombuffer(res[0], dtype=float)[:] = 0.0
         if self.listener is None:
-            return [0]
+            return 0
+        x = np.frombuffer(arg[0], dtype=float).copy()
+        g = np.frombuffer(arg[2], dtype=float)
+        lbx, ubx, lbg, ubg = self.bounds
+        violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
+                        float(np.max(lbx - x, initial=0.0)), float(np.max(x - ubx, initial=0.0)))
+        self.listener(Iterate(iteration, float(np.frombuffer(arg[1], dtype=float)[0]), violation, x,
+                              self.position_map))
+        return 0
         x, g = np.array(arg[0]).ravel(), np.array(arg[2]).ravel()
         lbx, ubx, lbg, ubg = self.bounds
         violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
