@@ -19,6 +19,7 @@ from planner import cli
 from planner.commands import verify as verify_command
 from planner.errors import PlanFileError
 from planner.plan_reader import read_plan
+from mutation import is_ancestor, named_in
 from planning import solved
 
 SEED = 1234
@@ -93,15 +94,6 @@ def _corpus(good):
     return out
 
 
-def _named_field(message):
-    found = re.search(r"field '([^']+)'", message)
-    return found.group(1) if found else None
-
-
-def _is_ancestor(ancestor, path):
-    return path == ancestor or path.startswith(ancestor + ".") or path.startswith(ancestor + "[")
-
-
 def test_corpus_rejects_every_mutant_with_exit_2_naming_the_field(good, tmp_path, capsys):
     path = tmp_path / "mutant.json"
     failures = []
@@ -110,10 +102,10 @@ def test_corpus_rejects_every_mutant_with_exit_2_naming_the_field(good, tmp_path
         code = cli.main(["verify", str(path)])
         captured = capsys.readouterr()
         line = captured.err.strip()
-        named = _named_field(line)
+        named = named_in(line, "field")
         ok = (code == 2 and captured.out == "" and "\n" not in line and "Traceback" not in line
               and line.startswith(f"climb: {path}: field '") and named is not None
-              and (_is_ancestor(named, mutated) or _is_ancestor(mutated, named)))
+              and (is_ancestor(named, mutated) or is_ancestor(mutated, named)))
         if not ok:
             failures.append(f"{name}: exit {code}: {line or captured.out[:200]}")
     assert not failures, "\n".join(failures[:20])

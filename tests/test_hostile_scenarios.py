@@ -25,6 +25,8 @@ from planner import cli
 from planner.errors import ScenarioError
 from planner.golden import scenario_paths
 
+from mutation import is_ancestor, named_in
+
 ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = scenario_paths()
 SEED = 20240613
@@ -277,15 +279,6 @@ def _write(tmp_path, mutation):
     return path
 
 
-def _named_key(message):
-    found = re.search(r"key '([^']+)'", message)
-    return found.group(1) if found else None
-
-
-def _is_prefix(ancestor, path):
-    return path == ancestor or path.startswith(ancestor + ".") or path.startswith(ancestor + "[")
-
-
 def check_message(message, path, mutation):
     """One line, naming the file, the key (the mutated one or an ancestor) and what is allowed."""
     assert "Traceback" not in message
@@ -296,9 +289,9 @@ def check_message(message, path, mutation):
     assert re.search(mutation.allowed, line), line
     if mutation.key is not None:
         keys = mutation.key if isinstance(mutation.key, tuple) else (mutation.key,)
-        named = _named_key(line)
+        named = named_in(line, "key")
         assert named is not None, line
-        assert any(_is_prefix(named, key) for key in keys), f"{line} (expected key {keys})"
+        assert any(is_ancestor(named, key) for key in keys), f"{line} (expected key {keys})"
 
 
 def test_corpus_is_large_and_covers_every_kind():
@@ -398,7 +391,7 @@ def test_impossible_start_stance_is_a_scenario_error(tmp_path, capsys, footholds
     code = cli.main(["plan", str(path), "-o", str(tmp_path / "plan.json")])
     err = capsys.readouterr().err
     assert code == 2, err
-    assert _named_key(err) == "start.footholds", err
+    assert named_in(err, "key") == "start.footholds", err
 
 
 # --- the real entry point, in subprocesses (a handful) ---------------------------------------------------
