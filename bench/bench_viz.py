@@ -35,7 +35,7 @@ def run():
     scenario = load_scenario(SCENARIO)
     solution = solve(scenario)                       # builds and caches the solver
     plan = plan_from_solution(solution)
-    samples = {"none": [], "noop": [], "live": [], "setup": [], "inside": []}
+    samples = {"none": [], "noop": [], "live": [], "setup": [], "inside": [], "finish": []}
     with tempfile.TemporaryDirectory() as tmp, open(os.devnull, "w") as quiet:
         rrd = os.path.join(tmp, "live.rrd")
         for _ in range(REPEAT):
@@ -57,13 +57,14 @@ def run():
                 inside[0] += _timed(recorder.flush)
             samples["live"].append(_timed(live))
             samples["inside"].append(inside[0])
-            recorder.finish(None)
+            samples["finish"].append(_timed(lambda recorder=recorder: recorder.finish(None)))
         median = {k: statistics.median(v) for k, v in samples.items()}
         rrd_plan = median_seconds(lambda: write_rrd(plan, os.path.join(tmp, "plan.rrd")), repeat=3, number=1)
         figure = median_seconds(lambda: write_plan_figure(plan, os.path.join(tmp, "plan.png")), repeat=3, number=1)
     iterations = solution.iterations
     over_noop = 100.0 * (median["live"] / median["noop"] - 1.0)
     over_none = 100.0 * (median["live"] / median["none"] - 1.0)
+    whole = median["setup"] + median["live"] + median["finish"]
     return [
         Result("solve zigzag_30, no listener", median["none"] * 1e3, "ms", note=f"{iterations} Ipopt iterations"),
         Result("solve zigzag_30, no-op listener", median["noop"] * 1e3, "ms",
@@ -78,6 +79,9 @@ def run():
                 "%", 10.0, note="the recorder's own cost, measured directly"),
         at_most("live streaming overhead vs no listener", over_none, "%", 10.0,
                 note="includes the planner's per-iterate conversion"),
+        Result("recording end to end (set-up + solve + finish) vs no listener",
+               100.0 * (whole / median["none"] - 1.0), "%",
+               note="what `climb plan --rrd` pays over a plain solve, set-up and closing the file included"),
         Result("write_rrd(plan) zigzag_30", rrd_plan * 1e3, "ms", note="22 knots, regions recomputed with models"),
         Result("write_plan_figure(plan) zigzag_30", figure * 1e3, "ms"),
     ]

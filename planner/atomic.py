@@ -7,6 +7,12 @@ import os
 import tempfile
 from pathlib import Path
 
+from .errors import OutputError
+
+
+def _unwritable(path, error):
+    return OutputError(f"{path}: cannot be written ({error.strerror or error}); choose a writable location")
+
 
 def _create_beside(path):
     """An open descriptor and the path of a new temporary file in ``path``'s directory.
@@ -14,8 +20,11 @@ def _create_beside(path):
     The file gets the permissions of an ordinary new file under the umask (mkstemp alone makes 0600).
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as error:
+        raise _unwritable(path, error) from None
     umask = os.umask(0)
     os.umask(umask)
     os.fchmod(handle, 0o666 & ~umask)
@@ -38,6 +47,9 @@ def write_atomically(path, data):
             stream.flush()
             os.fsync(stream.fileno())
         os.replace(tmp, path)
+    except OSError as error:
+        tmp.unlink(missing_ok=True)
+        raise _unwritable(path, error) from error
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

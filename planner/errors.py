@@ -3,6 +3,7 @@
 ClimbError (models.errors)
  +-- ScenarioError    a scenario or stance file is wrong          -> exit 2
  +-- PlanFileError    a plan file is wrong                        -> exit 2
+ +-- OutputError      an output file cannot be written            -> exit 2
  +-- InfeasibleError  the NLP has no solution (with a diagnosis)  -> exit 3
  +-- SolverError      Ipopt failed for another reason             -> exit 3
 """
@@ -21,6 +22,12 @@ class ScenarioError(ClimbError):
 
 class PlanFileError(ClimbError):
     """A plan file cannot be read (schema, missing field, bad number)."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class OutputError(ClimbError, OSError):
+    """An output file (plan, recording, figure) cannot be written where the user asked; still an OSError."""
 
     exit_code = EXIT_BAD_INPUT
 

@@ -22,3 +22,34 @@ def solved(name):
     """(Solution, Plan) of a shipped scenario, solved once."""
     solution = solve(load_scenario(scenario_path(name)))
     return solution, plan_from_solution(solution)
+
+
+def assert_drawn_robust_region(polygon, knot, disturbance, bounds, grid=(24, 12), band=1e-3):
+    """A drawn robust polygon (closed or not, (n, 2) [m]) is the robust region of ``knot``'s stance inside
+    ``bounds`` (xmin, xmax, ymin, ymax), checked point by point on a grid against the equilibrium LP at
+    the four vertices of the plan's ``disturbance`` box ({"p", "q"}); points within ``band`` [m] of the
+    drawn outline are skipped. Needs no region code of `models` or `viz`: only the LP of eq. (1).
+    """
+    import math
+
+    import numpy as np
+    from matplotlib.path import Path as MplPath
+
+    from models import Contact, WrenchBox
+    from models.equilibrium import equilibrium_multipliers
+
+    contacts = [Contact(c.point, c.normal, c.mu, math.inf if c.pad_curvature is None else c.pad_curvature)
+                for c in knot.contacts]
+    wrenches = WrenchBox(tuple(disturbance["p"]), tuple(disturbance["q"])).vertices()
+    outline = MplPath(np.asarray(polygon, dtype=float))
+    xmin, xmax, ymin, ymax = bounds
+    inside = 0
+    for x in np.linspace(xmin, xmax, grid[0] + 2)[1:-1]:
+        for y in np.linspace(ymin, ymax, grid[1] + 2)[1:-1]:
+            wide, narrow = (outline.contains_point((x, y), radius=r) for r in (band, -band))
+            if wide != narrow:
+                continue                     # on the outline, within band (orientation decides the sign)
+            robust = all(equilibrium_multipliers(contacts, (x, y), w) is not None for w in wrenches)
+            assert robust == wide, f"({x:.4f}, {y:.4f}): drawn {'inside' if wide else 'outside'}, LP says {robust}"
+            inside += robust
+    assert inside > 0, "no grid point inside the drawn robust region"

@@ -118,3 +118,16 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     path = tmp_path / "plan.json"
     write_atomically(path, "x")
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
+
+
+@pytest.mark.parametrize("flag", ["-o", "--rrd", "--figure"])
+def test_unwritable_output_is_exit_2_naming_the_file(tmp_path, capsys, flag):
+    blocked = tmp_path / "not_a_dir"
+    blocked.write_text("a file, so nothing can be created below it")
+    target = blocked / "out.file"
+    args = ["plan", str(Path(__file__).parents[1] / "scenarios" / "zigzag_30.toml"), "-o", str(tmp_path / "p.json")]
+    args += ["-o", str(target)] if flag == "-o" else [flag, str(target)]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"climb: {target}: cannot be written"), err
+    assert not target.exists() and sorted(p.name for p in blocked.parent.iterdir() if p.name.startswith(".")) == []

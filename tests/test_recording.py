@@ -2,21 +2,30 @@
 
 Checks the fixed entity tree (viz/entities.py), one `knot` entry per plan knot, logged COM positions
 equal to the plan's, the live `ipopt_iter` timeline (one entry per Ipopt iterate), the atomic write,
-and `climb replay` through its own `register`.
+and `climb replay` through its own `register`. The drawn physics is checked by independent routes:
+force arrows against the weight and the cones, the robust polygon against the equilibrium LP point by
+point, the sliding cone against the planner's sliding margin, footprints against the swing's legs.
 """
 
 import argparse
+import dataclasses
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 import rerun.chunk as rc
+from matplotlib.path import Path as MplPath
 
+from models import Wrench, WrenchBox
+from models.equilibrium import equilibrium_multipliers
 from planner.commands import replay
 from planner.scenario import load_scenario
 from planner.solve import solve
-from tests.planning import scenario_path, solved
+from tests.planning import assert_drawn_robust_region, scenario_path, solved
 from viz import entities as E
-from viz import recording
+from viz import recording, regions
 from viz.live import LiveRecorder, add_viewer_arguments
 
 SPATIAL = (E.TERRAIN, E.BASE, E.LEGS, E.PADS, E.COM, E.COM_PATH, E.CONES, E.FORCES, E.ROBUST, E.STRIP, E.STABLE,
@@ -90,7 +99,57 @@ def test_sliding_cone_only_during_swings(plan, plan_rrd):
     cones = rows_by_time(chunks, E.SLIDING_CONE, E.KNOT_TIMELINE, "LineStrips2D:strips")
     swing = {g for g, (p, _, knot) in enumerate(plan.knots) if plan.phases[p].kind == "swing" or knot.touchdown}
     assert {g for g, strips in cones.items() if strips} == swing
+    assert all(len(strips) == 1 and len(strips[0]) == 3 for g, strips in cones.items() if g in swing)  # apex, 2 feet
     assert set(timeline_values({"cone": chunks[E.SLIDING_CONE]}, E.KNOT_TIMELINE)) == set(range(len(plan.knots)))
+    # the drawn cone (recomputed with models) leaves the COM the horizontal room the planner's CasADi
+    # constraint reports as the sliding margin
+    for g, (_, _, knot) in enumerate(plan.knots):
+        if knot.margins["sliding"] is not None:
+            (lx, ly), (ax, ay), _ = np.array(cones[g][0], dtype=float)
+            half = (ax - lx) * (ay - knot.com[1]) / (ay - ly)
+            assert half - abs(knot.com[0] - ax) == pytest.approx(knot.margins["sliding"], abs=1e-4), g
+
+
+def test_logged_forces_hold_the_weight_inside_the_cones(plan, plan_rrd):
+    """Independent of how the arrows are chosen: they sum to the weight, balance its torque about the COM
+    (the nominal wrench, p = q = 0), and lie in the contacts' friction cones."""
+    chunks = read_chunks(plan_rrd)
+    origins = rows_by_time(chunks, E.FORCES, E.KNOT_TIMELINE, "Arrows2D:origins")
+    vectors = rows_by_time(chunks, E.FORCES, E.KNOT_TIMELINE, "Arrows2D:vectors")
+    robot = plan.scenario["robot"]
+    weight = (robot["base_mass"] + robot["legs"] * robot["pad_mass"]) * plan.scenario["gravity"]
+    for g, (_, _, knot) in enumerate(plan.knots):
+        x = np.array(origins[g], dtype=float)
+        f = np.array(vectors[g], dtype=float) * (weight / recording.FORCE_SCALE)
+        np.testing.assert_allclose(x, [c.point for c in knot.contacts], atol=1e-6)
+        np.testing.assert_allclose(f.sum(axis=0), [0.0, weight], atol=1e-3 * weight)
+        arm = x - np.asarray(knot.com)
+        assert abs(np.sum(arm[:, 0] * f[:, 1] - arm[:, 1] * f[:, 0])) < 1e-3 * weight
+        for c, fi in zip(knot.contacts, f):
+            n = np.asarray(c.normal)
+            t = np.array([-n[1], n[0]])
+            assert fi @ n > 0 and abs(fi @ t) <= c.mu * (fi @ n) + 1e-3 * weight
+
+
+def test_footprints_are_labelled_with_the_legs_of_the_swing_stance(plan, plan_rrd):
+    """Predicted footprints belong to the two legs the swing stands on, at touchdown too (three contacts)."""
+    chunks = read_chunks(plan_rrd)
+    logged = {}
+    for entity in chunks:
+        if entity.startswith(f"{E.SLIDING}/footprint/leg"):
+            leg = int(entity.rsplit("leg", 1)[1])
+            for g, value in rows_by_time(chunks, entity, E.KNOT_TIMELINE, "Scalars:scalars").items():
+                logged.setdefault(g, {})[leg] = value[0]
+    expected, swing_leg = {}, None
+    for g, (p, _, knot) in enumerate(plan.knots):
+        swing_leg = plan.phases[p].swing_leg if plan.phases[p].kind == "swing" else swing_leg
+        if knot.predicted_sliding is not None:
+            stance = [leg for leg in range(len(knot.pads)) if leg != swing_leg]
+            expected[g] = dict(zip(stance, knot.predicted_sliding["footprint"]))
+    assert any(plan.knots[g][2].touchdown for g in expected)
+    assert logged.keys() == expected.keys()
+    for g in expected:
+        assert logged[g] == pytest.approx(expected[g], rel=1e-6), g
 
 
 def test_rrd_is_written_atomically(plan, tmp_path, monkeypatch):
@@ -140,3 +199,60 @@ def test_viewer_options_are_exclusive():
         parser.parse_args(["--rrd", "x.rrd", "--serve"])
     args = parser.parse_args(["--figure", "p.png"])
     assert (args.rrd, args.spawn, args.serve, args.figure) == (None, False, False, "p.png")
+
+
+@pytest.mark.parametrize("p, q", [((-0.02, 0.08), (-0.01, 0.03)), ((0.0, 0.0), (0.0, 0.0)), ((0.02, 0.05), (0.0, 0.01))])
+def test_nominal_forces_hold_the_weight_for_any_box(plan, p, q):
+    """Asymmetric boxes, a degenerate one and one without (0, 0): the arrows hold the weight alone."""
+    weight = 130.0
+    knot = plan.knots[4][2]                                    # a liftoff: two contacts
+    contacts = regions.contacts_of(knot)
+    box = WrenchBox(p, q)
+
+    def forces(f):
+        return [tuple(weight * (f[2 * i] * np.asarray(c.edges[0]) + f[2 * i + 1] * np.asarray(c.edges[1])))
+                for i, c in enumerate(contacts)]
+    vertex_forces = [forces(equilibrium_multipliers(contacts, knot.com, w)) for w in box.vertices()]
+    knot = dataclasses.replace(knot, forces=tuple(vertex_forces))
+    f = regions.nominal_forces(knot, box, weight)
+    np.testing.assert_allclose(f.sum(axis=0), [0.0, weight], atol=1e-6 * weight)
+    arm = np.array([c.point for c in contacts]) - np.asarray(knot.com)
+    assert abs(np.sum(arm[:, 0] * f[:, 1] - arm[:, 1] * f[:, 0])) < 1e-6 * weight
+    assert equilibrium_multipliers(contacts, knot.com, Wrench()) is not None
+
+
+def test_drawn_regions_hold_the_plan_com(plan, plan_rrd):
+    """Every knot is robust (force margin > 0), so its COM lies inside the drawn robust polygon, itself inside
+    the nominal strip; three-leg knots (lambda margin > 0) have the COM inside the stable strip, and the
+    liftoff knots on the stable half-line."""
+    chunks = read_chunks(plan_rrd)
+    shapes = {name: rows_by_time(chunks, name, E.KNOT_TIMELINE, "LineStrips2D:strips")
+              for name in (E.ROBUST, E.STRIP, E.STABLE)}
+    for g, (_, _, knot) in enumerate(plan.knots):
+        robust, strip, stable = (np.array(shapes[name][g][0], dtype=float) for name in (E.ROBUST, E.STRIP, E.STABLE))
+        assert knot.margins["force"] > 0
+        assert MplPath(robust).contains_point(knot.com), g
+        assert MplPath(strip).contains_points(robust[:-1], radius=1e-4).all(), g
+        if knot.margins["lambda"] is not None and knot.margins["lambda"] > 0:
+            assert len(knot.contacts) == 3 and MplPath(stable).contains_point(knot.com), g
+        if knot.liftoff:
+            assert len(stable) == 2 and np.allclose(stable[:, 0], knot.com[0], atol=1e-5), g
+            assert stable[:, 1].min() < knot.com[1] < stable[:, 1].max(), g
+    # the logged robust polygon is the robust region of the knot's own stance and the plan's box, by the LP
+    view = regions.plan_bounds(plan).box
+    kinds = {"stance": 0, "liftoff": 4, "swing": 6, "touchdown": 9}
+    assert plan.knots[4][2].liftoff and plan.knots[9][2].touchdown and not plan.knots[6][2].liftoff
+    for g in kinds.values():
+        assert_drawn_robust_region(shapes[E.ROBUST][g][0], plan.knots[g][2], plan.disturbance, view)
+
+
+def test_uncaught_error_leaves_no_temporary_rrd(tmp_path):
+    """A run that dies between opening the .rrd sink and committing it leaves neither file behind."""
+    code = ("import sys; from viz import recording; "
+            "sink = recording.AtomicRrd(recording.new_recording(), sys.argv[1]); "
+            "assert list(sink.tmp.parent.iterdir()) == [sink.tmp]; raise SystemExit(7)")
+    root = Path(__file__).resolve().parent.parent
+    result = subprocess.run([sys.executable, "-c", code, str(tmp_path / "x.rrd")], cwd=root, capture_output=True,
+                            text=True, timeout=120)
+    assert result.returncode == 7, result.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -41,7 +41,11 @@ class Sink:
             rec.connect_grpc(_spawn_native_viewer())
         elif serve:
             self.web = WebViewer()
-            rec.connect_grpc(self.web.grpc_url)
+            try:
+                rec.connect_grpc(self.web.grpc_url)
+            except BaseException:
+                self.web.stop()
+                raise
             print(f"rerun web viewer: {self.web.url}", file=out, flush=True)
 
     @classmethod
@@ -101,6 +105,8 @@ def _spawn_native_viewer(timeout=15.0):
             if s.connect_ex((HOST, port)) == 0:
                 return f"rerun+http://{HOST}:{port}/proxy"
         time.sleep(0.1)
+    process.kill()               # ours, by its id: a viewer that never listened is of no use
+    process.wait(timeout=10)
     raise ViewerError(f"the native rerun viewer did not listen on {HOST}:{port} within {timeout:g} s")
 
 
@@ -125,12 +131,17 @@ class LiveRecorder:
     def __init__(self, scenario, rrd=None, spawn=False, serve=False, recording_id=None, out=sys.stderr):
         self.rec = new_recording(recording_id)
         self.sink = Sink(self.rec, rrd=rrd, spawn=spawn, serve=serve, out=out)
-        self.rec.send_blueprint(default_blueprint(scenario_bounds(scenario), live=True, planned=False))
-        log_world(self.rec, scenario.to_dict())
-        for name, radius, color in (("com", 0.008, COM_COLOR), ("base", 0.03, BASE_COLOR), ("pads", 0.025, PAD_COLOR)):
-            archetype = rr.LineStrips2D if name == "com" else rr.Points2D
-            self.rec.log(f"{E.ITERATE}/{name}", archetype.from_fields(radii=radius, colors=color), static=True)
-        self.rec.flush()         # the set-up is written now, not by rerun's threads while Ipopt runs
+        try:
+            self.rec.send_blueprint(default_blueprint(scenario_bounds(scenario), live=True, planned=False))
+            log_world(self.rec, scenario.to_dict())
+            for name, radius, color in (("com", 0.008, COM_COLOR), ("base", 0.03, BASE_COLOR),
+                                        ("pads", 0.025, PAD_COLOR)):
+                archetype = rr.LineStrips2D if name == "com" else rr.Points2D
+                self.rec.log(f"{E.ITERATE}/{name}", archetype.from_fields(radii=radius, colors=color), static=True)
+            self.rec.flush()         # the set-up is written now, not by rerun's threads while Ipopt runs
+        except BaseException:
+            self.sink.abort()
+            raise
         self._batch, self._started, self.iterates = [], 0.0, 0
 
     @classmethod

@@ -7,6 +7,7 @@ of `viz.regions`, the margins, lambdas, kappa_G and predicted sliding, and a tex
 Recordings have log time and log tick disabled, so a plan always gives the same data.
 """
 
+import atexit
 import os
 import uuid
 from pathlib import Path
@@ -93,9 +94,9 @@ def log_plan(rec, plan, bounds=None):
         phase = plan.phases[p]
         lifted = phase.swing_leg if phase.kind == "swing" else None
         _log_robot(rec, knot, lifted, com_path[:g + 1])
-        _log_contacts(rec, knot, weight)
+        _log_contacts(rec, knot, box, weight)
         _log_regions(rec, knot, box, view, liftoffs.get(g), tolerance)
-        _log_series(rec, knot)
+        _log_series(rec, knot, liftoffs.get(g))
         rec.log(E.PHASE, rr.TextDocument(phase_markdown(plan, g, p, i), media_type=rr.MediaType.MARKDOWN))
 
 
@@ -112,7 +113,7 @@ def _log_robot(rec, knot, lifted, com_path):
     rec.log(E.COM_PATH, rr.LineStrips2D([com_path], radii=0.008, colors=[COM_COLOR], draw_order=45.0))
 
 
-def _log_contacts(rec, knot, weight):
+def _log_contacts(rec, knot, box, weight):
     cones, origins = [], []
     for contact in R.contacts_of(knot):
         ccw, cw = (np.asarray(e) * CONE_LENGTH for e in contact.edges)
@@ -120,9 +121,12 @@ def _log_contacts(rec, knot, weight):
         cones.append([x + ccw, x, x + cw])
         origins.append(x)
     rec.log(E.CONES, rr.LineStrips2D(cones, radii=0.006, colors=[CONE_COLOR], draw_order=20.0))
-    forces = R.nominal_forces(knot)
-    rec.log(E.FORCES, rr.Arrows2D(origins=origins, vectors=forces * (FORCE_SCALE / weight), radii=0.01,
-                                  colors=[FORCE_COLOR], draw_order=25.0))
+    forces = R.nominal_forces(knot, box, weight)
+    if forces is None:
+        rec.log(E.FORCES, rr.Clear(recursive=False))
+    else:
+        rec.log(E.FORCES, rr.Arrows2D(origins=origins, vectors=forces * (FORCE_SCALE / weight), radii=0.01,
+                                      colors=[FORCE_COLOR], draw_order=25.0))
 
 
 def _closed(polygon):
@@ -146,15 +150,15 @@ def _log_regions(rec, knot, box, view, liftoff, tolerance):
                                           show_labels=False, draw_order=16.0))
     else:
         _log_polygon(rec, E.STABLE, shape, STABLE_COLOR, 0.006, "stable strip")
-    if liftoff is None:
+    cone = R.EMPTY if liftoff is None else R.sliding_polygon(liftoff, tolerance, view)
+    if len(cone) == 0:
         rec.log(E.SLIDING_CONE, rr.Clear(recursive=False))
     else:
-        cone = R.sliding_polygon(liftoff, tolerance, view)
         rec.log(E.SLIDING_CONE, rr.LineStrips2D([cone], radii=0.008, colors=[CONE_REGION_COLOR],
                                                 labels=["sliding cone"], show_labels=False, draw_order=17.0))
 
 
-def _log_series(rec, knot):
+def _log_series(rec, knot, liftoff):
     for name, value in knot.margins.items():
         if value is not None:
             rec.log(f"{E.MARGINS}/{name}", rr.Scalars(value))
@@ -164,7 +168,8 @@ def _log_series(rec, knot):
         rec.log(E.KAPPA_G, rr.Scalars(knot.kappa_G))
     if knot.predicted_sliding is not None:
         rec.log(f"{E.SLIDING}/rotation", rr.Scalars(knot.predicted_sliding["rotation"]))
-        for contact, value in zip(knot.contacts, knot.predicted_sliding["footprint"]):
+        # the footprints are those of the swing's two-leg stance (the liftoff's contacts), also at touchdown
+        for contact, value in zip((liftoff or knot).contacts, knot.predicted_sliding["footprint"]):
             rec.log(f"{E.SLIDING}/footprint/leg{contact.leg}", rr.Scalars(value))
 
 
@@ -206,16 +211,31 @@ class AtomicRrd:
     def __init__(self, rec, path):
         self.rec, self.path = rec, Path(path)
         self.tmp = temporary_beside(self.path)
-        rec.save(self.tmp)
+        try:
+            rec.save(self.tmp)
+        except BaseException:
+            self.tmp.unlink(missing_ok=True)
+            raise
+        atexit.register(self._remove)       # a run that ends without commit or abort leaves no temporary file
 
     def commit(self):
-        """Flush and close the file sink, then rename the file into place."""
-        self.rec.flush()
-        self.rec.disconnect()
-        os.replace(self.tmp, self.path)
+        """Flush and close the file sink, then rename the file into place (on failure, nothing is left)."""
+        try:
+            self.rec.flush()
+            self.rec.disconnect()
+            os.replace(self.tmp, self.path)
+        except BaseException:
+            self._remove()
+            raise
+        atexit.unregister(self._remove)
 
     def abort(self):
+        """Close the file sink and delete the temporary file (``path`` is left as it was)."""
         self.rec.disconnect()
+        self._remove()
+
+    def _remove(self):
+        atexit.unregister(self._remove)
         self.tmp.unlink(missing_ok=True)
 
 

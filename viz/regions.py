@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from models import Contact, Wrench, WrenchBox
-from models.equilibrium import feasible_region, robust_region
+from models.equilibrium import equilibrium_multipliers, feasible_region, robust_region
 from models.errors import ModelInputError
 from models.sliding import sliding_cone, theta_max_from_tolerance
 from models.stability import stable_region
@@ -59,13 +59,31 @@ def box_of(plan):
     return WrenchBox(tuple(plan.disturbance["p"]), tuple(plan.disturbance["q"]))
 
 
-def nominal_forces(knot):
-    """[N] (contacts, 2): the mean of the plan's forces over the box vertices.
+def nominal_forces(knot, box, weight):
+    """[N] (contacts, 2): contact forces holding the nominal wrench (the weight ``weight`` [N] alone, p = q = 0).
 
-    By linearity they hold the box-centre wrench (the nominal weight for a symmetric box), and by
-    convexity they lie in the friction cones.
+    When the box holds (0, 0): the bilinear blend of the plan's forces at the box vertices that
+    reproduces (0, 0); by linearity they hold the nominal wrench, by convexity they lie in the cones.
+    A box without (0, 0) (a steady push) says nothing about the nominal wrench: then the forces of
+    least total cone-edge multiplier (`models.equilibrium.equilibrium_multipliers`), or None if
+    the stance cannot hold the weight alone.
     """
-    return np.asarray(knot.forces, dtype=float).reshape(len(knot.forces), -1, 2).mean(axis=0)
+    (p_lo, p_hi), (q_lo, q_hi) = box.p, box.q
+    if p_lo <= 0.0 <= p_hi and q_lo <= 0.0 <= q_hi:
+        s = 0.5 if p_hi == p_lo else -p_lo / (p_hi - p_lo)
+        t = 0.5 if q_hi == q_lo else -q_lo / (q_hi - q_lo)
+        blend = np.array([(1 - s) * (1 - t), (1 - s) * t, s * (1 - t), s * t])   # WrenchBox.vertices order
+        forces = np.asarray(knot.forces, dtype=float).reshape(len(blend), -1, 2)
+        return np.tensordot(blend, forces, axes=1)
+    contacts = contacts_of(knot)
+    try:
+        f = equilibrium_multipliers(contacts, knot.com)
+    except ModelInputError:
+        return None
+    if f is None:
+        return None
+    return weight * np.array([f[2 * i] * np.asarray(c.edges[0]) + f[2 * i + 1] * np.asarray(c.edges[1])
+                              for i, c in enumerate(contacts)])
 
 
 def robust_polygon(knot, box, bounds):

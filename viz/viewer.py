@@ -4,6 +4,7 @@ The rerun CLI has no environment variable for analytics; `disable_analytics` run
 opt-out (``rerun analytics disable``) once per process before any viewer starts.
 """
 
+import atexit
 import functools
 import os
 import re
@@ -77,6 +78,7 @@ class WebViewer:
             command.insert(1, str(source))
         self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                         start_new_session=True)
+        atexit.register(self.stop)          # in its own session, the server would outlive an uncaught error
         self.url = self._wait_for_url(timeout)
 
     @property
@@ -103,6 +105,7 @@ class WebViewer:
 
     def stop(self):
         """End the server: its own process group (it was started in a new session), by id."""
+        atexit.unregister(self.stop)
         if self.process.poll() is None:
             _signal_group(self.process.pid, signal.SIGTERM)
             try:

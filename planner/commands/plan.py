@@ -69,44 +69,44 @@ class ProgressLine:
 
 def run(args):
     scenario = load_scenario(args.scenario, swings=args.steps)
-    progress = ProgressLine()
     recorder = None
     if wants_viewer(args):
         from viz.live import LiveRecorder  # rerun only when a recording is asked for
 
         recorder = LiveRecorder.from_args(args, scenario)
     try:
-        solution = solve(scenario, listener=progress if recorder is None else recorder.listener(progress))
-    except BaseException:
-        if recorder is not None:
-            recorder.abort()
-        raise
-    finally:
-        progress.close()
-    if not solution.success:
-        diagnosis = diagnose(solution)
-        if recorder is not None:
-            # the iterates of a failed solve are what a user needs to see why it failed
-            recorder.finish(None, wait=False, ipopt_history=solution.ipopt_history)
-        if args.keep_failed:
-            plan_from_solution(solution, diagnosis.to_dict()).write(args.output)
-            print(f"failed plan written to {args.output}", file=sys.stderr)
-        raise diagnosis.error()
-    plan = plan_from_solution(solution)
-    report = verify_plan(plan)
-    if not report.ok:
-        if recorder is not None:
-            recorder.abort()
-        raise report.error()
-    plan.write(args.output)
-    print(summary(plan))
-    print(f"plan written to {args.output}")
-    if args.figure:
-        from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
+        progress = ProgressLine()
+        try:
+            solution = solve(scenario, listener=progress if recorder is None else recorder.listener(progress))
+        finally:
+            progress.close()
+        if not solution.success:
+            diagnosis = diagnose(solution)
+            if args.keep_failed:
+                plan_from_solution(solution, diagnosis.to_dict()).write(args.output)
+                print(f"failed plan written to {args.output}", file=sys.stderr)
+            if recorder is not None:
+                # the iterates of a failed solve show why it failed; --serve keeps the viewer up until Ctrl-C
+                live, recorder = recorder, None
+                live.finish(None, ipopt_history=solution.ipopt_history)
+            raise diagnosis.error()
+        plan = plan_from_solution(solution)
+        report = verify_plan(plan)
+        if not report.ok:
+            raise report.error()
+        plan.write(args.output)
+        print(summary(plan))
+        print(f"plan written to {args.output}")
+        if args.figure:
+            from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
 
-        print(f"figure written to {write_plan_figure(plan, args.figure)}")
-    if recorder is not None:
-        recorder.finish(plan, ipopt_history=solution.ipopt_history)
+            print(f"figure written to {write_plan_figure(plan, args.figure)}")
+        if recorder is not None:
+            live, recorder = recorder, None   # finish cleans up after itself if it fails
+            live.finish(plan, ipopt_history=solution.ipopt_history)
+    finally:
+        if recorder is not None:
+            recorder.abort()   # no half-written recording after an error or Ctrl-C
     return 0
 
 
