@@ -12,6 +12,7 @@ from planner.errors import InfeasibleError
 from planner.plan import SCHEMA, plan_from_solution
 from planner.plan_reader import read_plan as load_plan
 from planner.scenario import load_scenario
+from planner import solve as solve_module
 from planner.solve import solve
 from planning import FAST, FEASIBLE, INFEASIBLE, scenario_path, solved
 
@@ -34,9 +35,13 @@ def test_every_feasible_scenario_converges_from_the_default_guess(name):
 
 def test_same_scenario_same_cost_and_the_solver_is_built_once():
     scenario = load_scenario(scenario_path("zigzag_30"))
-    first, second = solve(scenario), solve(scenario)
+    first = solve(scenario)
+    built = dict(solve_module._SOLVERS)
+    second = solve(scenario)
     assert first.transcription is second.transcription
-    assert second.build_time_s < 0.05
+    # structural, not timed: the re-solve reuses the very same Ipopt solver object
+    assert solve_module._SOLVERS.keys() == built.keys()
+    assert all(solve_module._SOLVERS[key][0] is built[key][0] for key in built)
     assert first.objective == second.objective
     assert first.iterations == second.iterations
     assert np.array_equal(first.x, second.x)
