@@ -176,6 +176,109 @@ def theta_max_from_tolerance(contacts, com0, tolerance_m, tol=COM_LINE_TOL):
     return math.inf if worst <= 1e-15 else tolerance_m / worst
 
 
+@dataclass(frozen=True)
+class Excursion:
+    """The exact bounded-sliding excursion of a two-pad stance (round pads on straight segments).
+
+    Attributes
+    ----------
+    theta_eq : float     # [rad] rotation of the new equilibrium: tan(theta_eq) = eq. (25)'s delta_theta
+    theta_far : float    # [rad] far end of the swing released at rest at theta = 0: 2 theta_eq
+    travel : tuple       # [m] each footprint's travel along its segment direction at theta_far
+    extent : tuple       # [m] per contact (lo, hi): the extreme travel over theta between 0 and theta_far
+    """
+
+    theta_eq: float
+    theta_far: float
+    travel: tuple
+    extent: tuple
+
+
+def _rolling_geometry(contacts):
+    """(p, q, rho_i - rB_i, l_i, d_i) of the exact rolling motion of two round pads on straight segments.
+
+    Each pad centre ``c_i = x_i + rB n_i`` stays on the line parallel to segment i at distance rB.
+    Rotating the body by theta and keeping both centres on their lines moves body point b by
+    ``(cos theta - 1)(b - q) + sin theta J (b - p)``, with p the intersection of the normal lines and
+    q the intersection of the two centre lines (J the rotation by +90 deg). So the footprint of
+    contact i travels along its segment direction ``d_i = (n_y, -n_x)`` by exactly
+    ``(rho_i - rB) sin theta - l_i (1 - cos theta)``, ``l_i = d_i . (c_i - q)``; and the COM height
+    is ``U(theta) = U(0) + (c_x - p_x) sin theta - (c_y - q_y)(1 - cos theta)``, so q_y is y_max of eq. (20).
+    """
+    contacts = check_contacts(contacts, count=2)
+    for i, c in enumerate(contacts):
+        if c.terrain_curvature != 0.0:
+            raise ModelInputError(f"contacts[{i}].terrain_curvature must be 0: the exact excursion is for "
+                                  f"straight segments, got {c.terrain_curvature}")
+        if c.pad_curvature == 0.0:
+            raise ModelInputError(f"contacts[{i}] is a flat pad (curvature 0): the exact excursion needs a "
+                                  f"round or point pad")
+    p, rho = _st.normal_intersection(contacts)
+    radii = [0.0 if math.isinf(c.pad_curvature) else 1.0 / c.pad_curvature for c in contacts]
+    normals = [c.normal for c in contacts]
+    centres = [(c.point[0] + r * n[0], c.point[1] + r * n[1]) for c, r, n in zip(contacts, radii, normals)]
+    (a1, b1), (a2, b2) = normals
+    h1 = a1 * centres[0][0] + b1 * centres[0][1]
+    h2 = a2 * centres[1][0] + b2 * centres[1][1]
+    det = a1 * b2 - a2 * b1
+    q = ((h1 * b2 - h2 * b1) / det, (a1 * h2 - a2 * h1) / det)
+    directions = [(n[1], -n[0]) for n in normals]
+    arms = tuple(r - rb for r, rb in zip(rho, radii))
+    lengths = tuple(d[0] * (c[0] - q[0]) + d[1] * (c[1] - q[1]) for d, c in zip(directions, centres))
+    return p, q, arms, lengths, directions
+
+
+def footprint_travel(contacts, theta):
+    """[m] exact travel of each footprint along its segment when the stance rolls by ``theta`` [rad].
+
+    ``(rho_i - rB) sin theta - l_i (1 - cos theta)`` (`_rolling_geometry`); to first order the
+    lever arm of `sliding_lever_arms` times theta, as Lemma 6.1 assumes.
+    """
+    theta = finite_scalar(theta, "theta")
+    _, _, arms, lengths, _ = _rolling_geometry(contacts)
+    return tuple(a * math.sin(theta) - l * (1.0 - math.cos(theta)) for a, l in zip(arms, lengths))
+
+
+def _sinusoid_extent(arm, length, lo, hi):
+    """(min, max) of ``arm sin t - length (1 - cos t)`` over t in [lo, hi] (|hi - lo| < pi): ends and stationary points."""
+    values = [arm * math.sin(t) - length * (1.0 - math.cos(t)) for t in (lo, hi)]
+    stationary = math.atan2(arm, length)             # derivative arm cos t - length sin t vanishes
+    for t in (stationary - 2 * math.pi, stationary - math.pi, stationary, stationary + math.pi):
+        if lo < t < hi:
+            values.append(arm * math.sin(t) - length * (1.0 - math.cos(t)))
+    return min(values), max(values)
+
+
+def travel_extent(contacts, theta_lo, theta_hi):
+    """[m] per contact (lo, hi): the exact extreme footprint travel while the stance rolls over [theta_lo, theta_hi]."""
+    lo, hi = sorted((finite_scalar(theta_lo, "theta_lo"), finite_scalar(theta_hi, "theta_hi")))
+    if hi - lo >= math.pi:
+        raise ModelInputError(f"the rotation range [{lo:.6g}, {hi:.6g}] rad must be narrower than pi")
+    _, _, arms, lengths, _ = _rolling_geometry(contacts)
+    return tuple(_sinusoid_extent(a, l, lo, hi) for a, l in zip(arms, lengths))
+
+
+def exact_excursion(contacts, com):
+    """The exact excursion of Lemmas 6.1-6.2 for round pads on straight segments (`Excursion`).
+
+    With the COM at ``com`` (shifted from the two-leg equilibrium line by ``dx = com_x - p_x``),
+    ``U'(theta) = dx cos theta - (com_y - y_max) sin theta`` exactly (`_rolling_geometry`), so the new
+    equilibrium is ``theta_eq = atan(dx / (com_y - y_max))`` (eq. 25 is its tangent) and, released at rest
+    at theta = 0, the frictionless stance swings to ``U(theta) = U(0)``: exactly ``2 theta_eq``. Needs the
+    COM below the top of the stable half-line (``com_y < y_max``).
+    """
+    cx, cy = finite_vector(com, "com")
+    p, q, arms, lengths, _ = _rolling_geometry(contacts)
+    if not cy < q[1]:
+        raise ModelInputError(f"com y = {cy:.9g} must be below the top of the stable half-line y_max = {q[1]:.9g}: "
+                              f"above it the two-leg stance is unstable and does not oscillate (Lemma 6.2)")
+    theta_eq = math.atan((cx - p[0]) / (cy - q[1]))
+    far = 2.0 * theta_eq
+    travel = tuple(a * math.sin(far) - l * (1.0 - math.cos(far)) for a, l in zip(arms, lengths))
+    extent = tuple(_sinusoid_extent(a, l, min(0.0, far), max(0.0, far)) for a, l in zip(arms, lengths))
+    return Excursion(theta_eq=theta_eq, theta_far=far, travel=travel, extent=extent)
+
+
 # ----------------------------------------------------------------------------- symbolic twins
 
 def _sx_inputs():
@@ -222,5 +325,35 @@ def delta_theta_function():
                        ["delta_theta"])
 
 
-__all__ = ["SlidingCone", "equilibrium_shift", "sliding_cone", "sliding_lever_arms",
+@functools.lru_cache(maxsize=None)
+def footprint_excursion_function():
+    """CasADi twin of `exact_excursion`'s ``travel`` (round or point pads on straight segments).
+
+    Inputs ``points`` (2 x 2), ``normals`` (2 x 2, unit), ``pad_curvature`` (1 x 2, inf for a point
+    pad, not 0), ``com`` (2 x 1). Outputs ``travel`` (2 x 1) [m], each footprint's travel along its
+    segment direction ``(n_y, -n_x)`` at the far end ``2 theta_eq`` of the excursion, written with
+    ``u = tan theta_eq = dx / (com_y - y_max)``: ``sin 2theta = 2u / (1 + u^2)``,
+    ``1 - cos 2theta = 2u^2 / (1 + u^2)`` (smooth, no trigonometry); and ``u``.
+    """
+    points, normals, kb = ca.SX.sym("points", 2, 2), ca.SX.sym("normals", 2, 2), ca.SX.sym("pad_curvature", 1, 2)
+    com = ca.SX.sym("com", 2)
+    p, rho, _ = _st._sx_pair(points, normals)
+    radii = 1.0 / kb
+    centres = points + ca.repmat(radii, 2, 1) * normals
+    n1, n2 = normals[:, 0], normals[:, 1]
+    h1, h2 = ca.dot(n1, centres[:, 0]), ca.dot(n2, centres[:, 1])
+    det = n1[0] * n2[1] - n2[0] * n1[1]
+    q = ca.vertcat(h1 * n2[1] - h2 * n1[1], n1[0] * h2 - n2[0] * h1) / det
+    u = (com[0] - p[0]) / (com[1] - q[1])
+    travel = []
+    for i, (normal, r) in enumerate(((n1, rho[0]), (n2, rho[1]))):
+        direction = ca.vertcat(normal[1], -normal[0])
+        length = ca.dot(direction, centres[:, i] - q)
+        travel.append((2.0 * u * (r - radii[i]) - 2.0 * u ** 2 * length) / (1.0 + u ** 2))
+    return ca.Function("footprint_excursion", [points, normals, kb, com], [ca.vertcat(*travel), u],
+                       ["points", "normals", "pad_curvature", "com"], ["travel", "tan_theta_eq"])
+
+
+__all__ = ["Excursion", "exact_excursion", "footprint_travel", "travel_extent", "footprint_excursion_function",
+           "SlidingCone", "equilibrium_shift", "sliding_cone", "sliding_lever_arms",
            "theta_max_from_tolerance", "sliding_margin_function", "delta_theta_function"]
