@@ -15,7 +15,6 @@ import sys
 from pathlib import Path
 
 from .atomic import write_atomically
-from .diagnosis import diagnose
 from .errors import InfeasibleError
 from .scenario import load_scenario
 from .solve import solve
@@ -38,7 +37,8 @@ def record(path):
         solution = solve(scenario)
     except InfeasibleError:          # refused before solving (contact normals)
         return {"status": "refused", "cost": None, "iterations": 0}
-    status = "optimal" if solution.success else ("infeasible" if diagnose(solution).infeasible else "failed")
+    # Ipopt's own word when there is no plan: an iteration limit is not a proof of infeasibility
+    status = "optimal" if solution.success else solution.return_status
     return {"status": status, "cost": solution.objective if solution.success else None,
             "iterations": solution.iterations}
 

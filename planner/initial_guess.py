@@ -14,19 +14,26 @@ paper's recipe:
   base moves against the pad, so the guess predicts no sliding at all;
 - the final stance moves it to the middle of the last three-leg strip.
 
-The base follows from the COM and the pads; the swinging pad travels on a
-half-sine arc from its old foothold to its new one, lifted above the terrain
-by the pad clearance plus ARC_HEIGHT. Forces are the least-norm solution of
-eq. (1) at each box vertex (from the twin, which is linear in them), floored at
-FORCE_FLOOR so that Ipopt starts inside the bounds; ``sigma`` starts at 0.
+The base follows from the COM and the pads. The swinging pad lifts off along
+its old segment's normal to the pad clearance plus ARC_HEIGHT, travels on the
+straight line to the same point above its new foothold, raised above the highest
+terrain of its neighbouring intervals, and comes down along the new segment's
+normal: its first and last intervals then share their segment's half-plane, so
+the clearance rows chosen here (`planner.solve.structure_of`) are right for the
+motion between knots. Forces are the least-norm solution of eq. (1) at each box
+vertex (from the twin, which is linear in them), also for the two legs that carry
+the touchdown instant, floored at FORCE_FLOOR so that Ipopt starts inside the
+bounds; ``sigma`` starts at 0.
 
-Measured on the shipped scenarios (Ipopt iterations from this guess):
-zigzag_30 25, rough_slope 35, stairs 48, ledge 85, long_zigzag 28; the
-infeasible icy_infeasible is detected in 53. Two alternatives were tried and
-rejected: all multipliers at a constant 0.1 (ledge stops at the 500-iteration
-limit), and a base that stays still while the leg swings, so the COM follows
-the pad (ledge stops at the limit too; long_zigzag lands in another local
-optimum). The guess costs a few ms, so no feasibility pre-solve or homotopy is
+Measured on the shipped scenarios (Ipopt iterations from this guess, adaptive
+barrier): zigzag_30 33, rough_slope 93, stairs 35, ledge 175, long_zigzag 90;
+the infeasible icy_infeasible is detected in 73. A half-sine pad arc with
+uniformly spaced abscissae put its first air knot over the next segment, across a
+ridge from the old foothold, which the knot-only plans never noticed. Two further
+alternatives were tried and rejected before the checks between knots: all
+multipliers at a constant 0.1 (ledge stops at the 500-iteration limit), and a
+base that stays still while the leg swings, so the COM follows the pad (ledge
+stops at the limit too; long_zigzag lands in another local optimum). The guess costs a few ms, so no feasibility pre-solve or homotopy is
 needed. The NLP is not convex: another guess can end in another local optimum;
 the golden costs are those reached from this one.
 """
@@ -58,6 +65,7 @@ class Guess:
     air: np.ndarray           # (air knots, 2) [m]
     com: np.ndarray           # (knots, 2) [m] the COM path the guess is built from
     forces: tuple             # per knot: (2k, 4) cone-edge multipliers, weight-relative
+    touchdown_forces: dict    # touchdown knot -> (4, 4) multipliers of the two legs that carried the swing
     sigma: np.ndarray         # (knots,)
 
 
@@ -101,8 +109,18 @@ def initial_guess(scenario, schedule):
             air[knot.air] = _arc_point(scenario, schedule, points, knot)
             pads[k, knot.lifted_leg] = air[knot.air]
     base = (robot.total_mass * com - robot.pad_mass * pads.sum(axis=1)) / robot.base_mass
-    forces = tuple(_forces(scenario, schedule, points, knot, com[k]) for k, knot in enumerate(knots))
-    return Guess(foothold_s=new_s, base=base, air=air, com=com, forces=forces, sigma=np.zeros(len(knots)))
+    forces = tuple(_forces(scenario, schedule, points, [knot.footholds[leg] for leg in knot.support], com[k])
+                   for k, knot in enumerate(knots))
+    touchdown_forces = {k: _forces(scenario, schedule, points, _carried(schedule, knot), com[k])
+                        for k, knot in enumerate(knots) if knot.touchdown}
+    return Guess(foothold_s=new_s, base=base, air=air, com=com, forces=forces, touchdown_forces=touchdown_forces,
+                 sigma=np.zeros(len(knots)))
+
+
+def _carried(schedule, knot):
+    """Footholds of the legs that carried the swing a touchdown ``knot`` ends."""
+    swing_leg = schedule.swings[knot.swing][0]
+    return [knot.footholds[leg] for leg in knot.support if leg != swing_leg]
 
 
 def new_footholds(scenario, schedule):
@@ -174,21 +192,37 @@ def _liftoff_com(scenario, schedule, points, knot):
 
 
 def _arc_point(scenario, schedule, points, knot):
-    """The swinging pad at ``knot``: a half-sine arc from the old foothold to the new one."""
+    """The swinging pad at ``knot``: lifted off its old foothold along that segment's normal, put down on the
+    new one along its normal, and in between on the straight line joining those two lifted points, raised
+    above the highest terrain on its neighbouring intervals."""
+    terrain = scenario.terrain_model
     swing = knot.swing
     leg, new = schedule.swings[swing]
     old = schedule.knots[schedule.liftoff_knot(swing)].footholds[leg]
-    t = knot.index / scenario.knots.swing
-    start, end = points[old], points[new]
-    x = start[0] + t * (end[0] - start[0])
     lift = scenario.robot.pad_clearance + ARC_HEIGHT
-    y = start[1] + t * (end[1] - start[1]) + lift * np.sin(np.pi * t)
-    return np.array([x, max(y, scenario.terrain_model.height(x) + lift)])
+    air = scenario.knots.swing - 1
+    ends = [np.asarray(points[f]) + lift * np.asarray(terrain.normal(schedule.segments[f])) for f in (old, new)]
+    if air == 1:
+        ends = [np.asarray(points[old]), np.asarray(points[new])]
+    t = 0.5 if air == 1 else (knot.index - 1) / (air - 1)
+    point = (1.0 - t) * ends[0] + t * ends[1]
+    if 0 < t < 1:
+        step = abs(ends[1][0] - ends[0][0]) / max(air - 1, 2)
+        point[1] = max(point[1], _highest(terrain, point[0] - step, point[0] + step) + lift)
+    return point
 
 
-def _forces(scenario, schedule, points, knot, com):
-    """Least-norm cone-edge multipliers of eq. (1) at each box vertex, floored at FORCE_FLOOR."""
-    support = [knot.footholds[leg] for leg in knot.support]
+def _highest(terrain, lo, hi):
+    """[m] the highest terrain point with abscissa in [lo, hi] (clipped to the terrain's span)."""
+    xs = terrain.vertices[:, 0]
+    lo, hi = max(lo, xs.min()), min(hi, xs.max())
+    inside = terrain.vertices[(xs >= lo) & (xs <= hi), 1]
+    return max([terrain.height(lo), terrain.height(hi), *inside])
+
+
+def _forces(scenario, schedule, points, support, com):
+    """Least-norm cone-edge multipliers of eq. (1) for the footholds ``support``, per box vertex, floored at
+    FORCE_FLOOR."""
     k = len(support)
     terrain = scenario.terrain_model
     xs = np.array([points[f] for f in support]).T

@@ -21,16 +21,20 @@ import numpy as np
 from models import Contact
 
 from .atomic import write_atomically
+from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
 
 SCHEMA = "climb.plan/1"
-MARGINS = ("force", "lambda", "kappa_G", "sliding", "reach", "clearance")
+MARGINS = ("force", "lambda", "kappa_G", "sliding", "footprint", "reach", "clearance")
 """Per-knot margins, each positive when its condition holds with room to spare:
 
-force       [-] sigma, the smallest cone-edge multiplier over the box vertices (weight-relative)
+force       [-] the smallest cone-edge multiplier over the box vertices (weight-relative), the touchdown
+            instant's two-leg forces included; the NLP's sigma bounds it from below
 lambda      [-] min_i lambda_i - stability.lambda_margin (stance knots)
 kappa_G     [m] -kappa_G - stability.kappa_margin (liftoff knots)
 sliding     [m] horizontal room left in the Lemma 6.2 cone (swing and touchdown knots)
+footprint   [m] room left on its segment for the footprint at the far end of the excursion, the nearer
+            end of the segment and the worse of the two loaded contacts (swing and touchdown knots)
 reach       [m] distance of the nearest pad to the ends of the reach annulus
 clearance   [m] signed distance to the terrain minus the clearance, base and swinging pad
 A margin that does not apply at a knot is null.
@@ -58,10 +62,14 @@ class PlanKnot:
     lambdas: tuple            # [-] frictionless multipliers of the loaded contacts
     margins: dict             # name -> float or None (see MARGINS)
     kappa_G: float | None     # [m] eq. 20 at liftoff knots
-    predicted_sliding: dict | None   # {"rotation" [rad], "footprint" [m] per loaded contact}: delta_theta of
-    # eq. 25 and arm_i |delta_theta| (`models.sliding.sliding_lever_arms`), the footprint shift at the new
-    # equilibrium; released at rest the stance swings up to twice that (Lemma 6.2), and it is that
-    # excursion, 2 arm_i |delta_theta|, that stability.sliding_tolerance bounds
+    predicted_sliding: dict | None   # {"rotation" [rad], "footprint" [m], "excursion" [m] per loaded contact}:
+    # delta_theta of eq. 25 and arm_i |delta_theta| (`models.sliding.sliding_lever_arms`), the footprint shift
+    # at the new equilibrium; released at rest the stance swings up to twice that (Lemma 6.2), and it is that
+    # excursion, 2 arm_i |delta_theta|, that stability.sliding_tolerance bounds; "excursion" is the exact
+    # signed travel of each footprint along its segment at the far end of the swing
+    # (`models.sliding.exact_excursion`)
+    touchdown_forces: tuple | None = None   # [N] touchdown knots: per box vertex, per leg that carried the
+    # swing (the loaded contacts without the swung leg, in contact order): (f_x, f_y) at the touchdown instant
 
 
 @dataclass(frozen=True)
@@ -82,6 +90,7 @@ class Plan:
     footholds: tuple          # [{"segment", "s", "point"}], start footholds first
     phases: tuple
     diagnosis: dict | None = None
+    motion: str = MODEL       # how bodies move between knots (`planner.motion`)
     schema: str = field(default=SCHEMA)
 
     @property
@@ -146,21 +155,29 @@ def plan_from_solution(solution, diagnosis=None):
             multipliers = (blocks[block][:, column].reshape(2 * len(knot.support), tr.vertices, order="F")
                            + blocks["sigma"][0, k])
             contacts = tuple(_contact(scenario, schedule, report, knot, leg) for leg in knot.support)
+            touchdown_forces, smallest = None, float(multipliers.min())
+            if knot.touchdown:
+                swing_leg = schedule.swings[knot.swing][0]
+                multipliers_td = (blocks["forces_td"][:, tr.touchdown_column[k]].reshape(4, tr.vertices, order="F")
+                                  + blocks["sigma"][0, k])
+                touchdown_forces = _forces([c for c in contacts if c.leg != swing_leg], multipliers_td, weight)
+                smallest = min(smallest, float(multipliers_td.min()))
             knots.append(PlanKnot(
                 com=tuple(report["com"][:, k]), base=tuple(blocks["base"][:, k]),
                 pads=tuple(tuple(p) for p in report["pads"][:, k].reshape(-1, 2)),
                 liftoff=knot.kind == LIFTOFF, touchdown=knot.touchdown, contacts=contacts,
                 forces=_forces(contacts, multipliers, weight),
                 lambdas=tuple(float(v) for v in per_knot["lambda"][k]),
-                margins=_margins(scenario, terrain, knot, k, blocks, report, per_knot),
+                margins=_margins(scenario, terrain, knot, k, smallest, blocks, report, per_knot),
                 kappa_G=_scalar(per_knot, "kappa_G", k),
-                predicted_sliding=_sliding(per_knot, k)))
+                predicted_sliding=_sliding(per_knot, k), touchdown_forces=touchdown_forces))
         phases.append(PlanPhase(phase.kind, phase.swing_leg, tuple(knots)))
     status = "optimal" if solution.success else "failed"
     return Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
                 disturbance={"p": list(scenario.disturbance.p), "q": list(scenario.disturbance.q)},
                 solver={"return_status": solution.return_status, "iterations": solution.iterations,
-                        "solve_time_s": solution.solve_time_s, "build_time_s": solution.build_time_s},
+                        "solve_time_s": solution.solve_time_s, "build_time_s": solution.build_time_s,
+                        "selection_rounds": solution.selection_rounds},
                 scenario=scenario.to_dict(), footholds=footholds, phases=tuple(phases), diagnosis=diagnosis)
 
 
@@ -206,10 +223,11 @@ def _sliding(per_knot, k):
     rotation = per_knot.get("delta_theta", {}).get(k)
     if rotation is None:
         return None
-    return {"rotation": float(rotation[0]), "footprint": [float(v) for v in per_knot["footprint"][k]]}
+    return {"rotation": float(rotation[0]), "footprint": [float(v) for v in per_knot["footprint"][k]],
+            "excursion": [float(v) for v in per_knot["excursion"][k]]}
 
 
-def _margins(scenario, terrain, knot, k, blocks, report, per_knot):
+def _margins(scenario, terrain, knot, k, smallest_multiplier, blocks, report, per_knot):
     stability, robot = scenario.stability, scenario.robot
     base = blocks["base"][:, k]
     pads = report["pads"][:, k].reshape(-1, 2)
@@ -219,11 +237,13 @@ def _margins(scenario, terrain, knot, k, blocks, report, per_knot):
         clearance = min(clearance, terrain.signed_distance(pads[knot.lifted_leg]) - robot.pad_clearance)
     kappa = _scalar(per_knot, "kappa_G", k)
     sides = per_knot.get("sliding_side", {}).get(k)
+    room = per_knot.get("footprint_room", {}).get(k)
     return {
-        "force": float(blocks["sigma"][0, k]),
+        "force": smallest_multiplier,
         "lambda": float(min(per_knot["lambda"][k]) - stability.lambda_margin) if knot.kind == STANCE else None,
         "kappa_G": None if kappa is None else -kappa - stability.kappa_margin,
         "sliding": None if sides is None else float(min(sides)),
+        "footprint": None if room is None else float(min(room)),
         "reach": float(min(distance.min() - robot.reach[0], robot.reach[1] - distance.max())),
         "clearance": float(clearance),
     }

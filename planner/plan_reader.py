@@ -21,6 +21,7 @@ from models import WrenchBox
 from models.errors import ModelInputError
 
 from .errors import PlanFileError, ScenarioError
+from .motion import MODEL
 from .plan import MARGINS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
 from .scenario import (CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions, Stability,
                        TerrainSpec)
@@ -183,13 +184,15 @@ def plan_from_dict(data, source="<plan>"):
     solver_info = {"return_status": solver["return_status"].string(),
                    "iterations": solver["iterations"].integer(lo=0),
                    "solve_time_s": solver["solve_time_s"].number(allow_null=True),
-                   "build_time_s": solver["build_time_s"].number(allow_null=True)}
+                   "build_time_s": solver["build_time_s"].number(allow_null=True),
+                   "selection_rounds": solver["selection_rounds"].integer(lo=1)}
     phases_node = root["phases"]
     phase_nodes = phases_node.items(minimum=1)
     swings = sum(1 for node in phase_nodes if node["kind"].string(PHASE_KINDS) == "swing")
     footholds = _footholds(root["footholds"], scenario, legs + swings)
     phases = tuple(_phase(node, legs) for node in phase_nodes)
     diagnosis = root.get("diagnosis")
+    root["motion"].string((MODEL,))
     return Plan(status=status, cost=math.nan if cost is None else cost, cost_terms=cost_terms,
                 disturbance=disturbance, solver=solver_info, scenario=data["scenario"], footholds=footholds,
                 phases=phases, diagnosis=None if diagnosis is None else diagnosis.obj().value)
@@ -214,6 +217,10 @@ def _phase(node, legs):
             raise node["swing_leg"].error(f"must be null in a stance phase, got {swing_leg}")
     loaded = legs if kind == "stance" else legs - 1
     knots = tuple(_knot(k, legs, loaded) for k in node["knots"].items(minimum=1))
+    for k, knot in zip(node["knots"].items(), knots):
+        if (knot.touchdown_forces is None) == knot.touchdown:
+            raise k.error("must be a list of per-vertex forces at a touchdown knot and null elsewhere",
+                          k._child_path("touchdown_forces"))
     return PlanPhase(kind, swing_leg, knots)
 
 
@@ -230,13 +237,18 @@ def _knot(node, legs, loaded):
     predicted = None
     if sliding is not None:
         predicted = {"rotation": sliding["rotation"].number(),
-                     "footprint": [f.number() for f in sliding["footprint"].items(length=legs - 1)]}
+                     "footprint": [f.number() for f in sliding["footprint"].items(length=legs - 1)],
+                     "excursion": [f.number() for f in sliding["excursion"].items(length=legs - 1)]}
+    touchdown = node.get("touchdown_forces")
+    touchdown_forces = None if touchdown is None else tuple(
+        tuple(f.vector(2) for f in vertex.items(length=legs - 1)) for vertex in touchdown.items(length=BOX_VERTICES))
     return PlanKnot(
         com=node["com"].vector(2), base=node["base"].vector(2),
         pads=tuple(p.vector(2) for p in node["pads"].items(length=legs)),
         liftoff=node["liftoff"].boolean(), touchdown=node["touchdown"].boolean(), contacts=contacts,
         forces=tuple(forces), lambdas=tuple(v.number() for v in node["lambdas"].items(length=loaded)),
-        margins=margins, kappa_G=node["kappa_G"].number(allow_null=True), predicted_sliding=predicted)
+        margins=margins, kappa_G=node["kappa_G"].number(allow_null=True), predicted_sliding=predicted,
+        touchdown_forces=touchdown_forces)
 
 
 def _contact(node, legs):

@@ -1,6 +1,6 @@
 """Solve a scenario: schedule -> initial guess -> transcription (cached) -> Ipopt -> `Solution`.
 
-Ipopt runs with exact Hessians (CasADi's SX derivatives) and ``print_level 0``;
+Ipopt runs with exact Hessians (CasADi's SX derivatives), the adaptive barrier update and ``print_level 0``;
 progress goes through an iteration hook (`IterationHook`, a CasADi Callback)
 that hands every iterate to a listener as plain numpy arrays (`Iterate`): the
 CLI's progress line and the live rerun stream both read it. Solvers are built
@@ -18,7 +18,9 @@ import numpy as np
 
 from models.stability import equilibrium_region
 
-from .constraints.clearance import planes_under
+from models.sweep import leg_sweep, path_clearance
+
+from .constraints.clearance import peaks_between, planes_under
 from .cost import TERMS
 from .errors import InfeasibleError
 from .initial_guess import contacts_of, foothold_points, initial_guess, new_footholds
@@ -141,12 +143,6 @@ class IterationHook(ca.Callback):
         self.listener(Iterate(iteration, float(np.frombuffer(arg[1], dtype=float)[0]), violation, x,
                               self.position_map))
         return 0
-        x, g = np.array(arg[0]).ravel(), np.array(arg[2]).ravel()
-        lbx, ubx, lbg, ubg = self.bounds
-        violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
-                        float(np.max(lbx - x, initial=0.0)), float(np.max(x - ubx, initial=0.0)))
-        self.listener(Iterate(iteration, float(arg[1]), violation, x, self.position_map))
-        return [0]
 
 
 @dataclass
@@ -168,6 +164,7 @@ class Solution:
     solve_time_s: float       # Ipopt alone
     build_time_s: float       # transcription and solver, 0 when both were cached
     ipopt_history: dict       # Ipopt's per-iteration record: obj, inf_pr, inf_du, mu, ... as lists
+    selection_rounds: int = 1  # solves run: the first plus re-selections of planes and leg pairs (`solve`)
 
     @property
     def cost_terms(self):
@@ -190,19 +187,120 @@ def _solver(transcription, options):
         solver = ca.nlpsol("climb", "ipopt", nlp, {
             "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
             "ipopt.hessian_approximation": "exact", "ipopt.linear_solver": "mumps",
+            # the adaptive barrier update: 33 instead of 90 iterations on the default scenario, 90 instead of
+            # 198 on 16 swings, with the checks between knots (bench/REPORT.md)
+            "ipopt.mu_strategy": "adaptive",
             "ipopt.max_iter": options.max_iter, "ipopt.tol": options.tol,
             "iteration_callback": hook, "error_on_fail": False})
         _SOLVERS[key] = (solver, hook)
     return _SOLVERS[key]
 
 
-def structure_of(scenario, schedule, guess):
-    """The `Structure` of ``scenario``: its schedule and the clearance planes chosen at the guess."""
+def structure_of(scenario, schedule, base, air, points):
+    """The `Structure` of ``scenario``: its schedule, and the clearance planes, peak discs and leg-terrain pairs
+    chosen at the configuration ``base`` (knots, 2), ``air`` (air knots, 2), ``points`` (footholds, 2).
+
+    Along its path (the base over every interval, the swinging pad from its old foothold through the air
+    knots to its new one), a point keeps above the planes of its neighbour too when no peak lies between
+    them, and passes every peak between them at its clearance (`constraints.clearance`).
+    """
     terrain = scenario.terrain_model
-    pads = [guess.air[a] for a in range(schedule.air_count)]
-    return Structure(schedule=schedule,
-                     base_planes=tuple(planes_under(terrain, b) for b in guess.base),
-                     pad_planes=tuple(planes_under(terrain, a) for a in pads))
+    base_planes = {k: set(planes_under(terrain, b)) for k, b in enumerate(base)}
+    pad_planes = {k: set(planes_under(terrain, air[knot.air])) for k, knot in enumerate(schedule.knots)
+                  if knot.air is not None}
+    base_discs, pad_discs = set(), set()
+    for k in range(len(schedule.knots) - 1):
+        _path_rows(terrain, base[k], base[k + 1], base_planes, k, base_discs)
+        leg = _swinging_leg(schedule, k)
+        if leg is not None:
+            start, end = _pad_at(schedule, air, points, k, leg), _pad_at(schedule, air, points, k + 1, leg)
+            _path_rows(terrain, start, end, pad_planes, k, pad_discs)
+    base_planes = [tuple(sorted(base_planes[k])) for k in sorted(base_planes)]
+    pad_planes = [tuple(sorted(pad_planes[k])) for k in sorted(pad_planes)]
+    ends, middles = leg_vertices(terrain, schedule, base, air, points)
+    base_discs, pad_discs = tuple(sorted(base_discs)), tuple(sorted(pad_discs))
+    return Structure(schedule=schedule, base_planes=tuple(base_planes), pad_planes=tuple(pad_planes),
+                     base_discs=base_discs, pad_discs=pad_discs, leg_ends=ends, leg_middles=middles)
+
+
+def _path_rows(terrain, start, end, planes, k, discs):
+    """Rows of the straight motion ``start`` (knot k) -> ``end`` (knot k + 1): shared planes or peak discs.
+
+    ``planes`` maps knot -> set of plane segments (only knots with plane rows: footholds have none).
+    """
+    peaks = peaks_between(terrain, start, end)
+    if peaks:
+        discs.update((k, v) for v in peaks)
+        return
+    shared = set(planes_under(terrain, start)) | set(planes_under(terrain, end))
+    for j in (k, k + 1):
+        if j in planes:
+            planes[j].update(shared)
+
+
+def _swinging_leg(schedule, k):
+    """The leg whose pad moves on the interval from knot ``k`` to ``k + 1``, or None."""
+    knots = schedule.knots
+    if knots[k + 1].air is not None:
+        return knots[k + 1].lifted_leg
+    if knots[k].air is not None:
+        return knots[k].lifted_leg
+    return None
+
+
+def _merge(*groups):
+    return tuple(sorted(set().union(*groups)))
+
+
+def _pad_at(schedule, air, points, k, leg):
+    """Position of ``leg``'s pad at knot ``k`` (an air knot or a foothold)."""
+    knot = schedule.knots[k]
+    return air[knot.air] if knot.footholds[leg] is None else points[knot.footholds[leg]]
+
+
+def _pads(schedule, air, points, k):
+    return [_pad_at(schedule, air, points, k, leg) for leg in range(len(schedule.knots[k].footholds))]
+
+
+def peak_vertices(terrain):
+    """Indices of the terrain's convex (peak) vertices: where the polyline turns right."""
+    d = np.diff(terrain.vertices, axis=0)
+    turns = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+    return [i + 1 for i in np.flatnonzero(turns < 0)]
+
+
+def leg_vertices(terrain, schedule, base, air, points):
+    """``(ends, middles)`` of `constraints.legs`: (knot, leg, vertex) for peaks within a leg's span.
+
+    A peak within the span of a leg at either end of an interval is kept below that leg at both ends and
+    between them (the Bernstein rows of the interval).
+    """
+    peaks = [(v, terrain.vertices[v]) for v in peak_vertices(terrain)]
+    ends, middles = set(), set()
+    for k in range(len(schedule.knots) - 1):
+        first, second = _pads(schedule, air, points, k), _pads(schedule, air, points, k + 1)
+        for leg in range(len(first)):
+            spans = [(base[k][0], first[leg][0]), (base[k + 1][0], second[leg][0])]
+            for v, w in peaks:
+                if any(min(a, b) < w[0] < max(a, b) for a, b in spans):
+                    ends.update({(k, leg, v), (k + 1, leg, v)})
+                    middles.add((k, leg, v))
+    return tuple(sorted(ends)), tuple(sorted(middles))
+
+
+def _leg_vertices_parameter(terrain, structure):
+    """(2 x n): the peak of every leg row, ends then middles."""
+    entries = list(structure.leg_ends) + list(structure.leg_middles)
+    if not entries:
+        return np.zeros((2, 1))
+    return np.array([terrain.vertices[v] for _, _, v in entries]).T
+
+
+def _disc_parameters(terrain, discs, clearances):
+    """(4 x n): the peak vertex and the required clearance at both ends of every disc row."""
+    if not discs:
+        return np.zeros((4, 1))
+    return np.array([[*terrain.vertices[v], *clearances(k)] for k, v in discs]).T
 
 
 def check_normals(scenario, schedule, points):
@@ -244,9 +342,15 @@ def parameters(scenario, transcription):
         columns = [list(terrain.vertices[s]) + list(terrain.normal(s)) for group in assignments for s in group]
         return np.array(columns, dtype=float).T if columns else np.zeros((4, 1))
 
+    knots = structure.schedule.knots
+
+    def pad_clearance(k):      # 0 at a foothold (liftoff, touchdown), pad_clearance in the air (planner.motion)
+        return [0.0 if knots[j].air is None else robot.pad_clearance for j in (k, k + 1)]
+
     return transcription.p_layout.join({
         "origin": np.array([terrain.vertices[s] for s in segments]).T,
         "direction": np.array([terrain.direction(s) for s in segments]).T,
+        "length": np.array([[terrain.length(s) for s in segments]]),
         "normal": np.array([terrain.normal(s) for s in segments]).T,
         "mu": np.array([[terrain.mu(s) for s in segments]]),
         "start_s": [f.s for f in scenario.start],
@@ -260,6 +364,9 @@ def parameters(scenario, transcription):
         "clearance": [robot.base_clearance, robot.pad_clearance],
         "base_planes": planes(structure.base_planes),
         "pad_planes": planes(structure.pad_planes),
+        "base_discs": _disc_parameters(terrain, structure.base_discs, lambda k: [robot.base_clearance] * 2),
+        "pad_discs": _disc_parameters(terrain, structure.pad_discs, pad_clearance),
+        "leg_vertex": _leg_vertices_parameter(terrain, structure),
         "weights": [getattr(scenario.cost, name) for name in TERMS],
     })
 
@@ -271,7 +378,7 @@ def bounds(scenario, transcription):
     layout = transcription.x_layout
     margin = scenario.robot.foothold_margin
     new = schedule.segments[schedule.start_count:]
-    lower = {"foothold_s": [margin] * len(new), "forces3": 0.0, "forces2": 0.0, "sigma": 0.0}
+    lower = {"foothold_s": [margin] * len(new), "forces3": 0.0, "forces2": 0.0, "forces_td": 0.0, "sigma": 0.0}
     upper = {"foothold_s": [terrain.length(s) - margin for s in new]}
     return layout.join(lower, fill=-math.inf), layout.join(upper, fill=math.inf)
 
@@ -284,27 +391,116 @@ def guess_vector(transcription, guess):
                    for k, (block, _) in sorted(transcription.force_column.items()) if block == name]
         if columns:
             blocks[name] = np.array(columns).T
+    columns = [(guess.touchdown_forces[k] - guess.sigma[k]).ravel(order="F")
+               for k in sorted(transcription.touchdown_column)]
+    if columns:
+        blocks["forces_td"] = np.array(columns).T
     return transcription.x_layout.join(blocks)
+
+
+SELECTION_ROUNDS = 4   # solves at most: the first, then re-selections of planes and leg pairs at the solution
+UNSAFE = 1e-6          # [m] an interval whose exact clearance or leg check fails by more is re-selected
 
 
 def solve(scenario, listener=None):
     """Plan ``scenario`` with Ipopt and return the `Solution` (successful or not).
 
-    Raises `InfeasibleError` before solving when the contact normals of a stance
-    cannot hold the robot at all (`check_normals`).
+    The clearance planes and leg-terrain pairs are chosen at the initial guess (`structure_of`). When the
+    exact checks of the motion between knots (`models.sweep`, what `climb verify` runs) fail on some
+    intervals of the solution, the rows of those intervals are selected again at the solution (adding
+    rows, never removing them) and Ipopt starts again from that solution, up to SELECTION_ROUNDS solves.
+    Raises `InfeasibleError` before solving when the contact normals of a stance cannot hold the robot at
+    all (`check_normals`).
     """
     schedule = build_schedule(scenario)
     check_normals(scenario, schedule, foothold_points(scenario, schedule, new_footholds(scenario, schedule)))
     guess = initial_guess(scenario, schedule)
-    structure = structure_of(scenario, schedule, guess)
+    configuration = (guess.base, guess.air, foothold_points(scenario, schedule, guess.foothold_s))
+    structure = structure_of(scenario, schedule, *configuration)
+    start, totals, history = None, {"iterations": 0, "solve": 0.0, "build": 0.0}, {}
+    for round_ in range(SELECTION_ROUNDS):
+        solution = _solve_structure(scenario, structure, guess, start, listener,
+                                    iterates=len(history.get("obj", ())))
+        totals["iterations"] += solution.iterations
+        totals["solve"] += solution.solve_time_s
+        totals["build"] += solution.build_time_s
+        for name, values in solution.ipopt_history.items():
+            history.setdefault(name, []).extend(values)
+        if not solution.success:
+            break
+        configuration = _configuration(solution)
+        unsafe = unsafe_intervals(scenario, schedule, *configuration)
+        refined = _refine(scenario, schedule, structure, configuration, unsafe)
+        if not unsafe or refined == structure:
+            break
+        structure, start = refined, solution.x
+    solution.iterations, solution.solve_time_s, solution.build_time_s = (
+        totals["iterations"], totals["solve"], totals["build"])
+    solution.ipopt_history, solution.selection_rounds = history, round_ + 1
+    return solution
+
+
+def unsafe_intervals(scenario, schedule, base, air, points):
+    """Indices k of the intervals (knot k to k + 1) whose motion fails an exact check by more than UNSAFE:
+    base or swinging-pad clearance along the straight motion, or a leg through the terrain."""
+    terrain, robot = scenario.terrain_model, scenario.robot
+    unsafe = set()
+    for k in range(len(schedule.knots) - 1):
+        if path_clearance(terrain, base[k], base[k + 1], robot.base_clearance, robot.base_clearance).slack < -UNSAFE:
+            unsafe.add(k)
+            continue
+        first, second = _pads(schedule, air, points, k), _pads(schedule, air, points, k + 1)
+        leg = _swinging_leg(schedule, k)
+        if leg is not None:
+            c0, c1 = (0.0 if schedule.knots[j].air is None else robot.pad_clearance for j in (k, k + 1))
+            if path_clearance(terrain, first[leg], second[leg], c0, c1).slack < -UNSAFE:
+                unsafe.add(k)
+                continue
+        for leg in range(len(first)):
+            sweep = leg_sweep(terrain, base[k], base[k + 1], first[leg], second[leg])
+            if sweep.crosses and sweep.depth > UNSAFE:
+                unsafe.add(k)
+                break
+    return unsafe
+
+
+def _refine(scenario, schedule, structure, configuration, unsafe):
+    """``structure`` plus the rows that a selection at ``configuration`` gives to the ``unsafe`` intervals."""
+    fresh = structure_of(scenario, schedule, *configuration)
+    knots = {j for k in unsafe for j in (k, k + 1)}
+    air = [k for k, knot in enumerate(schedule.knots) if knot.air is not None]
+    base_planes = [_merge(old, new) if k in knots else old
+                   for k, (old, new) in enumerate(zip(structure.base_planes, fresh.base_planes))]
+    pad_planes = [_merge(old, new) if k in knots else old
+                  for k, old, new in zip(air, structure.pad_planes, fresh.pad_planes)]
+    return Structure(
+        schedule=schedule, base_planes=tuple(base_planes), pad_planes=tuple(pad_planes),
+        base_discs=_merge(structure.base_discs, [d for d in fresh.base_discs if d[0] in unsafe]),
+        pad_discs=_merge(structure.pad_discs, [d for d in fresh.pad_discs if d[0] in unsafe]),
+        leg_ends=_merge(structure.leg_ends, [e for e in fresh.leg_ends if e[0] in knots]),
+        leg_middles=_merge(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]))
+
+
+def _configuration(solution):
+    """(base, air, foothold points) of a solution: where `structure_of` re-selects."""
+    blocks = solution.transcription.x_layout.split(solution.x)
+    schedule = solution.transcription.schedule
+    points = foothold_points(solution.scenario, schedule, blocks["foothold_s"].ravel())
+    return blocks["base"].T, blocks["air"].T, points
+
+
+def _solve_structure(scenario, structure, guess, start, listener, iterates):
+    """One Ipopt solve of ``structure``, from ``guess`` or from the decision vector ``start``; the hook numbers
+    its iterates on from ``iterates`` (those of earlier rounds)."""
     started = time.perf_counter()
     transcription = transcription_for(structure)
     solver, hook = _solver(transcription, scenario.solver)
     build_time = time.perf_counter() - started
     p = parameters(scenario, transcription)
     lbx, ubx = bounds(scenario, transcription)
-    x0 = np.clip(guess_vector(transcription, guess), lbx, ubx)
-    hook.listener, hook.bounds, hook.count = listener, (lbx, ubx, transcription.lbg, transcription.ubg), 0
+    x0 = np.clip(guess_vector(transcription, guess) if start is None else start, lbx, ubx)
+    hook.listener, hook.bounds = listener, (lbx, ubx, transcription.lbg, transcription.ubg)
+    hook.count = iterates
     hook.position_map = None if listener is None else PositionMap(transcription, p)
     started = time.perf_counter()
     try:

@@ -16,6 +16,8 @@ Decision variables
     forces3/forces2 excess of every cone-edge multiplier over its knot's sigma (>= 0,
                     bound), per box vertex per loaded contact, at three- and
                     two-legged knots: multiplier = sigma + excess
+    forces_td       the same for the two legs that carried the swing, at every
+                    touchdown instant (`constraints.touchdown`)
 Forces are weight-relative (M g = 1) so that every unknown is O(1) for Ipopt.
 Writing the multipliers as ``sigma + excess`` makes the margin ``multiplier >=
 sigma >= 0`` a pair of simple bounds instead of one inequality row per
@@ -43,16 +45,34 @@ class Structure:
     schedule: object          # planner.schedule.Schedule
     base_planes: tuple        # per knot: terrain segments whose half-planes the base stays above
     pad_planes: tuple         # per air knot: the same for the swinging pad
+    base_discs: tuple = ()    # (knot, terrain vertex): a peak the base passes between knot and knot + 1
+    pad_discs: tuple = ()     # (knot, terrain vertex): the same for the swinging pad
+    leg_ends: tuple = ()      # (knot, leg, terrain vertex): a peak kept below the leg at that knot
+    leg_middles: tuple = ()   # the same between knot and knot + 1 (Bernstein middle rows)
 
 
 class KnotSymbols:
     """The symbolic state of one knot, as the constraint families see it."""
 
-    def __init__(self, id, knot, base, pads, com, support_points, support_normals, support_mu, forces, sigma):
+    def __init__(self, id, knot, base, pads, com, support, forces, sigma, carried=None):
         self.id, self.knot = id, knot
         self.base, self.pads, self.com = base, pads, com
-        self.points, self.normals, self.mu = support_points, support_normals, support_mu
+        self.points, self.normals, self.mu = support.points, support.normals, support.mu
+        self.support_s, self.support_length = support.s, support.length
         self.forces, self.sigma = forces, sigma
+        self.carried = carried      # touchdown knots: the `Support` of the legs that carried the swing
+
+
+@dataclass
+class Support:
+    """Symbolic loaded contacts: points, normals, mu (2 x k, 1 x k), arc parameters and segment lengths."""
+
+    points: object
+    normals: object
+    mu: object
+    s: list
+    length: list
+    forces: object = None
 
 
 class Transcription:
@@ -70,11 +90,13 @@ class Transcription:
         knot_count = len(self.knots)
         three = [i for i, k in enumerate(self.knots) if len(k.support) == 3]
         two = [i for i, k in enumerate(self.knots) if len(k.support) == 2]
+        touchdowns = [i for i, k in enumerate(self.knots) if k.touchdown]
 
         # parameters: the numbers of a scenario (planner.solve.parameters fills them)
         self.params = {
             "origin": p.add("origin", 2, footholds),        # first vertex of each foothold's segment [m]
             "direction": p.add("direction", 2, footholds),  # unit direction of that segment
+            "length": p.add("length", 1, footholds),        # its length [m]
             "normal": p.add("normal", 2, footholds),        # its unit normal, into the body
             "mu": p.add("mu", 1, footholds),                # its friction coefficient
             "start_s": p.add("start_s", schedule.start_count),
@@ -88,6 +110,9 @@ class Transcription:
             "clearance": p.add("clearance", 2),             # base, swinging pad [m]
             "base_planes": p.add("base_planes", 4, max(1, sum(map(len, structure.base_planes)))),
             "pad_planes": p.add("pad_planes", 4, max(1, sum(map(len, structure.pad_planes)))),
+            "base_discs": p.add("base_discs", 4, max(1, len(structure.base_discs))),   # vertex, c0, c1
+            "pad_discs": p.add("pad_discs", 4, max(1, len(structure.pad_discs))),
+            "leg_vertex": p.add("leg_vertex", 2, max(1, len(structure.leg_ends) + len(structure.leg_middles))),
             "weights": p.add("weights", len(TERMS)),        # in planner.cost.TERMS order
         }
         self.vars = {
@@ -96,10 +121,12 @@ class Transcription:
             "air": x.add("air", 2, schedule.air_count),
             "forces3": x.add("forces3", 6 * VERTICES, len(three)),
             "forces2": x.add("forces2", 4 * VERTICES, len(two)),
+            "forces_td": x.add("forces_td", 4 * VERTICES, len(touchdowns)),
             "sigma": x.add("sigma", 1, knot_count),
         }
         self.force_column = {k: ("forces3", j) for j, k in enumerate(three)}
         self.force_column.update({k: ("forces2", j) for j, k in enumerate(two)})
+        self.touchdown_column = {k: j for j, k in enumerate(touchdowns)}
         self.knot_symbols = self._knot_symbols()
         self.report = defaultdict(list)     # name -> [(knot ids, SX columns)], filled by the families
         self.rows = [rows for family in FAMILIES for rows in family.constrain(self)]
@@ -113,12 +140,22 @@ class Transcription:
 
     # --- symbolic state -------------------------------------------------------------------------
 
+    def foothold_s(self, foothold):
+        """Symbolic arc parameter of ``foothold`` along its segment (a parameter for start footholds)."""
+        start = self.structure.schedule.start_count
+        return self.params["start_s"][foothold] if foothold < start else self.vars["foothold_s"][foothold - start]
+
     def foothold_point(self, foothold):
         """Symbolic contact point of ``foothold``: its segment's origin + s * direction."""
-        start = self.structure.schedule.start_count
-        s = (self.params["start_s"][foothold] if foothold < start
-             else self.vars["foothold_s"][foothold - start])
-        return self.params["origin"][:, foothold] + s * self.params["direction"][:, foothold]
+        return self.params["origin"][:, foothold] + self.foothold_s(foothold) * self.params["direction"][:, foothold]
+
+    def support(self, footholds):
+        """The `Support` of the contacts on ``footholds``."""
+        return Support(points=ca.horzcat(*[self.foothold_point(f) for f in footholds]),
+                       normals=ca.horzcat(*[self.params["normal"][:, f] for f in footholds]),
+                       mu=ca.horzcat(*[self.params["mu"][:, f] for f in footholds]),
+                       s=[self.foothold_s(f) for f in footholds],
+                       length=[self.params["length"][:, f] for f in footholds])
 
     def _knot_symbols(self):
         masses = self.params["masses"]
@@ -130,15 +167,17 @@ class Transcription:
             pads = ca.horzcat(*[self.vars["air"][:, knot.air] if foothold is None else self.foothold_point(foothold)
                                 for foothold in knot.footholds])
             com = (masses[0] * base + masses[1] * ca.sum2(pads)) / total   # legs are massless (Sec. VI-C)
-            support = [knot.footholds[leg] for leg in knot.support]
             block, column = self.force_column[i]
+            sigma = self.vars["sigma"][i]
+            carried = None
+            if knot.touchdown:
+                swing_leg = self.schedule.swings[knot.swing][0]
+                carried = self.support([knot.footholds[leg] for leg in knot.support if leg != swing_leg])
+                carried.forces = (ca.reshape(self.vars["forces_td"][:, self.touchdown_column[i]], 4, VERTICES)
+                                  + sigma)
             symbols.append(KnotSymbols(
-                i, knot, base, pads, com,
-                ca.horzcat(*[self.foothold_point(f) for f in support]),
-                ca.horzcat(*[self.params["normal"][:, f] for f in support]),
-                ca.horzcat(*[self.params["mu"][:, f] for f in support]),
-                ca.reshape(self.vars[block][:, column], 2 * len(support), VERTICES) + self.vars["sigma"][i],
-                self.vars["sigma"][i]))
+                i, knot, base, pads, com, self.support([knot.footholds[leg] for leg in knot.support]),
+                ca.reshape(self.vars[block][:, column], 2 * len(knot.support), VERTICES) + sigma, sigma, carried))
         return symbols
 
     # --- numeric interface ----------------------------------------------------------------------

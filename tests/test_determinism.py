@@ -23,7 +23,7 @@ def without_timings(data):
     return data
 
 
-@pytest.mark.parametrize("name", ["zigzag_30", "stairs"])
+@pytest.mark.parametrize("name", ["zigzag_30", "rough_slope"])
 def test_same_scenario_twice_in_one_process(name):
     scenario = load_scenario(ROOT / "scenarios" / f"{name}.toml")
     first, second = solve(scenario), solve(scenario)

@@ -435,7 +435,7 @@ def test_shipped_infeasible_scenario_is_exit_3_naming_the_family(tmp_path):
     result = _climb("plan", ROOT / "scenarios" / "icy_infeasible.toml", "-o", output)
     assert result.returncode == 3, result.stderr
     last = result.stderr.strip().splitlines()[-1]
-    assert last.startswith("climb: no plan: Ipopt stopped with ") and "robust_equilibrium" in last, last
+    assert last.startswith("climb: no plan: Ipopt stopped with ") and "touchdown_equilibrium" in last, last
     assert "Traceback" not in result.stderr and not output.exists()
 
 

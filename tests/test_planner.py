@@ -51,7 +51,7 @@ def test_iteration_hook_receives_every_iterate_as_plain_arrays():
     seen = []
     solution = solve(load_scenario(scenario_path("zigzag_30")), listener=seen.append)
     assert [it.iteration for it in seen] == list(range(len(seen)))
-    assert len(seen) == solution.iterations + 1
+    assert len(seen) == solution.iterations + solution.selection_rounds   # each solve reports its start too
     knots = len(solution.transcription.knots)
     for it in seen:
         assert isinstance(it.x, np.ndarray) and it.x.shape == (solution.transcription.x_layout.size,)
@@ -145,14 +145,14 @@ def test_infeasible_scenario_is_diagnosed(climb, tmp_path, capsys):
     out = tmp_path / "plan.json"
     assert climb(["plan", str(scenario_path(INFEASIBLE)), "-o", str(out)]) == 3
     err = capsys.readouterr().err
-    assert "no plan" in err and "robust_equilibrium" in err and re.search(r"phase \d+ \((stance|swing)\), knot \d+", err)
+    assert "no plan" in err and "touchdown_equilibrium" in err and re.search(r"phase \d+ \((stance|swing)\), knot \d+", err)
     assert not out.exists()
     solution = solve(load_scenario(scenario_path(INFEASIBLE)))
     diagnosis = diagnose(solution)
     assert not solution.success and diagnosis.infeasible
-    assert diagnosis.family == "robust_equilibrium"
+    assert diagnosis.family == "touchdown_equilibrium"
     error = diagnosis.error()
-    assert isinstance(error, InfeasibleError) and error.family == "robust_equilibrium"
+    assert isinstance(error, InfeasibleError) and error.family == "touchdown_equilibrium"
     assert (error.phase, error.knot) == (diagnosis.phase, diagnosis.knot)
 
 
@@ -161,7 +161,7 @@ def test_keep_failed_writes_a_failed_plan(climb, tmp_path):
     assert climb(["plan", str(scenario_path(INFEASIBLE)), "-o", str(out), "--keep-failed"]) == 3
     failed = load_plan(out)
     assert failed.status == "failed"
-    assert failed.diagnosis["family"] == "robust_equilibrium"
+    assert failed.diagnosis["family"] == "touchdown_equilibrium"
 
 
 def test_impossible_normals_are_refused_in_plain_words(tmp_path):

@@ -7,6 +7,6 @@ twin over the knots where it applies (`casadi.Function.map`), so the twin's
 graph is built once per family, not once per knot.
 """
 
-from . import clearance, equilibrium, liftoff, reach, sliding, three_leg
+from . import clearance, equilibrium, footprint, legs, liftoff, reach, sliding, three_leg, touchdown
 
-FAMILIES = (equilibrium, three_leg, liftoff, sliding, reach, clearance)
+FAMILIES = (equilibrium, touchdown, three_leg, liftoff, sliding, footprint, reach, clearance, legs)

@@ -1,20 +1,34 @@
-"""Terrain clearance of the base (every knot) and of the swinging pad (swing knots after liftoff).
+"""Terrain clearance of the base and of the swinging pad, at the knots and along the straight motion between them.
 
-The signed distance to a polyline is not smooth, so each point is kept above
-the lines of a few segments instead: ``n_s . (point - v_s) >= clearance``.
-Which segments (`planes_under`) is decided once, from the initial guess: the
-segment nearest to the point (at a convex vertex, the one of its two segments
-the point is most in front of), plus each neighbour across a concave (valley)
-vertex, whose line there runs below the terrain. Near the chosen segment this is
-the signed distance itself; across a convex (peak) vertex the extended line
-rises above the terrain, so it errs on the safe side. Caveats: enforced at the
-knots only; a point that moves far from its guess keeps its guess's segments
-(the plan reports the true signed distance, `Terrain.signed_distance`).
+Rows, at every knot for the base and at every air knot for the swinging pad:
+
+- **planes**: ``n_s . (point - v_s) >= clearance`` for a few segments s. Which ones
+  (`planes_under`) is decided from the configuration the structure was selected at:
+  the segment nearest to the point (at a convex vertex, the one of its two segments
+  the point is most in front of), plus each neighbour across a concave (valley) vertex,
+  whose line there runs below the terrain. Near the chosen segment this is the signed
+  distance itself; across a convex (peak) vertex the extended line rises above the
+  terrain, so it errs on the safe side. A point also keeps above the planes of its
+  neighbours on its path (`planner.solve.structure_of`) when no peak lies between them,
+  so both ends of such an interval are above the same half-planes and, by convexity,
+  so is the whole interval.
+- **peak discs**, for every interval across a peak vertex ``w``: with ``u = (X0 + X1) / 2 - w``
+  (the direction to the interval's middle), ``u . (X0 - w) >= c0 |u|`` and ``u . (X1 - w) >= c1 |u|``.
+  ``u . (X(t) - w)`` is affine along the interval, so ``|X(t) - w| >= c(t)`` all along: the
+  motion passes the peak at the required distance, and on either side of the peak's normal
+  lines it is above that side's segment by as much as at its own end (linear in between).
+
+The swinging pad's required clearance is ``robot.pad_clearance`` at air knots and 0 at
+its footholds (liftoff and touchdown knots), linear in between (`planner.motion`). Caveat:
+the segments and peaks are those of the selection configuration (the guess, then the
+solution, `planner.solve.solve` re-selects); `climb verify` computes the exact distance along
+every interval.
 """
 
 import casadi as ca
 import numpy as np
 
+from ..schedule import SWING
 from .rows import Rows, mapped
 
 FAMILY = "clearance"
@@ -22,6 +36,22 @@ FAMILY = "clearance"
 
 def planes_under(terrain, point):
     """Indices of the segments whose half-planes keep ``point`` above the terrain (see module doc)."""
+    nearest, turns = _nearest(terrain, point)
+    chosen = [nearest]
+    for neighbour, vertex in ((nearest - 1, nearest - 1), (nearest + 1, nearest)):
+        if 0 <= neighbour < len(turns) + 1 and turns[vertex] > 0:
+            chosen.append(neighbour)
+    return tuple(sorted(chosen))
+
+
+def peaks_between(terrain, first, second):
+    """Terrain vertices that are peaks (convex) between the segments nearest to ``first`` and ``second``."""
+    (a, turns), (b, _) = _nearest(terrain, first), _nearest(terrain, second)
+    return tuple(v for v in range(min(a, b) + 1, max(a, b) + 1) if turns[v - 1] < 0)
+
+
+def _nearest(terrain, point):
+    """(index of the segment nearest to ``point``, turn of every inner vertex: > 0 valley, < 0 peak)."""
     point = np.asarray(point, dtype=float)
     vertices = terrain.vertices
     starts, direction = vertices[:-1], np.diff(vertices, axis=0)
@@ -36,11 +66,7 @@ def planes_under(terrain, point):
         normals = np.column_stack([-direction[:, 1], direction[:, 0]]) / lengths[:, None]
         sides = [corner, corner + 1]
         nearest = max(sides, key=lambda s: float(normals[s] @ (point - starts[s])))
-    chosen = [nearest]
-    for neighbour, vertex in ((nearest - 1, nearest - 1), (nearest + 1, nearest)):
-        if 0 <= neighbour < len(lengths) and turns[vertex] > 0:
-            chosen.append(neighbour)
-    return tuple(sorted(chosen))
+    return nearest, turns
 
 
 def _above_function():
@@ -50,7 +76,44 @@ def _above_function():
                        ["point", "plane", "clearance"], ["slack"])
 
 
+def _disc_function():
+    start, end, vertex = ca.SX.sym("start", 2), ca.SX.sym("end", 2), ca.SX.sym("vertex", 2)
+    clearance = ca.SX.sym("clearance", 2)
+    u = 0.5 * (start + end) - vertex
+    norm = ca.sqrt(ca.dot(u, u))
+    return ca.Function("peak_disc", [start, end, vertex, clearance],
+                       [ca.vertcat(ca.dot(u, start - vertex) - clearance[0] * norm,
+                                   ca.dot(u, end - vertex) - clearance[1] * norm)],
+                       ["start", "end", "vertex", "clearance"], ["slack"])
+
+
 def constrain(problem):
+    rows = _plane_rows(problem)
+    knots, params = problem.knot_symbols, problem.params
+    for name, discs, what in (("base_discs", problem.structure.base_discs, "base"),
+                              ("pad_discs", problem.structure.pad_discs, "swinging pad")):
+        if not discs:
+            continue
+        if what == "base":
+            ends = [(knots[k].base, knots[k + 1].base) for k, _ in discs]
+        else:
+            ends = [(knots[k].pads[:, _swing_leg(problem, k)], knots[k + 1].pads[:, _swing_leg(problem, k)])
+                    for k, _ in discs]
+        slack = mapped(_disc_function(), len(discs), ca.horzcat(*[a for a, _ in ends]),
+                       ca.horzcat(*[b for _, b in ends]), params[name][:2, :len(discs)],
+                       params[name][2:, :len(discs)])
+        rows.append(Rows(FAMILY, f"{what} clears a terrain peak between the knots", slack,
+                         [k for k, _ in discs], 0.0, float("inf")))
+    return rows
+
+
+def _swing_leg(problem, k):
+    """The leg that swings on the interval from knot ``k`` to ``k + 1``."""
+    knot = problem.knots[k + 1] if problem.knots[k + 1].kind == SWING else problem.knots[k]
+    return problem.schedule.swings[knot.swing][0]
+
+
+def _plane_rows(problem):
     above = _above_function()
     rows = []
     for name, detail, clearance, assignments in (

@@ -1,8 +1,17 @@
-"""Leg reach: every pad within the annulus ``reach = [lo, hi]`` around the base. Every knot, every leg.
+"""Leg reach: every pad within the annulus ``reach = [lo, hi]`` around the base, at the knots and between them.
 
 The legs' kinematic structure is ignored (Rimon et al. Sec. VI-C): only the
-base-to-pad distance is bounded, written as ``lo^2 <= |pad - base|^2 <= hi^2``
-(smooth, no square root).
+base-to-pad vector ``D = pad - base`` is bounded. Between knots ``D`` moves on a
+straight line (`planner.motion`).
+
+Outer bound, every knot: ``|D|^2 <= hi^2``. The disc is convex, so both ends of an
+interval inside it keep the whole interval inside.
+
+Inner bound, every interval and leg: ``u . D0 >= lo`` and ``u . D1 >= lo`` with
+``u = (D0 + D1) / |D0 + D1|``, the direction at the interval's middle. ``u . D(t)`` is
+affine in t, so it stays >= lo on the whole interval, and ``|D(t)| >= u . D(t)``: the
+leg never gets shorter than ``lo`` between the knots (a sufficient condition, tight
+when ``D`` keeps its direction; the knot bound ``|D| >= lo`` follows from it).
 """
 
 import casadi as ca
@@ -12,18 +21,35 @@ from .rows import Rows, knot_ids, mapped, stack
 FAMILY = "reach"
 
 
-def _annulus_function(legs):
+def _outer_function(legs):
     base, pads, reach = ca.SX.sym("base", 2), ca.SX.sym("pads", 2, legs), ca.SX.sym("reach", 2)
     gap = pads - ca.repmat(base, 1, legs)
-    squared = ca.sum1(gap * gap)
-    slack = ca.vertcat(squared - reach[0] ** 2, reach[1] ** 2 - squared)
-    return ca.Function("reach_annulus", [base, pads, reach], [ca.reshape(slack, 2 * legs, 1)],
+    return ca.Function("reach_outer", [base, pads, reach], [(reach[1] ** 2 - ca.sum1(gap * gap)).T],
                        ["base", "pads", "reach"], ["slack"])
+
+
+def _inner_function(legs):
+    base0, pads0 = ca.SX.sym("base0", 2), ca.SX.sym("pads0", 2, legs)
+    base1, pads1 = ca.SX.sym("base1", 2), ca.SX.sym("pads1", 2, legs)
+    reach = ca.SX.sym("reach", 2)
+    d0, d1 = pads0 - ca.repmat(base0, 1, legs), pads1 - ca.repmat(base1, 1, legs)
+    middle = d0 + d1
+    norm = ca.sqrt(ca.sum1(middle * middle))
+    slack = ca.vertcat(ca.sum1(middle * d0) - reach[0] * norm, ca.sum1(middle * d1) - reach[0] * norm)
+    return ca.Function("reach_inner", [base0, pads0, base1, pads1, reach], [ca.reshape(slack, 2 * legs, 1)],
+                       ["base0", "pads0", "base1", "pads1", "reach"], ["slack"])
 
 
 def constrain(problem):
     knots = problem.knot_symbols
     legs = knots[0].pads.shape[1]
-    slack = mapped(_annulus_function(legs), len(knots), stack(knots, "base"), stack(knots, "pads"),
+    outer = mapped(_outer_function(legs), len(knots), stack(knots, "base"), stack(knots, "pads"),
                    problem.params["reach"])
-    return [Rows(FAMILY, "reach[0] <= |pad - base| <= reach[1]", slack, knot_ids(knots), 0.0, float("inf"))]
+    rows = [Rows(FAMILY, "|pad - base| <= reach[1] at the knots", outer, knot_ids(knots), 0.0, float("inf"))]
+    if len(knots) > 1:
+        first, second = knots[:-1], knots[1:]
+        inner = mapped(_inner_function(legs), len(first), stack(first, "base"), stack(first, "pads"),
+                       stack(second, "base"), stack(second, "pads"), problem.params["reach"])
+        rows.append(Rows(FAMILY, "|pad - base| >= reach[0] between the knots (supporting line at the middle)",
+                         inner, knot_ids(first), 0.0, float("inf")))
+    return rows

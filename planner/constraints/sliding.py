@@ -25,8 +25,13 @@ from .rows import Rows, knot_ids, mapped, stack
 FAMILY = "bounded_sliding"
 
 
+def sliding_knots(problem):
+    """Swing knots after liftoff and touchdown knots: where the two-leg stance may swing (Lemma 6.2)."""
+    return [s for s in problem.knot_symbols if s.knot.kind == SWING or (s.knot.kind == STANCE and s.knot.touchdown)]
+
+
 def constrain(problem):
-    knots = [s for s in problem.knot_symbols if s.knot.kind == SWING or (s.knot.kind == STANCE and s.knot.touchdown)]
+    knots = sliding_knots(problem)
     # the cone of each knot is the one of its swing's liftoff: that stance's contacts and COM
     if not knots:
         return []
