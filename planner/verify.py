@@ -1,11 +1,18 @@
 """Independent verification of a plan (`climb verify`): every knot re-checked with the numeric `models` code.
 
-Nothing here reads the NLP's multipliers, forces, margins or reported values,
-and nothing calls CasADi expressions of the transcription: the plan's footholds
-are put back on the scenario's terrain (`models.Terrain`), each knot's loaded
-contacts are rebuilt from them (point on the segment, the segment's normal and
-``mu``, the robot's pad curvature), and each condition is decided again from
-the knot's COM, base and pads:
+No condition is decided from the NLP's multipliers, forces, margins or reported
+values, and nothing calls CasADi expressions of the transcription: the plan's
+footholds are put back on the scenario's terrain (`models.Terrain`), each knot's
+loaded contacts are rebuilt from them (point on the segment, the segment's normal
+and ``mu``, the robot's pad curvature), and each condition is decided again from
+the knot's COM, base and pads. The values the file stores for its users (forces,
+multipliers, margins, predicted sliding) are then recomputed and compared
+(`planner.verify_stored`), and the motion between knots is checked
+(`planner.verify_motion`, its conditions `MOTION_CONDITIONS` after these).
+
+The scenario is the plan's embedded copy, or the user's scenario file
+(``climb verify --scenario``): then every check runs against the file, and the
+report lists every difference between the two (`planner.scenario_diff`).
 
 =====================  =========================================================  ======================
 condition              test (paper)                                               where
@@ -33,6 +40,9 @@ reach                  reach[0] <= |pad - base| <= reach[1], every leg          
 base_clearance         terrain signed distance of the base >= base_clearance      every knot
 pad_clearance          signed distance of the swinging pad >= pad_clearance       swing knots after
                                                                                   liftoff
+stored_values          the stored forces balance every box vertex inside the      every knot
+                       friction cones; lambdas, kappa_G, margins and predicted
+                       sliding equal their recomputation (`verify_stored`)
 evaluation             the knot's numbers can be evaluated at all (finite)        every knot
 =====================  =========================================================  ======================
 
@@ -42,8 +52,9 @@ clearances) land within ~1e-8 of their bound on either side, so a condition
 fails only when it is violated by more than `TOL` = 1e-6 (metres for
 positions, weight-relative units for ``lambda``). A file's copies of derived
 numbers (foothold points, contact normals, the COM) must match their recomputed
-values to `MATCH_TOL` = 1e-6. Every check records its smallest slack (positive:
-room to spare), reported in ``worst``.
+values to `MATCH_TOL` = 1e-6; the tolerances of the stored values are in
+`planner.verify_stored`. Every check records its smallest slack (positive:
+room to spare) or its largest residual, reported in ``worst``.
 """
 
 import math
@@ -59,13 +70,17 @@ from models.stability import frictionless_multipliers, normal_intersection, rela
 
 from .errors import SolverError
 from .plan_reader import scenario_from_dict
+from .scenario_diff import differences, format_difference
+from .verify_motion import MOTION_CONDITIONS, check_motion
+from .verify_stored import check_stored
 
 TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this (Ipopt's solution accuracy)
 MATCH_TOL = 1e-6  # [m] / [-] a stored copy of a derived number must match its recomputed value to this
 
-CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "contact", "com", "robust_equilibrium",
-              "three_leg_lambda", "two_leg_lambda", "equilibrium_line", "kappa_G", "bounded_sliding", "reach",
-              "base_clearance", "pad_clearance", "evaluation")
+CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "contact", "com",
+              "robust_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line", "kappa_G",
+              "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values", "evaluation",
+              *MOTION_CONDITIONS)
 
 
 @dataclass(frozen=True)
@@ -96,6 +111,8 @@ class Report:
     checks: int = 0
     violations: list = field(default_factory=list)
     worst: dict = field(default_factory=dict)   # condition -> {"slack" or "residual", "phase", "knot"}
+    scenario_source: str = "embedded"           # "embedded": the plan's copy was trusted; "file": a scenario file
+    differences: list = field(default_factory=list)   # [{"key", "plan", "file"}]: embedded copy vs the file
 
     @property
     def ok(self):
@@ -103,11 +120,12 @@ class Report:
 
     def to_dict(self):
         return {"plan": self.name, "ok": self.ok, "knots": self.knots, "checks": self.checks,
-                "tolerance": TOL, "violations": [_finite(asdict(v)) for v in self.violations],
+                "tolerance": TOL, "scenario_source": self.scenario_source, "differences": self.differences,
+                "violations": [_finite(asdict(v)) for v in self.violations],
                 "worst": {k: _finite(v) for k, v in self.worst.items()}}
 
     def format(self, label=None):
-        """The text report; ``label`` (default: the scenario name) starts its first line."""
+        """The text report; ``label`` (default: the scenario name) starts its first line, the scenario used ends it."""
         label = label or self.name
         if self.ok:
             slacks = [(name, entry) for name, entry in self.worst.items() if "slack" in entry]
@@ -118,11 +136,21 @@ class Report:
                 where = ("the footholds" if entry["phase"] is None
                          else f"phase {entry['phase']}, knot {entry['knot']}")
                 text += f"; tightest: {name} slack {entry['slack']:.3g} at {where}"
-            return text
-        lines = [f"{label}: {len(self.violations)} violation(s) in {self.checks} checks at {self.knots} knots "
-                 f"(tolerance {TOL:g}):"]
-        lines += [f"  {v.line()}" for v in self.violations]
-        return "\n".join(lines)
+            lines = [text]
+        else:
+            lines = [f"{label}: {len(self.violations)} violation(s) in {self.checks} checks at {self.knots} knots "
+                     f"(tolerance {TOL:g}):"]
+            lines += [f"  {v.line()}" for v in self.violations]
+        return "\n".join(lines + self._scenario_lines())
+
+    def _scenario_lines(self):
+        if self.scenario_source == "embedded":
+            return ["scenario: trusted the embedded scenario (the plan's own copy); pass --scenario FILE to check "
+                    "the plan against your scenario file"]
+        if not self.differences:
+            return ["scenario: checked against the scenario file, identical to the plan's embedded copy"]
+        return ([f"scenario: checked against the scenario file; {len(self.differences)} difference(s) from the "
+                 f"plan's embedded copy:"] + [f"  {format_difference(d)}" for d in self.differences])
 
     def error(self):
         """The exit-3 error `climb plan` raises instead of writing a plan that fails verification."""
@@ -171,14 +199,22 @@ class _Checker:
         self.report.violations.append(Violation(phase, kind, knot, condition, amount, detail))
 
 
-def verify_plan(plan, tol=TOL):
+def verify_plan(plan, tol=TOL, scenario=None):
     """Re-check every knot of ``plan`` (a `planner.plan.Plan`) with the numeric models; returns a `Report`.
 
-    Never raises for a bad plan (a condition that cannot even be evaluated is a
-    violation), except `PlanFileError` when the embedded scenario is invalid.
+    ``scenario``: a validated `planner.scenario.Scenario` (the user's file) to check
+    against instead of the plan's embedded copy; the report then lists every
+    difference between the two (`planner.scenario_diff`). Never raises for a bad
+    plan (a condition that cannot even be evaluated is a violation), except
+    `PlanFileError` when the embedded scenario is invalid.
     """
-    scenario = scenario_from_dict(plan.scenario)
-    report = Report(name=scenario.name, knots=sum(len(phase.knots) for phase in plan.phases))
+    embedded = scenario_from_dict(plan.scenario)
+    report = Report(name=(embedded if scenario is None else scenario).name,
+                    knots=sum(len(phase.knots) for phase in plan.phases))
+    if scenario is None:
+        scenario = embedded
+    else:
+        report.scenario_source, report.differences = "file", differences(embedded, scenario)
     check = _Checker(report, tol)
     if plan.status != "optimal":
         check.fail("status", None, f"the plan is marked {plan.status!r}, not 'optimal'")
@@ -190,6 +226,8 @@ def verify_plan(plan, tol=TOL):
     if not _check_schedule(plan, scenario, check):
         return report
     _check_knots(plan, scenario, points, check)
+    check_stored(plan, scenario, points, check)
+    check_motion(plan, scenario, points, check)
     return report
 
 

@@ -22,6 +22,7 @@ from planner import cli
 from planner.errors import EXIT_NO_PLAN
 from planner.plan_reader import plan_from_dict, read_plan
 from planner.verify import CONDITIONS, TOL, VerificationError, verify_plan
+from planner.verify_motion import MOTION_CONDITIONS
 from planning import FAST, FEASIBLE, solved
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -88,7 +89,8 @@ def test_rejects_a_com_moved_outside_its_robust_region(zigzag, tmp_path, capsys)
     report = verify_data(data)
     assert not report.ok
     assert "robust_equilibrium" in conditions_at(report, 0, 1)
-    assert {(v.phase, v.knot) for v in report.violations} == {(0, 1)}
+    # the knot conditions fail at that knot only (the motion conditions see the intervals on either side)
+    assert {(v.phase, v.knot) for v in report.violations if v.condition not in MOTION_CONDITIONS} == {(0, 1)}
     worst = max(v.amount for v in report.violations if v.condition == "robust_equilibrium")
     assert 0.1 < worst < 1.0
     # through the CLI: exit 1, one line per violation with phase, knot, condition and amount
@@ -144,7 +146,9 @@ def test_rejects_a_three_leg_stance_knot_outside_the_frictionless_strip(zigzag):
     lo, hi = equilibrium_region(contacts).x_interval
     move_base(data, 0, 1, hi + 0.01 - knot["com"][0])
     report = verify_data(data)
-    assert conditions_at(report, 0, 1) == {"three_leg_lambda"}, report.format()
+    # the knot's stored values (forces, lambdas, margins) were not updated with the COM: stale, rejected too
+    assert conditions_at(report, 0, 1) - set(MOTION_CONDITIONS) == {"three_leg_lambda", "stored_values"}, \
+        report.format()
 
 
 def test_rejects_liftoff_off_the_equilibrium_line_and_unstable_kappa(zigzag):
@@ -172,7 +176,8 @@ def test_rejects_reach_and_clearance(zigzag):
     knot["com"][1] -= 0.5 / 13
     assert "pad_clearance" in conditions_at(verify_data(data), 1, 2)
     data = copy.deepcopy(zigzag)
-    move_base(data, 0, 2, 0.0, -0.4 * 10 / 13)
+    drop = 2 * knot_of(data, 0, 2)["margins"]["clearance"] + 0.1    # [m] the base, well below its clearance
+    move_base(data, 0, 2, 0.0, -drop * 10 / 13)
     assert "base_clearance" in conditions_at(verify_data(data), 0, 2)
     data = copy.deepcopy(zigzag)
     move_base(data, 0, 2, 0.0, 2.0)
@@ -199,8 +204,9 @@ def test_rejects_a_schedule_that_is_not_the_gait(zigzag):
     assert "schedule" in {v.condition for v in verify_data(data).violations}
 
 
-def test_never_uses_the_nlps_multipliers(zigzag):
-    """Stored forces, lambdas, margins and kappa_G are the NLP's: garbage there changes nothing."""
+def test_rejects_garbage_stored_values_without_using_them(zigzag):
+    """Garbage stored forces, lambdas, margins and kappa_G are rejected at every knot, as stored_values only:
+    no physical condition is decided from the NLP's numbers."""
     data = copy.deepcopy(zigzag)
     for phase in data["phases"]:
         for knot in phase["knots"]:
@@ -208,7 +214,14 @@ def test_never_uses_the_nlps_multipliers(zigzag):
             knot["lambdas"] = [-1.0 for _ in knot["contacts"]]
             knot["margins"] = {name: -1.0 for name in knot["margins"]}
             knot["kappa_G"] = 7.0 if knot["kappa_G"] is not None else None
-    assert verify_data(data).ok
+    report = verify_data(data)
+    assert {v.condition for v in report.violations} == {"stored_values"}
+    knots = [(p, i) for p, phase in enumerate(data["phases"]) for i in range(len(phase["knots"]))]
+    assert {(v.phase, v.knot) for v in report.violations} == set(knots)
+    details = " ".join(v.detail for v in report.violations)
+    for field in ("stored forces[0][0] = (-1000, 5) N", "stored lambdas[0] = -1 ", "stored margins.lambda = -1 ",
+                  "stored margins.reach = -1 ", "stored kappa_G = 7 "):
+        assert field in details, field
 
 
 # --- climb plan refuses to write a plan that fails verification --------------------------------------------

@@ -1,0 +1,183 @@
+"""Verification of what a plan asks between its knots and at its touchdown instants (part of `climb verify`).
+
+`planner.verify` re-checks every knot; this module re-checks the motion the plan
+file implies between them (`planner.motion`: straight lines at one common parameter)
+and the instants no knot holds:
+
+=========================  ==========================================================  =====================
+condition                  test (paper)                                                where
+=========================  ==========================================================  =====================
+touchdown_equilibrium      the COM in the robust region of the two legs that carried   touchdown instants
+                           the swing: an LP per box vertex (Or & Rimon Thm. 1-2); the
+                           arriving pad carries nothing yet
+footprint_on_segment       each loaded footprint stays on its segment through the      swing knots and the
+                           exact bounded-sliding excursion (`exact_excursion`), over   intervals between
+                           the whole rotation range the interval admits                them
+interval_base_clearance    the base's distance to the terrain minus base_clearance,    every interval
+                           exact minimum along the straight motion (`path_clearance`)
+interval_pad_clearance     the same for the swinging pad, required clearance linear    swing intervals
+                           from 0 at a foothold to pad_clearance at an air knot
+interval_leg_terrain       no leg (base to pad) meets the terrain at any instant,      every interval,
+                           exactly (`leg_sweep`, continuous collision events)          every leg
+interval_reach             |pad - base| >= reach[0] all along (closed-form closest     every interval,
+                           approach, `min_distance_along`)                             every leg
+=========================  ==========================================================  =====================
+
+Why the knot checks of `planner.verify` suffice for the rest. Along an interval the
+loaded contacts are fixed (`planner.motion`) and the COM is affine in the interval
+parameter. The robust region is an intersection of strips (convex), the frictionless
+multipliers are affine in the COM, and the Lemma 6.2 cone is convex, so each holds on the
+whole interval when it holds at both ends: robust equilibrium (the interval into a liftoff
+is three-legged, and the liftoff COM, in the two-leg region, is in the larger three-leg one;
+the interval into a touchdown is two-legged and ends at the touchdown instant, checked here),
+three-leg lambda (into a liftoff it falls linearly from >= lambda_margin to 0 at the liftoff
+line), two-leg lambda and the sliding cone. The outer reach bound is convex in (base, pad).
+The footprint excursion rotation ``theta_eq = atan(dx / (com_y - y_max))`` is monotone along
+an interval (a ratio of affine functions whose denominator keeps its sign inside the cone),
+so the rotations an interval admits lie in the hull of 0 and both ends' ``2 theta_eq``.
+"""
+
+import math
+
+import numpy as np
+
+from models import Contact
+from models.equilibrium import feasible_region
+from models.errors import ModelInputError
+from models.sliding import exact_excursion, travel_extent
+from models.sweep import leg_sweep, min_distance_along, path_clearance
+
+from .motion import intervals, knot_list, required_pad_clearance
+
+MOTION_CONDITIONS = ("touchdown_equilibrium", "footprint_on_segment", "interval_base_clearance",
+                     "interval_pad_clearance", "interval_leg_terrain", "interval_reach")
+
+
+def check_motion(plan, scenario, points, check):
+    """Record every motion condition of ``plan`` on ``check`` (a `planner.verify` checker).
+
+    ``points``: the foothold points recomputed from the terrain, by foothold index.
+    """
+    _check_touchdowns(plan, scenario, points, check)
+    _check_footprints(plan, scenario, points, check)
+    for interval in intervals(plan):
+        p, i = interval.start
+        check.at(p, plan.phases[p].kind, i)
+        _check_interval(interval, scenario, check)
+
+
+def _pt(v):
+    return "(" + ", ".join(f"{float(x):.6g}" for x in v) + ")"
+
+
+def _span(interval):
+    (p0, i0), (p1, i1) = interval.start, interval.end
+    return f"between phase {p0} knot {i0} and phase {p1} knot {i1}"
+
+
+def _check_interval(interval, scenario, check):
+    terrain, robot = scenario.terrain_model, scenario.robot
+    base0, base1 = interval.base
+    where = _span(interval)
+    worst = path_clearance(terrain, base0, base1, robot.base_clearance, robot.base_clearance)
+    check.slack("interval_base_clearance", worst.slack, lambda: (
+        f"{where}, at t = {worst.t:.3g}, the base is {worst.slack + robot.base_clearance:.4g} m from the terrain "
+        f"(segment {worst.segment}), less than robot.base_clearance = {robot.base_clearance:g} m"))
+    if interval.swinging is not None:
+        leg = interval.swinging
+        c0, c1 = required_pad_clearance(interval, robot.pad_clearance)
+        pad = path_clearance(terrain, interval.pads[0, leg], interval.pads[1, leg], c0, c1)
+        check.slack("interval_pad_clearance", pad.slack, lambda: (
+            f"{where}, at t = {pad.t:.3g}, the swinging pad {leg} is {-pad.slack:.3g} m short of its required "
+            f"clearance (robot.pad_clearance = {robot.pad_clearance:g} m, 0 at a foothold, linear in between) "
+            f"near segment {pad.segment}"))
+    for leg in range(interval.pads.shape[1]):
+        sweep = leg_sweep(terrain, base0, base1, interval.pads[0, leg], interval.pads[1, leg])
+        depth = sweep.depth if sweep.crosses else -math.inf
+        check.slack("interval_leg_terrain", -depth, lambda: (
+            f"{where}, at t = {sweep.t:.3g}, leg {leg} (base to pad) passes {sweep.depth:.3g} m under the terrain"
+            + ("" if sweep.vertex is None else f" at vertex {sweep.vertex} {_pt(terrain.vertices[sweep.vertex])}")))
+        distance, t = min_distance_along(interval.pads[0, leg], interval.pads[1, leg], base0, base1)
+        check.slack("interval_reach", distance - robot.reach[0], lambda: (
+            f"{where}, at t = {t:.3g}, leg {leg}'s pad is {distance:.4g} m from the base, inside robot.reach[0] = "
+            f"{robot.reach[0]:g} m"))
+
+
+def _check_footprints(plan, scenario, points, check):
+    """Footprints on their segments through the exact excursion, at swing knots and between them."""
+    terrain, robot = scenario.terrain_model, scenario.robot
+    legs = robot.legs
+    current, swings = list(range(legs)), 0
+    for p, phase in enumerate(plan.phases):
+        if phase.kind != "swing":
+            continue
+        staying = [leg for leg in range(legs) if leg != phase.swing_leg]
+        footholds = [current[leg] for leg in staying]
+        contacts = [Contact(tuple(points[f]), terrain.normal(plan.footholds[f]["segment"]),
+                            terrain.mu(plan.footholds[f]["segment"]), pad_curvature=robot.pad_curvature)
+                    for f in footholds]
+        moments = [(p, i, knot) for i, knot in enumerate(phase.knots)]
+        if p + 1 < len(plan.phases):
+            moments.append((p + 1, 0, plan.phases[p + 1].knots[0]))     # the touchdown knot
+        rotations = []
+        for q, i, knot in moments:
+            try:
+                rotations.append(0.0 if knot.liftoff else exact_excursion(contacts, knot.com).theta_far)
+            except ModelInputError as error:
+                check.at(q, plan.phases[q].kind, i)
+                check.fail("footprint_on_segment", None, f"no bounded-sliding excursion here: {error}")
+                rotations.append(None)
+        for (q, i, _), first, second in zip(moments[1:], rotations, rotations[1:]):
+            if first is None or second is None:
+                continue
+            check.at(q, plan.phases[q].kind, i)
+            lo, hi = min(0.0, first, second), max(0.0, first, second)
+            for f, leg, (low, high) in zip(footholds, staying, travel_extent(contacts, lo, hi)):
+                s, length = plan.footholds[f]["s"], terrain.length(plan.footholds[f]["segment"])
+                room = min(s + low, length - (s + high))
+                check.slack("footprint_on_segment", room, lambda: (
+                    f"leg {leg}'s footprint (foothold {f} at s = {s:.4g} m) rolls to s in [{s + low:.4g}, "
+                    f"{s + high:.4g}] m during the bounded-sliding excursion up to here, off its {length:.4g} m "
+                    f"segment {plan.footholds[f]['segment']} (Lemmas 6.1-6.2 need it on the segment)"))
+        current[phase.swing_leg] = legs + swings
+        swings += 1
+
+
+def _swing_contacts(plan, scenario, points):
+    """``{touchdown (phase, knot): contacts of the legs that carried the swing}`` rebuilt from the terrain."""
+    terrain, robot = scenario.terrain_model, scenario.robot
+    legs = robot.legs
+    current = list(range(legs))
+    segments = [foothold["segment"] for foothold in plan.footholds]
+    out, swings = {}, 0
+    for p, phase in enumerate(plan.phases):
+        if phase.kind != "swing":
+            continue
+        contacts = [Contact(tuple(points[current[leg]]), terrain.normal(segments[current[leg]]),
+                            terrain.mu(segments[current[leg]]), pad_curvature=robot.pad_curvature)
+                    for leg in range(legs) if leg != phase.swing_leg]
+        out[(p + 1, 0)] = contacts
+        current[phase.swing_leg] = legs + swings
+        swings += 1
+    return out
+
+
+def _check_touchdowns(plan, scenario, points, check):
+    vertices = scenario.disturbance.vertices()
+    carried = _swing_contacts(plan, scenario, points)
+    for p, i, knot, _ in knot_list(plan):
+        if not knot.touchdown or (p, i) not in carried:
+            continue
+        check.at(p, plan.phases[p].kind, i)
+        com = np.array(knot.com, dtype=float)
+        for vertex in vertices:
+            strip = feasible_region(carried[(p, i)], vertex)
+            where = f"box vertex p = {vertex.force[0]:g}, q = {vertex.torque:g}"
+            if strip.is_empty:
+                check.fail("touchdown_equilibrium", None,
+                           f"{where}: the two legs that carried the swing cannot hold this wrench anywhere")
+                continue
+            margin = strip.margin(com)
+            check.slack("touchdown_equilibrium", margin, lambda: (
+                f"at the touchdown instant the COM ({com[0]:.6g}, {com[1]:.6g}) is {-margin:.3g} m outside the "
+                f"two-leg equilibrium strip of {where} (the arriving pad carries nothing yet; Or & Rimon Thm. 1)"))

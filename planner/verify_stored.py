@@ -1,0 +1,347 @@
+"""The values a plan file stores for its users, recomputed (condition ``stored_values`` of `climb verify`).
+
+A plan stores, at every knot, numbers derived from its configuration that the
+viewer and the figures show: contact forces, frictionless multipliers, kappa_G,
+the margins of `planner.plan.MARGINS` and the predicted sliding. `check_stored`
+recomputes each one with the numeric `models` code only (never CasADi, never the
+transcription), from the contacts rebuilt from the terrain and the knot's COM,
+base and pads (which `planner.verify` checks), and fails ``stored_values`` where
+a stored value disagrees, or is null where a number is expected or vice versa:
+
+===========================  ============================================================  =====================
+stored field                 recomputed as (paper)                                         where (null elsewhere)
+===========================  ============================================================  =====================
+forces                       not recomputed (eq. 1 has many solutions) but checked: per    every knot
+                             box vertex they balance the wrench M g (p, -1) and the
+                             torque M g q about the COM (Or & Rimon eq. 1), and each is
+                             in its friction cone (both `Contact.edges` multipliers >= 0)
+lambdas                      `frictionless_multipliers` (Rimon et al. eq. 1, eq. 21)       every knot
+kappa_G                      `relative_curvature` (eq. 20)                                 liftoff knots
+margins.force                sigma: the smallest cone-edge multiplier of the stored        every knot
+                             forces over box vertices and contacts, / (M g)
+margins.lambda               min_i lambda_i - stability.lambda_margin                      stance knots
+margins.kappa_G              -kappa_G - stability.kappa_margin (eq. 20)                    liftoff knots
+margins.sliding              `SlidingCone.margin` of the COM shift from the liftoff COM    swing knots after
+                             (Lemma 6.2, theta_max from the sliding tolerance)             liftoff, touchdown
+margins.reach                min over pads of the distance to the ends of robot.reach      every knot
+margins.clearance            terrain signed distance minus robot.base_clearance; also     every knot
+                             the swinging pad's minus robot.pad_clearance
+predicted_sliding.rotation   delta_theta of eq. 25 for the shift from the liftoff COM      swing knots after
+                             (`equilibrium_shift`)                                         liftoff, touchdown
+predicted_sliding.footprint  arm_i |delta_theta| per liftoff contact                       as rotation
+                             (`sliding_lever_arms`)
+===========================  ============================================================  =====================
+
+Per-contact values follow the order of the knot's ``contacts`` (the footprints:
+that of the swing's liftoff knot), as the viewer reads them. The table is
+`VALUES`, one row and one small function per stored number; a new stored field
+is a new row.
+
+Tolerances (measured on the shipped plans). The
+planner writes these numbers from the same solution, so the recomputed ones agree
+to rounding (4e-15); a stored number fails when it is off by more than
+`VALUE_TOL` = 1e-6 (metres, radians or weight-relative units). Stored forces
+balance their vertex wrench to 1e-9 M g: they fail past `BALANCE_TOL` = 1e-6 M g
+(N, and N m per m), or when a cone-edge multiplier is below -tol
+(`planner.verify.TOL`, weight-relative). ``margins.force`` is the smallest cone-edge
+multiplier; the NLP's sigma bounds it from below and the robustness cost pushes
+sigma up to it, but Ipopt's interior point leaves every excess over sigma
+slightly positive, up to 1.8e-6 on long_zigzag (the gap grows as the cost per
+knot shrinks), so the plan stores the smallest multiplier itself (touchdown forces
+included) and it is compared to `VALUE_TOL` like the rest.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from models import Contact
+from models.errors import ModelInputError
+from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sliding_lever_arms,
+                            theta_max_from_tolerance)
+from models.stability import frictionless_multipliers, relative_curvature
+
+CONDITION = "stored_values"
+VALUE_TOL = 1e-6     # [m] / [rad] / [-] a stored number must match its recomputed value to this
+BALANCE_TOL = 1e-6   # [-] / [m] net force and torque / (M g) the stored forces may leave at a box vertex
+
+
+@dataclass
+class StoredKnot:
+    """What the stored values of one knot are recomputed from.
+
+    contacts : the loaded contacts rebuilt from the terrain, in the order of ``knot.contacts``
+    swing : (liftoff contacts, liftoff COM) where the swing's sliding cone applies, else None
+    multipliers : (vertex, contact, edge) cone-edge multipliers / (M g) of the stored forces
+    """
+
+    knot: object             # planner.plan.PlanKnot
+    scenario: object         # planner.scenario.Scenario
+    contacts: tuple
+    com: np.ndarray
+    stance: bool             # three legs loaded
+    liftoff: bool
+    swinging: int | None     # the leg whose pad is in the air (swing knots after liftoff)
+    cone: bool               # the sliding cone of the running swing applies (swing knots after liftoff, touchdown)
+    swing: tuple | None
+    swing_footholds: tuple = ()   # (s [m], segment length [m]) of the liftoff contacts, in their order
+    multipliers: np.ndarray | None = None
+
+
+def check_stored(plan, scenario, points, check):
+    """Record ``stored_values`` for every stored number of every knot of ``plan`` on ``check``.
+
+    ``scenario``: the `planner.scenario.Scenario` checked against; ``points``: the
+    foothold points recomputed from the terrain; ``check``: `planner.verify`'s checker.
+    """
+    vertices = scenario.disturbance.vertices()
+    weight = scenario.robot.total_mass * scenario.gravity
+    for where, state in _knots(plan, scenario, points):
+        check.at(*where)
+        state.multipliers = check_forces(check, "forces", state.knot.forces, state.contacts, state.com,
+                                         vertices, weight)
+        if state.knot.touchdown_forces is not None and where[0] > 0:
+            # the touchdown instant's two-leg forces share the knot's force margin (constraints/touchdown.py)
+            swing_leg = plan.phases[where[0] - 1].swing_leg
+            carried = tuple(c for c, stored in zip(state.contacts, state.knot.contacts) if stored.leg != swing_leg)
+            touchdown = check_forces(check, "touchdown_forces", state.knot.touchdown_forces, carried, state.com,
+                                     vertices, weight)
+            state.multipliers = (None if state.multipliers is None or touchdown is None
+                                 else np.concatenate([state.multipliers.ravel(), touchdown.ravel()]))
+        for path, recompute, limit, source in VALUES:
+            try:
+                expected = recompute(state)
+            except ModelInputError as error:
+                check.fail(CONDITION, None, f"cannot recompute stored {path}: {error}")
+                continue
+            _compare(check, path, _stored(state.knot, path), expected, limit, source)
+
+
+def _knots(plan, scenario, points):
+    """``((phase, kind, index), StoredKnot)`` of every knot whose contacts can be rebuilt."""
+    terrain, robot = scenario.terrain_model, scenario.robot
+    legs = robot.legs
+    segments = [foothold["segment"] for foothold in plan.footholds]
+    current = list(range(legs))            # foothold of every leg
+    swing, swing_footholds, swings = None, (), 0
+    for p, phase in enumerate(plan.phases):
+        for i, knot in enumerate(phase.knots):
+            lifted = phase.swing_leg if phase.kind == "swing" else None
+            loaded = [leg for leg in range(legs) if leg != lifted]
+            order = [c.leg for c in knot.contacts]
+            if sorted(order) != loaded:     # the `contact` condition reports it; recompute in leg order
+                order = loaded
+            liftoff = phase.kind == "swing" and i == 0
+            if liftoff:
+                swing = None
+            try:
+                contacts = tuple(Contact(tuple(points[current[leg]]), terrain.normal(segments[current[leg]]),
+                                         terrain.mu(segments[current[leg]]), pad_curvature=robot.pad_curvature)
+                                 for leg in order)
+            except ModelInputError:         # a non-finite foothold: the `evaluation` condition reports it
+                continue
+            com = np.array(knot.com, dtype=float)
+            if liftoff:
+                swing = (contacts, com)
+                swing_footholds = [(plan.footholds[current[leg]]["s"], terrain.length(segments[current[leg]]))
+                                   for leg in order]
+            air = phase.kind == "swing" and i > 0
+            yield (p, phase.kind, i), StoredKnot(
+                knot=knot, scenario=scenario, contacts=contacts, com=com, stance=phase.kind == "stance",
+                liftoff=liftoff, swinging=lifted if air else None,
+                cone=air or (phase.kind == "stance" and i == 0 and p > 0), swing=swing,
+                swing_footholds=swing_footholds)
+        if phase.kind == "swing":
+            current[phase.swing_leg] = legs + swings
+            swings += 1
+
+
+# --- forces: checked, not recomputed -----------------------------------------------------------------------
+
+def check_forces(check, path, forces, contacts, com, vertices, weight):
+    """Stored ``forces`` [N] (per box vertex, per contact) hold every vertex wrench inside the friction cones.
+
+    Per vertex ``(p, q)`` the forces balance the wrench M g (p, -1) and the torque
+    M g q acting at ``com`` (Or & Rimon eq. 1) to `BALANCE_TOL` M g; each force
+    decomposes into its contact's two cone edges (`Contact.edges`, independent
+    when mu > 0; a frictionless contact's normal is split evenly) with both
+    multipliers >= -tol. Returns the multipliers / (M g), shape (vertex, contact,
+    edge), or None when ``forces`` is not one (f_x, f_y) per vertex and contact.
+    """
+    count = len(contacts)
+    if len(forces) != len(vertices) or any(len(vertex) != count for vertex in forces):
+        check.fail(CONDITION, None, f"stored {path} must hold one (f_x, f_y) per loaded contact ({count}) for each "
+                                    f"of the {len(vertices)} box vertices")
+        return None
+    relative = np.array(forces, dtype=float) / weight
+    arms = np.array([c.point for c in contacts], dtype=float) - com
+    multipliers = np.empty((len(vertices), count, 2))
+    for v, vertex in enumerate(vertices):
+        f = relative[v]
+        net_force = f.sum(axis=0) + vertex.force
+        net_torque = float(np.sum(arms[:, 0] * f[:, 1] - arms[:, 1] * f[:, 0])) + vertex.torque
+        residual = max(float(np.hypot(*net_force)), abs(net_torque))
+        check.match(CONDITION, residual, lambda: (
+            f"stored {path}[{v}] (box vertex p = {vertex.force[0]:g}, q = {vertex.torque:g}) leave the net force "
+            f"{_show(net_force * weight)} N and torque {net_torque * weight:.6g} N m about the COM unbalanced "
+            f"({residual:.3g} M g; Or & Rimon eq. 1)"), BALANCE_TOL)
+        for j, contact in enumerate(contacts):
+            edges = np.array(contact.edges, dtype=float).T
+            m = np.linalg.lstsq(edges, f[j], rcond=None)[0]
+            multipliers[v, j] = m
+            off = float(np.hypot(*(edges @ m - f[j])))
+            outside = max(0.0, -float(m.min()), off)
+            check.match(CONDITION, outside, lambda: (
+                f"stored {path}[{v}][{j}] = {_show(f[j] * weight)} N is outside the friction cone of its contact "
+                f"(mu = {contact.mu:g}): cone-edge multipliers {_show(m)} M g"
+                + (f", {off:.3g} M g off both edges" if off > check.tol else "") + ", all must be >= 0"), check.tol)
+    return multipliers
+
+
+# --- the stored numbers: one row per field ------------------------------------------------------------------
+
+def _lambdas(k):
+    return tuple(float(v) for v in frictionless_multipliers(k.contacts, k.com))
+
+
+def _kappa_G(k):
+    return relative_curvature(k.contacts, k.com) if k.liftoff else None
+
+
+def _force_margin(k):
+    if k.multipliers is None:
+        raise ModelInputError("the stored forces do not have one (f_x, f_y) per box vertex and loaded contact")
+    return float(k.multipliers.min())
+
+
+def _lambda_margin(k):
+    return min(_lambdas(k)) - k.scenario.stability.lambda_margin if k.stance else None
+
+
+def _kappa_margin(k):
+    return -relative_curvature(k.contacts, k.com) - k.scenario.stability.kappa_margin if k.liftoff else None
+
+
+def _liftoff(k):
+    if k.swing is None:
+        raise ModelInputError("no liftoff knot with rebuilt contacts before this knot")
+    return k.swing
+
+
+def _sliding_margin(k):
+    if not k.cone:
+        return None
+    contacts, com0 = _liftoff(k)
+    theta_max = theta_max_from_tolerance(contacts, com0, k.scenario.stability.sliding_tolerance)
+    if math.isinf(theta_max):           # no lever arm: nothing can slide (stored as null)
+        return None
+    return sliding_cone(contacts, com0, theta_max).margin(k.com - com0)
+
+
+def _reach_margin(k):
+    lo, hi = k.scenario.robot.reach
+    distance = np.hypot(*(np.array(k.knot.pads, dtype=float) - np.array(k.knot.base, dtype=float)).T)
+    return float(min(distance.min() - lo, hi - distance.max()))
+
+
+def _clearance_margin(k):
+    terrain, robot = k.scenario.terrain_model, k.scenario.robot
+    clearance = terrain.signed_distance(k.knot.base) - robot.base_clearance
+    if k.swinging is not None:
+        clearance = min(clearance, terrain.signed_distance(k.knot.pads[k.swinging]) - robot.pad_clearance)
+    return clearance
+
+
+def _rotation(k):
+    if not k.cone:
+        return None
+    contacts, com0 = _liftoff(k)
+    return equilibrium_shift(contacts, com0, k.com - com0)[0]
+
+
+def _footprint(k):
+    if not k.cone:
+        return None
+    contacts, _ = _liftoff(k)
+    rotation = abs(_rotation(k))
+    return tuple(arm * rotation for arm in sliding_lever_arms(contacts))
+
+
+def _excursion(k):
+    if not k.cone:
+        return None
+    contacts, _ = _liftoff(k)
+    return exact_excursion(contacts, k.com).travel
+
+
+def _footprint_room(k):
+    """Room left on its segment by the footprint at the far end of the exact excursion (`planner.plan.MARGINS`)."""
+    if not k.cone:
+        return None
+    ends = [(s + travel, length) for (s, length), travel in zip(k.swing_footholds, _excursion(k))]
+    return min(min(far, length - far) for far, length in ends)
+
+
+VALUES = (
+    # (stored field, its recomputation from a StoredKnot (None: null here), tolerance, where the number comes from)
+    ("lambdas", _lambdas, VALUE_TOL, "the contacts give (Rimon et al. eq. 1)"),
+    ("kappa_G", _kappa_G, VALUE_TOL, "the contacts and the COM give (eq. 20)"),
+    ("margins.force", _force_margin, VALUE_TOL, "the stored forces' smallest cone-edge multiplier is"),
+    ("margins.lambda", _lambda_margin, VALUE_TOL, "the contacts give"),
+    ("margins.kappa_G", _kappa_margin, VALUE_TOL, "the contacts and the COM give (eq. 20)"),
+    ("margins.sliding", _sliding_margin, VALUE_TOL, "the Lemma 6.2 cone of the swing's liftoff gives"),
+    ("margins.reach", _reach_margin, VALUE_TOL, "the base and the pads give"),
+    ("margins.clearance", _clearance_margin, VALUE_TOL, "the terrain gives"),
+    ("predicted_sliding.rotation", _rotation, VALUE_TOL, "eq. 25 from the swing's liftoff COM gives"),
+    ("predicted_sliding.footprint", _footprint, VALUE_TOL, "the lever arms and eq. 25 give"),
+    ("predicted_sliding.excursion", _excursion, VALUE_TOL, "the exact rolling excursion gives"),
+    ("margins.footprint", _footprint_room, VALUE_TOL, "the exact rolling excursion and the footholds give"),
+)
+
+
+def _stored(knot, path):
+    """The stored value at ``path`` ("field" or "field.key"); None when absent or null."""
+    name, _, key = path.partition(".")
+    value = getattr(knot, name)
+    return value if not key or value is None else value.get(key)
+
+
+def _compare(check, path, stored, expected, limit, source):
+    """One stored value against its recomputation; sequences item by item (``path[i]``)."""
+    if _is_sequence(stored) and _is_sequence(expected) and len(stored) == len(expected):
+        for i, (s, e) in enumerate(zip(stored, expected)):
+            _compare(check, f"{path}[{i}]", s, e, limit, source)
+        return
+    stored, expected = _number(stored), _number(expected)
+    if stored is None and expected is None:
+        return
+    if expected is None:
+        check.fail(CONDITION, None, f"stored {path} = {_show(stored)} but it does not apply at this knot (null)")
+    elif stored is None:
+        check.fail(CONDITION, None, f"stored {path} is null but {source} {_show(expected)}")
+    elif _is_sequence(stored) or _is_sequence(expected):
+        check.fail(CONDITION, None, f"stored {path} = {_show(stored)} but {source} {_show(expected)}")
+    else:
+        gap = abs(stored - expected)
+        check.match(CONDITION, gap, lambda: f"stored {path} = {stored:.6g} but {source} {expected:.6g}", limit)
+
+
+def _is_sequence(value):
+    return isinstance(value, (list, tuple, np.ndarray))
+
+
+def _number(value):
+    """A float, a sequence unchanged, or None for null and non-finite numbers (written as null)."""
+    if value is None or _is_sequence(value):
+        return value
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _show(value):
+    if value is None:
+        return "null"
+    if _is_sequence(value):
+        return "(" + ", ".join(_show(v) for v in value) + ")"
+    return f"{float(value):.6g}"
