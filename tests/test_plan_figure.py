@@ -1,14 +1,17 @@
-"""The matplotlib picture of a plan: a valid PNG, with one robust region per liftoff drawn from `models`."""
+"""The matplotlib picture of a plan: a valid PNG, with one robust region per liftoff drawn from `models`, the
+swing paths, base path and ghost legs of the motion between knots (checked against the plan's own knots),
+and long plans drawn in rows that cover them."""
 
 import struct
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Polygon
 
 from models.equilibrium import equilibrium_multipliers, robust_region
 from tests.planning import assert_drawn_robust_region, solved
-from viz import regions
+from viz import plan_figure, recording, regions
 from viz.plan_figure import draw_plan, write_plan_figure
 
 
@@ -46,3 +49,83 @@ def test_one_robust_region_per_liftoff_inside_its_region():
             assert all(equilibrium_multipliers(contacts, point, w) is not None for w in box.vertices()), corner
         # and it is the whole robust region inside the axes, point by point (LP only, the plan's own box)
         assert_drawn_robust_region(corners, knot, plan.disturbance, (*ax_limits[0], *ax_limits[1]))
+
+
+def _swings_from_phases(plan):
+    """Independent of viz: per swing phase, (leg, liftoff knot, touchdown knot, the swinging pad at every knot of
+    the phase and then at the first knot of the next phase) -- the motion model's swing path."""
+    out = []
+    for p, phase in enumerate(plan.phases):
+        if phase.kind == "swing":
+            leg, touchdown = phase.swing_leg, plan.phases[p + 1].knots[0]
+            path = np.array([k.pads[leg] for k in phase.knots] + [touchdown.pads[leg]], dtype=float)
+            bases = np.array([k.base for k in phase.knots] + [touchdown.base], dtype=float)
+            out.append((leg, phase.knots[0], touchdown, path, bases))
+    return out
+
+
+def _lines(ax, gid):
+    return [line for line in ax.lines if line.get_gid() == gid]
+
+
+def _distance_to_polyline(point, vertices):
+    a, b = vertices[:-1], vertices[1:]
+    t = np.clip(np.einsum("ij,ij->i", point - a, b - a) / np.maximum(np.einsum("ij,ij->i", b - a, b - a), 1e-300), 0, 1)
+    return float(np.min(np.hypot(*(a + t[:, None] * (b - a) - point).T)))
+
+
+def test_swing_paths_base_path_and_ghost_legs_follow_the_motion_model():
+    plan = solved("zigzag_30")[1]
+    fig, ax = plt.subplots()
+    try:
+        draw_plan(plan, ax)
+        swing_lines = [line.get_xydata() for line in _lines(ax, "swing_path")]
+        colors = [line.get_color() for line in _lines(ax, "swing_path")]
+        base_lines = [line.get_xydata() for line in _lines(ax, "base_path")]
+        ghosts = [line.get_xydata() for line in _lines(ax, "ghost_leg")]
+        labels = ax.get_legend_handles_labels()[1]
+    finally:
+        plt.close(fig)
+    swings = _swings_from_phases(plan)
+    footholds = np.array([f["point"] for f in plan.footholds], dtype=float)
+    assert len(swing_lines) == len(swings) == 2
+    for line, color, (leg, liftoff, touchdown, path, _) in zip(swing_lines, colors, swings):
+        assert liftoff.liftoff and touchdown.touchdown
+        assert len(path) == len(line) >= 3                                  # both footholds and the air knots
+        np.testing.assert_allclose(line, path, atol=1e-12)
+        assert np.min(np.hypot(*(footholds - path[0]).T)) < 1e-9          # starts at the old foothold
+        assert np.min(np.hypot(*(footholds - path[-1]).T)) < 1e-9         # ends at the new one
+        assert np.hypot(*(path[-1] - path[0])) > 0.1                      # which is another one
+        assert np.allclose(matplotlib.colors.to_rgb(color), np.array(recording.LEG_COLORS[leg]) / 255)
+    bases = np.array([k.base for _, _, k in plan.knots], dtype=float)
+    assert len(base_lines) == 1
+    np.testing.assert_allclose(base_lines[0], bases, atol=1e-12)
+    assert "base path" in labels and any(label.startswith("swing path") for label in labels)
+    # ghosts: the swinging leg at the midpoint of every interval of every swing (straight lines, common t) ...
+    ends = [np.asarray(g, dtype=float) for g in ghosts]
+    for leg, _, _, path, swing_bases in swings:
+        for j in range(len(path) - 1):
+            base, pad = (swing_bases[j] + swing_bases[j + 1]) / 2, (path[j] + path[j + 1]) / 2
+            assert any(np.allclose(g, [base, pad], atol=1e-12) for g in ends), (leg, j)
+    # ... and every ghost leg runs from a point of the base path to a foothold or a point of a swing path
+    assert len(ends) > 2 * len(swings)
+    for base, pad in ends:
+        assert _distance_to_polyline(base, bases) < 1e-9
+        assert (np.min(np.hypot(*(footholds - pad).T)) < 1e-9
+                or min(_distance_to_polyline(pad, path) for *_, path, _ in swings) < 1e-9)
+
+
+def test_a_wide_plan_is_drawn_in_rows_that_cover_it(tmp_path, monkeypatch):
+    plan = solved("zigzag_30")[1]
+    assert len(plan_figure.row_windows(plan)) == 1
+    monkeypatch.setattr(plan_figure, "ROW_ASPECT", 0.8)
+    windows = plan_figure.row_windows(plan)
+    assert len(windows) >= 3
+    bounds = regions.plan_bounds(plan)
+    assert windows[0][0][0] == bounds.xmin and windows[-1][0][1] == bounds.xmax
+    assert all(a[0][1] > b[0][0] for a, b in zip(windows, windows[1:]))    # consecutive rows overlap
+    for _, _, knot in plan.knots:
+        for x, y in (knot.com, knot.base, *knot.pads):
+            assert any(x0 <= x <= x1 and y0 < y < y1 for (x0, x1), (y0, y1) in windows), (x, y)
+    path = plan_figure.write_plan_figure(plan, tmp_path / "rows.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,10 +1,11 @@
 """rerun recordings of plans, read back with rerun's own reader (`rerun.chunk.RrdReader`).
 
-Checks the fixed entity tree (viz/entities.py), one `knot` entry per plan knot, logged COM positions
-equal to the plan's, the live `ipopt_iter` timeline (one entry per Ipopt iterate), the atomic write,
-and `climb replay` through its own `register`. The drawn physics is checked by independent routes:
-force arrows against the weight and the cones, the robust polygon against the equilibrium LP point by
-point, the sliding cone against the planner's sliding margin, footprints against the swing's legs.
+Checks the fixed entity tree (viz/entities.py), one `knot` entry per plan knot, logged COM positions,
+base path and swing paths equal to the plan's, the live `ipopt_iter` timeline (one entry per Ipopt
+iterate), the atomic write, and `climb replay` through its own `register`. The drawn physics is
+checked by independent routes: force arrows against the weight and the cones, the robust polygon
+against the equilibrium LP point by point, the sliding cone against the planner's sliding margin,
+footprints against the swing's legs.
 """
 
 import argparse
@@ -28,8 +29,8 @@ from viz import entities as E
 from viz import recording, regions
 from viz.live import LiveRecorder, add_viewer_arguments
 
-SPATIAL = (E.TERRAIN, E.BASE, E.LEGS, E.PADS, E.COM, E.COM_PATH, E.CONES, E.FORCES, E.ROBUST, E.STRIP, E.STABLE,
-           E.SLIDING_CONE)
+SPATIAL = (E.TERRAIN, E.BASE, E.BASE_PATH, E.LEGS, E.PADS, E.COM, E.COM_PATH, E.SWING_PATH, E.CONES, E.FORCES,
+           E.ROBUST, E.STRIP, E.STABLE, E.SLIDING_CONE)
 STATIC = (E.WORLD, E.TERRAIN, E.SUMMARY, E.COST)
 
 
@@ -92,6 +93,38 @@ def test_logged_com_equals_the_plan(plan, plan_rrd):
     com = rows_by_time(read_chunks(plan_rrd), E.COM, E.KNOT_TIMELINE, "Points2D:positions")
     logged = np.array([com[k][0] for k in range(len(plan.knots))])
     np.testing.assert_allclose(logged, [k.com for _, _, k in plan.knots], atol=1e-6)   # float32 in rerun
+
+
+def test_swing_path_at_the_knots_of_each_swing_cleared_elsewhere(plan, plan_rrd):
+    """At every knot of a swing and at its touchdown: the swinging pad's polyline from its old foothold through
+    the air knots to its new foothold (the motion model's pad path), taken here from the plan's phases."""
+    chunks = read_chunks(plan_rrd)
+    logged = rows_by_time(chunks, E.SWING_PATH, E.KNOT_TIMELINE, "LineStrips2D:strips")
+    assert set(timeline_values({"path": chunks[E.SWING_PATH]}, E.KNOT_TIMELINE)) == set(range(len(plan.knots)))
+    expected, g = {}, 0
+    for p, phase in enumerate(plan.phases):
+        if phase.kind == "swing":
+            touchdown = plan.phases[p + 1].knots[0]
+            assert phase.knots[0].liftoff and touchdown.touchdown
+            path = [k.pads[phase.swing_leg] for k in phase.knots] + [touchdown.pads[phase.swing_leg]]
+            expected.update({g + j: path for j in range(len(phase.knots) + 1)})
+        g += len(phase.knots)
+    assert len(expected) == 2 * 6 and {g for g, strips in logged.items() if strips} == expected.keys()
+    footholds = np.array([f["point"] for f in plan.footholds])
+    for g, path in expected.items():
+        assert len(logged[g]) == 1
+        np.testing.assert_allclose(np.array(logged[g][0], dtype=float), path, atol=1e-6)    # float32 in rerun
+        assert np.min(np.hypot(*(footholds - path[0]).T)) < 1e-9 and np.min(np.hypot(*(footholds - path[-1]).T)) < 1e-9
+    stance = [g for g, (p, _, knot) in enumerate(plan.knots) if plan.phases[p].kind == "stance" and not knot.touchdown]
+    assert stance and all(not logged.get(g) for g in stance)
+
+
+def test_base_path_so_far(plan, plan_rrd):
+    logged = rows_by_time(read_chunks(plan_rrd), E.BASE_PATH, E.KNOT_TIMELINE, "LineStrips2D:strips")
+    bases = np.array([k.base for _, _, k in plan.knots])
+    assert sorted(logged) == list(range(len(bases)))
+    for g in logged:
+        np.testing.assert_allclose(np.array(logged[g][0], dtype=float), bases[:g + 1], atol=1e-6)
 
 
 def test_sliding_cone_only_during_swings(plan, plan_rrd):

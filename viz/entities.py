@@ -3,10 +3,13 @@
 WORLD = "world"                               # static transform: flips y so gravity points down the screen
 TERRAIN = "world/terrain"                     # static polyline, one strip per segment, coloured by friction
 BASE = "world/robot/base"
+BASE_PATH = "world/robot/base/path"           # the base path up to the current knot (straight lines between knots)
 LEGS = "world/robot/legs"                     # base-to-pad lines
 PADS = "world/robot/pads"
 COM = "world/robot/com"
 COM_PATH = "world/robot/com/path"             # the COM path up to the current knot
+SWING_PATH = "world/robot/swing_path"         # the current swing's pad path, liftoff foothold -> air knots ->
+#                                               touchdown foothold; at the knots of the swing and its touchdown
 CONES = "world/contacts/cones"                # friction-cone edges at each supporting contact
 FORCES = "world/contacts/forces"              # contact forces holding the nominal wrench (arrows)
 ROBUST = "world/regions/robust"               # robust polygon of the current stance (Or & Rimon Thm. 2)

@@ -1,9 +1,12 @@
 """Log a `Plan` to a rerun recording along the `knot` timeline, in the fixed tree of `viz.entities`.
 
 Static: the y-flip of `world` (gravity down the screen), the terrain (friction as colour, segment
-ids as labels), the plan summary and the weighted cost terms. Per knot: the robot (base, legs,
-pads, COM and its path), the supporting contacts' friction cones and nominal forces, the regions
-of `viz.regions`, the margins, lambdas, kappa_G and predicted sliding, and a text on the phase.
+ids as labels), the plan summary and the weighted cost terms. Per knot: the robot (base and its
+path, legs, pads, COM and its path), during a swing and at its touchdown the swinging pad's whole
+path (liftoff foothold, air knots, touchdown foothold; cleared at the other knots), the supporting
+contacts' friction cones and nominal forces, the regions of `viz.regions`, the margins, lambdas,
+kappa_G and predicted sliding, and a text on the phase. Paths are polylines through the knots: the
+plan's motion model puts every body on a straight line between consecutive knots (planner/motion.py).
 Recordings have log time and log tick disabled, so a plan always gives the same data.
 """
 
@@ -89,23 +92,49 @@ def log_plan(rec, plan, bounds=None):
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
     knots = plan.knots
     com_path = np.array([k.com for _, _, k in knots], dtype=float)
+    base_path = np.array([k.base for _, _, k in knots], dtype=float)
+    swing_of = {g: (leg, along) for leg, along in swing_knots(plan) for g in along}
     for g, (p, i, knot) in enumerate(knots):
         rec.set_time(E.KNOT_TIMELINE, sequence=g)
         phase = plan.phases[p]
         lifted = phase.swing_leg if phase.kind == "swing" else None
-        _log_robot(rec, knot, lifted, com_path[:g + 1])
+        _log_robot(rec, knot, lifted, com_path[:g + 1], base_path[:g + 1])
+        _log_swing_path(rec, knots, swing_of.get(g))
         _log_contacts(rec, knot, box, weight)
         _log_regions(rec, knot, box, view, liftoffs.get(g), tolerance)
         _log_series(rec, knot, liftoffs.get(g))
         rec.log(E.PHASE, rr.TextDocument(phase_markdown(plan, g, p, i), media_type=rr.MediaType.MARKDOWN))
 
 
-def _log_robot(rec, knot, lifted, com_path):
+def swing_knots(plan):
+    """``[(leg, (g, ...))]``, one per swing: the swinging leg and the plan-order indices (as in `plan.knots`) of
+    the swing's knots from its liftoff through its touchdown, the first knot of the next phase."""
+    out, g = [], 0
+    for p, phase in enumerate(plan.phases):
+        if phase.kind == "swing":
+            end = g + len(phase.knots) + (1 if p + 1 < len(plan.phases) else 0)
+            out.append((phase.swing_leg, tuple(range(g, end))))
+        g += len(phase.knots)
+    return out
+
+
+def _log_swing_path(rec, knots, swing):
+    if swing is None:
+        rec.log(E.SWING_PATH, rr.Clear(recursive=False))
+        return
+    leg, along = swing
+    path = np.array([knots[g][2].pads[leg] for g in along], dtype=float)
+    rec.log(E.SWING_PATH, rr.LineStrips2D([path], radii=0.006, colors=[LEG_COLORS[leg % 3]],
+                                          labels=[f"swing path, leg {leg}"], show_labels=False, draw_order=32.0))
+
+
+def _log_robot(rec, knot, lifted, com_path, base_path):
     base, pads = np.asarray(knot.base, dtype=float), np.asarray(knot.pads, dtype=float)
     legs = range(len(pads))
     pale = [tuple(int(0.5 * c + 127) for c in LEG_COLORS[leg % 3]) for leg in legs]
     colors = [pale[leg] if leg == lifted else LEG_COLORS[leg % 3] for leg in legs]
     rec.log(E.BASE, rr.Points2D([base], radii=0.06, colors=[BASE_COLOR], draw_order=40.0))
+    rec.log(E.BASE_PATH, rr.LineStrips2D([base_path], radii=0.005, colors=[BASE_COLOR], draw_order=38.0))
     rec.log(E.LEGS, rr.LineStrips2D([[base, pad] for pad in pads], radii=0.012, colors=colors, draw_order=30.0))
     rec.log(E.PADS, rr.Points2D(pads, radii=0.04, colors=colors, labels=[
         f"leg {leg}" + (" (swinging)" if leg == lifted else "") for leg in legs], draw_order=35.0))
