@@ -269,6 +269,20 @@ def _unsigned_min(g, p0, v, c0, dc, speed):
     return float(f[k, j]), float(t[k, j]), int(k)
 
 
+def _cross_lines(ha, hb, sa, sb, lengths):
+    """``(colinear, t)`` of a segment a-b against every terrain line: heights ``ha, hb`` above each line and
+    arc positions ``sa, sb`` along it (heights within `TOUCH` snap to 0); ``t`` is the segment parameter
+    where it meets the line within ``[0, length]`` (NaN where it does not, or runs along it: ``colinear``)."""
+    ha = np.where(np.abs(ha) <= TOUCH, 0.0, ha)
+    hb = np.where(np.abs(hb) <= TOUCH, 0.0, hb)
+    colinear = (ha == 0.0) & (hb == 0.0)
+    meets = ~colinear & (ha * hb <= 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(meets, ha / (ha - hb), np.nan)
+        s = sa + t * (sb - sa)
+    return colinear, np.where(meets & (s >= -TOUCH) & (s <= lengths + TOUCH), t, np.nan)
+
+
 def _crossings(g, p0, p1):
     """Instants where the segment p0-p1 meets a terrain segment or an end ray, and overlaps.
 
@@ -279,17 +293,9 @@ def _crossings(g, p0, p1):
     ux, uy = g.line_unit[:, 0], g.line_unit[:, 1]
     nx, ny = g.line_normal[:, 0], g.line_normal[:, 1]
     ax, ay, bx, by = p0[0] - ox, p0[1] - oy, p1[0] - ox, p1[1] - oy
-    ha, hb = ax * nx + ay * ny, bx * nx + by * ny
     sa, sb = ax * ux + ay * uy, bx * ux + by * uy
-    ha = np.where(np.abs(ha) <= TOUCH, 0.0, ha)
-    hb = np.where(np.abs(hb) <= TOUCH, 0.0, hb)
-    colinear = (ha == 0.0) & (hb == 0.0)
-    meets = ~colinear & (ha * hb <= 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(meets, ha / (ha - hb), np.nan)
-        s = sa + t * (sb - sa)
-    hit = meets & (s >= -TOUCH) & (s <= g.line_length + TOUCH)
-    instants = [t[hit]]
+    colinear, t = _cross_lines(ax * nx + ay * ny, bx * nx + by * ny, sa, sb, g.line_length)
+    instants = [t[~np.isnan(t)]]
     overlaps = []
     for k in np.flatnonzero(colinear):
         lo_s, hi_s, ds = -TOUCH - sa[k], g.line_length[k] + TOUCH - sa[k], sb[k] - sa[k]
@@ -457,18 +463,10 @@ def _leg_contacts(g, base, pad):
     ux, uy, nx, ny = g.units[:, 0], g.units[:, 1], g.normals[:, 0], g.normals[:, 1]
     bx, by = base[:, 0, None] - sx, base[:, 1, None] - sy
     px, py = pad[:, 0, None] - sx, pad[:, 1, None] - sy
-    hb, hp = bx * nx + by * ny, px * nx + py * ny
     sb, sp = bx * ux + by * uy, px * ux + py * uy
     base_distance = np.hypot(bx - np.clip(sb, 0.0, g.lengths) * ux, by - np.clip(sb, 0.0, g.lengths) * uy)
-    hb = np.where(np.abs(hb) <= TOUCH, 0.0, hb)
-    hp = np.where(np.abs(hp) <= TOUCH, 0.0, hp)
-    colinear = (hb == 0.0) & (hp == 0.0)
-    meets = ~colinear & (hb * hp <= 0.0)
+    colinear, lam = _cross_lines(bx * nx + by * ny, px * nx + py * ny, sb, sp, g.lengths)
     with np.errstate(divide="ignore", invalid="ignore"):
-        lam = np.where(meets, hb / (hb - hp), np.nan)
-        s = sb + lam * (sp - sb)
-        on = meets & (s >= -TOUCH) & (s <= g.lengths + TOUCH)
-        lam = np.where(on, lam, np.nan)
         # colinear: the leg's arc range [sb, sp] against [0, L], back to leg parameters
         lo = np.maximum(np.minimum(sb, sp), -TOUCH)
         hi = np.minimum(np.maximum(sb, sp), g.lengths + TOUCH)

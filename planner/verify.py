@@ -63,7 +63,6 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from models import Contact
-from models.equilibrium import feasible_region
 from models.errors import ModelInputError
 from models.sliding import sliding_cone, theta_max_from_tolerance
 from models.stability import frictionless_multipliers, normal_intersection, relative_curvature
@@ -71,7 +70,7 @@ from models.stability import frictionless_multipliers, normal_intersection, rela
 from .errors import SolverError
 from .plan_reader import scenario_from_dict
 from .scenario_diff import differences, format_difference
-from .verify_motion import MOTION_CONDITIONS, check_motion
+from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion
 from .verify_stored import check_stored
 
 TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this (Ipopt's solution accuracy)
@@ -323,7 +322,7 @@ def _check_knot(phase, i, knot, support, lifted, current, points, segments, scen
     contacts = _check_contacts(knot, support, current, points, segments, scenario, check)
     com = np.array(knot.com, dtype=float)
     _check_com(knot, robot, com, check)
-    _check_equilibrium(contacts, vertices, com, strips, check)
+    check_equilibrium(contacts, vertices, com, check, "robust_equilibrium", "the loaded contacts", strips)
     if phase.kind == "stance":
         _check_lambdas(contacts, com, stability.lambda_margin, check, "three_leg_lambda",
                        f"below stability.lambda_margin (Rimon et al. Thm. 1), the COM {_pt(com)} is outside "
@@ -393,23 +392,6 @@ def _check_com(knot, robot, com, check):
     gap = float(np.hypot(*(com - expected)))
     check.match("com", gap, lambda: (
         f"COM {_pt(com)} is {gap:.3g} m from (m_base base + m_pad sum pads) / M = {_pt(expected)}"))
-
-
-def _check_equilibrium(contacts, vertices, com, strips, check):
-    for vertex in vertices:
-        key = (tuple(contacts), vertex)
-        if key not in strips:
-            strips[key] = feasible_region(contacts, vertex)
-        strip = strips[key]
-        p, q = vertex.force[0], vertex.torque
-        if strip.is_empty:
-            check.fail("robust_equilibrium", None, f"box vertex p = {p:g}, q = {q:g}: the loaded contacts cannot "
-                                                   f"hold this wrench anywhere (empty strip, Or & Rimon Thm. 1)")
-            continue
-        margin = strip.margin(com)
-        check.slack("robust_equilibrium", margin, lambda: (
-            f"COM {_pt(com)} is {-margin:.3g} m outside the equilibrium strip of box vertex p = {p:g}, q = {q:g} "
-            f"(Or & Rimon Thm. 1 LP)"))
 
 
 def _check_lambdas(contacts, com, margin, check, condition, why):

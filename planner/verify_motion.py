@@ -169,15 +169,26 @@ def _check_touchdowns(plan, scenario, points, check):
         if not knot.touchdown or (p, i) not in carried:
             continue
         check.at(p, plan.phases[p].kind, i)
-        com = np.array(knot.com, dtype=float)
-        for vertex in vertices:
-            strip = feasible_region(carried[(p, i)], vertex)
-            where = f"box vertex p = {vertex.force[0]:g}, q = {vertex.torque:g}"
-            if strip.is_empty:
-                check.fail("touchdown_equilibrium", None,
-                           f"{where}: the two legs that carried the swing cannot hold this wrench anywhere")
-                continue
-            margin = strip.margin(com)
-            check.slack("touchdown_equilibrium", margin, lambda: (
-                f"at the touchdown instant the COM ({com[0]:.6g}, {com[1]:.6g}) is {-margin:.3g} m outside the "
-                f"two-leg equilibrium strip of {where} (the arriving pad carries nothing yet; Or & Rimon Thm. 1)"))
+        check_equilibrium(carried[(p, i)], vertices, np.array(knot.com, dtype=float), check, "touchdown_equilibrium",
+                          "the two legs that carried the swing, at the touchdown instant (the arriving pad "
+                          "carries nothing yet)")
+
+
+def check_equilibrium(contacts, vertices, com, check, condition, who, strips=None):
+    """The COM in the equilibrium strip of ``contacts`` for every box vertex: an LP per vertex (Or & Rimon
+    Thm. 1-2); ``strips`` caches the strips by (contacts, vertex) across knots."""
+    strips = {} if strips is None else strips
+    for vertex in vertices:
+        key = (tuple(contacts), vertex)
+        if key not in strips:
+            strips[key] = feasible_region(contacts, vertex)
+        strip = strips[key]
+        p, q = vertex.force[0], vertex.torque
+        if strip.is_empty:
+            check.fail(condition, None, f"box vertex p = {p:g}, q = {q:g}: {who} cannot hold this wrench anywhere "
+                                        f"(empty strip, Or & Rimon Thm. 1)")
+            continue
+        margin = strip.margin(com)
+        check.slack(condition, margin, lambda: (
+            f"COM {_pt(com)} is {-margin:.3g} m outside the equilibrium strip of box vertex p = {p:g}, q = {q:g} "
+            f"of {who} (Or & Rimon Thm. 1 LP)"))
