@@ -26,7 +26,7 @@ the touchdown instant, floored at FORCE_FLOOR so that Ipopt starts inside the
 bounds; ``sigma`` starts at 0.
 
 Measured on the shipped scenarios (Ipopt iterations from this guess, adaptive
-barrier): zigzag_30 33, rough_slope 93, stairs 35, ledge 175, long_zigzag 90;
+barrier, AMD ordering): zigzag_30 33, rough_slope 88, stairs 35, ledge 186, long_zigzag 96;
 the infeasible icy_infeasible is detected in 73. A half-sine pad arc with
 uniformly spaced abscissae put its first air knot over the next segment, across a
 ridge from the old foothold, which the knot-only plans never noticed. Two further
