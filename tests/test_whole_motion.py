@@ -183,3 +183,25 @@ def test_a_leg_through_the_ledge_wall_is_rejected():
                     report.format()
                 return
     raise AssertionError("no loaded leg of the ledge plan reaches across the wall top")
+
+
+def test_rows_missed_at_the_guess_are_selected_again_at_the_solution(monkeypatch):
+    """Without leg rows at the guess, the stairs solution runs legs through the nosings; the exact checks
+    find those intervals, their rows are selected there, and the second solve verifies."""
+    from planner import solve as planner_solve
+    from planner.plan import plan_from_solution
+    from planner.scenario import load_scenario
+    from planning import scenario_path
+
+    real, calls = planner_solve.leg_vertices, []
+
+    def none_at_the_guess(*args):
+        calls.append(args)
+        return ((), ()) if len(calls) == 1 else real(*args)
+
+    monkeypatch.setattr(planner_solve, "leg_vertices", none_at_the_guess)
+    solution = planner_solve.solve(load_scenario(scenario_path("stairs")))
+    assert solution.success and solution.selection_rounds >= 2
+    assert solution.transcription.structure.leg_ends
+    report = verify_plan(plan_from_solution(solution))
+    assert report.ok, report.format()
