@@ -14,6 +14,10 @@
     [box]                     # optional: disturbance box, weight-relative (DESIGN.md)
     p = [-0.1, 0.1]           # horizontal force / (M g)
     q = [0.0, 0.05]           # [m] torque / (M g)
+
+    [com]                     # optional: a center of mass to test for strong equilibrium
+    point = [0.0, 0.5]        # [m]
+    radius_of_gyration = 0.4  # [m] optional, I = M rho^2; default: RMS distance of the contacts
 """
 
 import math
@@ -32,6 +36,8 @@ class Stance:
     contacts: tuple
     wrench: Wrench
     box: WrenchBox
+    com: tuple | None = None                  # [m] a COM to test for strong equilibrium
+    radius_of_gyration: float | None = None   # [m] of the body about that COM (None: the default)
 
 
 def _contact(table):
@@ -69,5 +75,14 @@ def load_stance(path):
         table = root.table("box")
         box = WrenchBox(p=table.interval("p", default=(0.0, 0.0)), q=table.interval("q", default=(0.0, 0.0)))
         table.finish()
+    com = rho = None
+    if root.has("com"):
+        table = root.table("com")
+        com = table.vector("point")
+        if table.has("radius_of_gyration"):
+            rho = table.number("radius_of_gyration", minimum=0.0)
+            if rho == 0.0:
+                raise table.error("radius_of_gyration", "must be > 0 [m], got 0")
+        table.finish()
     root.finish()
-    return Stance(contacts, wrench, box)
+    return Stance(contacts, wrench, box, com, rho)

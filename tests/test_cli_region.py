@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from models import equilibrium, stability
@@ -57,3 +58,40 @@ def test_bad_stance_exits_2_with_one_line_and_no_traceback(tmp_path):
     assert result.stdout == ""
     assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
     assert str(stance) in result.stderr and "'contacts[0].mu'" in result.stderr
+
+
+def test_strong_equilibrium_of_the_stairs_liftoff_names_the_pivot_about_the_tread(capsys):
+    """The reported weak-only mode is checked from first principles: with the riser pad off, the body pivots
+    about the sticking tread pad, the riser pad lifts off, and the tread reaction stays in its cone."""
+    path = Path(__file__).parents[1] / "scenarios" / "stances" / "stairs_liftoff.toml"
+    assert main(["region", str(path), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)["strong_equilibrium"]
+    stance = load_stance(path)
+    riser, tread = stance.contacts
+    com = np.array(stance.com)
+    rho2 = np.mean([np.sum((np.array(c.point) - com) ** 2) for c in stance.contacts])   # the default inertia
+    for vertex in report["vertices"]:
+        assert vertex["weak"]
+        force = np.array([vertex["p"], -1.0])                         # weight-relative, M = g = 1
+        arm = com - np.array(tread.point)
+        moment = arm[0] * force[1] - arm[1] * force[0] + vertex["q"]  # about the tread pad
+        alpha = moment / (rho2 + arm @ arm)                            # I about the pad = I + M |arm|^2
+        riser_arm = np.array(riser.point) - np.array(tread.point)
+        lifts = np.array(riser.normal) @ (alpha * np.array([-riser_arm[1], riser_arm[0]])) > 0
+        acceleration = alpha * np.array([-arm[1], arm[0]])             # of the COM, pivoting about the pad
+        reaction = acceleration - force
+        normal, tangent = reaction @ np.array(tread.normal), abs(reaction @ np.array(tread.tangent))
+        pivots = lifts and normal >= 0 and tangent <= tread.mu * normal
+        assert (["separate", "stick"] in vertex["modes"]) == pivots
+        assert vertex["strong"] == (not vertex["modes"])
+    assert {v["strong"] for v in report["vertices"]} == {True, False}
+
+
+def test_a_block_on_the_floor_is_strongly_held(tmp_path, capsys):
+    stance = tmp_path / "block.toml"
+    stance.write_text("[[contacts]]\npoint = [-0.3, 0]\nnormal = [0, 1]\nmu = 0.5\n"
+                      "[[contacts]]\npoint = [0.3, 0]\nnormal = [0, 1]\nmu = 0.5\n"
+                      "[box]\np = [-0.1, 0.1]\nq = [-0.02, 0.02]\n[com]\npoint = [0.05, 0.4]\n")
+    assert main(["region", str(stance)]) == 0
+    out = capsys.readouterr().out
+    assert out.count("strong: only the static response can start") == 4

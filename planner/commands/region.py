@@ -1,13 +1,17 @@
 """`climb region STANCE.toml [--json]`: every region of one stance, as a table or JSON.
 
 Frictional strip and robust polygon (Or & Rimon Thm. 1-2), frictionless
-equilibrium and stable regions (Rimon et al. Prop. 5.1, Sec. V).
+equilibrium and stable regions (Rimon et al. Prop. 5.1, Sec. V). With a [com]
+in the stance file, also whether that COM is in strong equilibrium for every
+vertex of the box: only the static response from rest is consistent (Pang &
+Trinkle), or only weak: another contact mode (separate, slide) can start too.
 """
 
 import json
 import math
 
 from models import equilibrium, stability
+from models.strong_equilibrium import strong_equilibrium
 
 from ..stance import load_stance
 
@@ -38,7 +42,7 @@ def compute_regions(stance):
     robust = equilibrium.robust_region(stance.contacts, stance.box)
     frictionless = stability.equilibrium_region(stance.contacts)
     stable = stability.stable_region(stance.contacts)
-    return {
+    regions = {
         "contacts": [{"point": list(c.point), "normal": list(c.normal), "mu": c.mu,
                       "pad_curvature": _finite_or_none(c.pad_curvature),
                       "terrain_curvature": c.terrain_curvature} for c in stance.contacts],
@@ -58,6 +62,19 @@ def compute_regions(stance):
                    "x_interval": None if stable.is_empty else _interval(stable.x_interval),
                    "y_max": _finite_or_none(getattr(stable, "y_max", math.nan))},
     }
+    if stance.com is not None:
+        regions["strong_equilibrium"] = _strong(stance)
+    return regions
+
+
+def _strong(stance):
+    """Per box vertex: weak and strong equilibrium at the stance's COM, with the modes that can start."""
+    out = {"com": list(stance.com), "vertices": []}
+    for vertex in stance.box.vertices():
+        result = strong_equilibrium(stance.contacts, stance.com, vertex, radius_of_gyration=stance.radius_of_gyration)
+        out["vertices"].append({"p": vertex.force[0], "q": vertex.torque, "weak": result.weak, "strong": result.strong,
+                                "modes": [list(mode) for mode in result.mode_names]})
+    return out
 
 
 def _text_interval(pair):
@@ -100,6 +117,15 @@ def format_table(path, regions):
         if stable["y_max"] is not None:
             stable_text += f", COM y < {stable['y_max']:.6g} m"
     lines.append(stable_text)
+    strong = regions.get("strong_equilibrium")
+    if strong is not None:
+        com = strong["com"]
+        lines.append(f"strong equilibrium at COM ({com[0]:.6g}, {com[1]:.6g}), Pang & Trinkle, per box vertex:")
+        for v in strong["vertices"]:
+            verdict = ("strong: only the static response can start" if v["strong"] else
+                       "not in equilibrium" if not v["weak"] else
+                       "weak only: also " + "; ".join("(" + ", ".join(mode) + ")" for mode in v["modes"]))
+            lines.append(f"  p = {v['p']:+g}, q = {v['q']:+g}: {verdict}")
     return "\n".join(lines)
 
 
