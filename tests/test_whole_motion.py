@@ -205,3 +205,25 @@ def test_rows_missed_at_the_guess_are_selected_again_at_the_solution(monkeypatch
     assert solution.transcription.structure.leg_ends
     report = verify_plan(plan_from_solution(solution))
     assert report.ok, report.format()
+
+
+def test_the_plan_file_states_its_motion_and_refuses_another(tmp_path):
+    """A plan file says how bodies move between knots; one that says something else is not a plan we can check."""
+    import json
+
+    import planner.motion
+    from planner.errors import PlanFileError
+    from planner.plan_reader import read_plan
+
+    data = _data()
+    assert data["motion"] == planner.motion.MODEL == "straight-lines"
+    for motion in ("splines", None):
+        edited = copy.deepcopy(data)
+        if motion is None:
+            del edited["motion"]
+        else:
+            edited["motion"] = motion
+        path = tmp_path / "plan.json"
+        path.write_text(json.dumps(edited))
+        with pytest.raises(PlanFileError, match="field 'motion'"):
+            read_plan(path)
