@@ -1,0 +1,341 @@
+"""An independent physics-engine cross-check of `models.strong_equilibrium` with MuJoCo.
+
+Strong equilibrium (Pang & Trinkle) claims that *every* solution of the rigid
+contact problem from rest is static; weak-only equilibrium (Or & Rimon) claims
+static forces exist but some mode starts a motion. A physics engine from rest
+picks one solution, so the checks are: strong => MuJoCo holds still; not even
+weak => MuJoCo moves; weak-only => MuJoCo usually moves (it is allowed to hold,
+because the engine may pick the static solution; the fraction is reported).
+
+The model, per stance and wrench (no code of `models` is used to build or judge it):
+
+* one rigid body (the plan's lumped body "locked"), frame at the COM, mass M and
+  rotational inertia I = M rho^2 with rho the RMS distance of the contacts from
+  the COM, the default of `strong_equilibrium`, so both sides use the same body;
+* planar: joints slide x, slide z, hinge about -y. The planar (x, y) of the
+  project is MuJoCo's (x, z); the hinge axis is -y so that a positive angle and a
+  positive torque are counter-clockwise in the planar frame (x cross z = -y);
+* external wrench: MuJoCo gravity (0, 0, -g) gives M g (0, -1); the rest of the
+  weight-relative `Wrench` (force (p, -1) + (0, 1), torque q) goes into a constant
+  ``xfrc_applied`` at the COM, times M g (a torque q becomes -q M g about world y);
+* each contact: a sphere of radius `RADIUS` (3 mm) on the body, its centre at
+  point + RADIUS * normal, touching a MuJoCo plane (a half-space) through the contact
+  point whose z-axis is the contact normal. Each sphere is paired with its own
+  plane only (explicit ``<pair>``, every geom has contype = conaffinity = 0): the
+  planes are infinite and would otherwise cut the other pads. The spheres start
+  exactly touching (distance 0, no penetration, no gap), at rest.
+
+Contact settings, and why:
+
+* ``cone="elliptic"``, ``condim=3``, ``friction = mu`` (first component; the second
+  tangent direction is out of the plane and carries no load): the exact Coulomb
+  cone, as in the LPs; a pyramidal cone would be a different friction law.
+* ``solref = "0.005 1"`` (time constant 5 ms, critically damped) with
+  ``timestep = 2.5e-4`` s: stiff, so the settling penetration under load is ~1e-7 m,
+  far below the "holds" threshold. The step is 1/20 of the time constant: at 1/8
+  (timeconst 2 ms, step 2.5e-4) a wedged three-contact stance chattered (contacts
+  flickering on and off) and crept ~4 mm in 0.8 s although it is strongly balanced;
+  at 1/20 and finer it holds to ~1e-5 m. MuJoCo needs timeconst >= 2 steps at the
+  very least; stiff contacts need more.
+* ``solimp = "0.99 0.999 0.001"``: impedance near 1, so the soft-constraint
+  regularisation (the share of the unconstrained acceleration that leaks through)
+  is ~1 %. Friction rows have no position reference in MuJoCo, only a velocity one,
+  so a sticking pad creeps at a velocity proportional to that leak;
+  ``impratio = 10`` makes the friction rows 10x stiffer than the normal rows and cuts
+  that creep tenfold (to ~5e-6 m in 0.8 s on the stairs stance).
+* ``margin = 1e-9`` m: a sphere exactly touching its plane (distance 0, or +1e-17 by
+  rounding) is then detected at the first step; with margin 0 only some pads were
+  detected at once and the body dropped onto the others.
+* integrator ``implicitfast`` (the recommended default; the body has no joint
+  damping, so it acts like semi-implicit Euler here).
+
+Verdict: the body is simulated for `DURATION` s; "holds" when the maximum COM
+displacement and the maximum rotation times rho both stay below `HOLD` (1e-4 m);
+"moves" when one exceeds `MOVE` (5e-3 m) (the run stops there). In between is
+undecided and fails the strong and not-weak checks.
+"""
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from models import Contact, Wrench                              # noqa: E402
+from models.strong_equilibrium import strong_equilibrium        # noqa: E402
+from planner.stance import load_stance                          # noqa: E402
+
+G = 9.81
+RADIUS = 0.003          # [m] pad sphere
+TIMESTEP = 2.5e-4       # [s]
+TIMECONST = 0.005       # [s] solref[0]
+SOLIMP = "0.99 0.999 0.001"
+IMPRATIO = 10.0
+MARGIN = 1e-9           # [m]
+DURATION = 0.8          # [s]
+HOLD = 1e-4             # [m]
+MOVE = 5e-3             # [m]
+STANCES = Path(__file__).resolve().parent.parent / "scenarios" / "stances"
+
+
+def _rho(contacts, com):
+    return math.sqrt(sum((c.point[0] - com[0]) ** 2 + (c.point[1] - com[1]) ** 2 for c in contacts) / len(contacts))
+
+
+def _xml(contacts, com, mass, rho):
+    mass = float(mass)
+    inertia = mass * rho * rho
+    cx, cy = map(float, com)
+    planes, pads, pairs = [], [], []
+    for i, c in enumerate(contacts):
+        (px, py), (nx, ny) = map(float, c.point), map(float, c.normal)
+        planes.append(f'<geom name="ground{i}" type="plane" size="0 0 1" pos="{px!r} 0 {py!r}" '
+                      f'zaxis="{nx!r} 0 {ny!r}" contype="0" conaffinity="0"/>')
+        pads.append(f'<geom name="pad{i}" type="sphere" size="{RADIUS}" mass="0" contype="0" conaffinity="0" '
+                    f'pos="{px + RADIUS * nx - cx!r} 0 {py + RADIUS * ny - cy!r}"/>')
+        pairs.append(f'<pair geom1="pad{i}" geom2="ground{i}" condim="3" friction="{float(c.mu)!r} {float(c.mu)!r} 0 0 0" '
+                     f'solref="{TIMECONST} 1" solimp="{SOLIMP}" margin="{MARGIN}"/>')
+    newline = "\n"
+    return f"""<mujoco>
+  <option timestep="{TIMESTEP}" gravity="0 0 {-G}" cone="elliptic" impratio="{IMPRATIO}" integrator="implicitfast"/>
+  <worldbody>
+    {newline.join(planes)}
+    <body name="body" pos="{cx!r} 0 {cy!r}">
+      <inertial pos="0 0 0" mass="{mass!r}" diaginertia="{inertia!r} {inertia!r} {inertia!r}"/>
+      <joint name="x" type="slide" axis="1 0 0"/>
+      <joint name="y" type="slide" axis="0 0 1"/>
+      <joint name="theta" type="hinge" axis="0 -1 0"/>
+      {newline.join(pads)}
+    </body>
+  </worldbody>
+  <contact>
+    {newline.join(pairs)}
+  </contact>
+</mujoco>"""
+
+
+class Run:
+    """One MuJoCo run: max COM displacement [m], max |rotation| * rho [m], per-pad final normal gap [m]."""
+
+    def __init__(self, displacement, rotation, gaps, time):
+        self.displacement, self.rotation, self.gaps, self.time = displacement, rotation, gaps, time
+
+    @property
+    def motion(self):
+        return max(self.displacement, self.rotation)
+
+    @property
+    def holds(self):
+        return self.motion < HOLD
+
+    @property
+    def moves(self):
+        return self.motion > MOVE
+
+    def __repr__(self):
+        return (f"Run(displacement={self.displacement:.3g} m, rotation*rho={self.rotation:.3g} m, "
+                f"gaps={[f'{g:.3g}' for g in self.gaps]}, t={self.time:.3g} s)")
+
+
+def simulate(contacts, com, wrench, mass=1.0, duration=DURATION):
+    rho = float(_rho(contacts, com))
+    model = mujoco.MjModel.from_xml_string(_xml(contacts, com, mass, rho))
+    data = mujoco.MjData(model)
+    body = model.body("body").id
+    weight = mass * G
+    (fx, fy), tau = wrench.force, wrench.torque
+    data.xfrc_applied[body] = [fx * weight, 0.0, (fy + 1.0) * weight, 0.0, -tau * weight, 0.0]
+    displacement = rotation = 0.0
+    for _ in range(int(round(duration / model.opt.timestep))):
+        mujoco.mj_step(model, data)
+        displacement = max(displacement, math.hypot(data.qpos[0], data.qpos[1]))
+        rotation = max(rotation, abs(data.qpos[2]) * rho)
+        if max(displacement, rotation) > MOVE:
+            break
+    gaps = []
+    for i, c in enumerate(contacts):
+        centre = data.geom_xpos[model.geom(f"pad{i}").id]
+        n = np.array(c.normal)
+        gaps.append(float((np.array([centre[0], centre[2]]) - np.array(c.point)) @ n - RADIUS))
+    return Run(displacement, rotation, gaps, float(data.time))
+
+
+def _verdict(contacts, com, wrench):
+    r = strong_equilibrium(contacts, com, wrench)
+    return "strong" if r.strong else ("weak" if r.weak else "not")
+
+
+# ------------------------------------------------------------ the stairs stance
+
+def test_stairs_liftoff_strong_holds_weak_tips_about_the_tread_pad():
+    """Issue: a weakly stable stance found by the test and confirmed to move in MuJoCo; a strongly stable one
+    that holds. p = -0.05: strong, holds. p = +0.05: weak only, mode (separate, stick): the riser pad lifts
+    off and the body pivots about the tread pad."""
+    stance = load_stance(STANCES / "stairs_liftoff.toml")
+    riser, tread = stance.contacts
+    seen = set()
+    for wrench in stance.box.vertices():
+        result = strong_equilibrium(stance.contacts, stance.com, wrench)
+        run = simulate(stance.contacts, stance.com, wrench)
+        assert result.weak
+        if result.strong:
+            seen.add("strong")
+            assert run.holds, (wrench, run)
+        else:
+            seen.add("weak")
+            assert result.mode_names == (("separate", "stick"),), (wrench, result.mode_names)
+            assert run.moves, (wrench, run)
+            # The riser sphere has lifted off its plane (~0.8 mm when the COM has moved 5 mm); the tread
+            # sphere is still on its plane.
+            assert run.gaps[0] > 5e-4, (wrench, run)
+            assert abs(run.gaps[1]) < 1e-4, (wrench, run)
+    assert seen == {"strong", "weak"}
+
+
+def test_stairs_liftoff_tread_pad_sticks_while_the_body_tips():
+    """In the weak case the tread pad sticks: its contact point barely moves along the tread while the riser
+    pad has separated by millimetres (a pivot, not a slide)."""
+    stance = load_stance(STANCES / "stairs_liftoff.toml")
+    com = stance.com
+    wrench = Wrench.from_box_point(0.05, -0.02)
+    assert _verdict(stance.contacts, com, wrench) == "weak"
+    rho = _rho(stance.contacts, com)
+    model = mujoco.MjModel.from_xml_string(_xml(stance.contacts, com, 1.0, rho))
+    data = mujoco.MjData(model)
+    data.xfrc_applied[1] = [0.05 * G, 0.0, 0.0, 0.0, 0.02 * G, 0.0]
+    while data.time < DURATION and abs(data.qpos[2]) * rho < MOVE:
+        mujoco.mj_step(model, data)
+    tread = stance.contacts[1]
+    centre = data.geom_xpos[model.geom("pad1").id]
+    start = np.array(tread.point) + RADIUS * np.array(tread.normal)
+    slip = abs((np.array([centre[0], centre[2]]) - start) @ np.array(tread.tangent))
+    riser = stance.contacts[0]
+    lift = (np.array(data.geom_xpos[model.geom("pad0").id])[[0, 2]] - np.array(riser.point)) @ np.array(riser.normal)
+    lift -= RADIUS
+    # Rolling a 3 mm sphere through the angle moves its centre by RADIUS * angle along the tread; allow that.
+    assert slip < 0.05 * lift + RADIUS * abs(data.qpos[2]) + 1e-5, (slip, lift, data.qpos)
+    assert data.qpos[2] < 0.0          # clockwise: tipping to the right about the tread pad
+
+
+# ------------------------------------------------------------ random stances
+
+def _random_stance(rng):
+    k = int(rng.integers(2, 4))
+    xs = np.sort(rng.uniform(0.0, 1.2, k))
+    contacts = []
+    for x in xs:
+        angle = math.radians(rng.uniform(-85.0, 85.0))       # slope of the terrain at the pad
+        contacts.append(Contact((float(x), float(rng.uniform(-0.2, 0.4))), (-math.sin(angle), math.cos(angle)),
+                                float(rng.uniform(0.2, 1.0))))
+    com = (float(rng.uniform(xs[0] - 0.2, xs[-1] + 0.2)), float(rng.uniform(0.3, 1.2)))
+    wrench = Wrench.from_box_point(float(rng.uniform(-0.1, 0.1)), float(rng.uniform(-0.05, 0.05)))
+    return contacts, com, wrench
+
+
+def _robust_verdict(contacts, com, wrench, d=0.02, dp=0.02, dq=0.01):
+    """The verdict, or None when a slightly moved COM (+-d per axis) or wrench (p +- dp, q +- dq) changes it."""
+    verdict = _verdict(contacts, com, wrench)
+    (p, _), q = wrench.force, wrench.torque
+    for dx, dy, ddp, ddq in ((d, 0, 0, 0), (-d, 0, 0, 0), (0, d, 0, 0), (0, -d, 0, 0),
+                             (0, 0, dp, dq), (0, 0, -dp, -dq), (0, 0, dp, -dq), (0, 0, -dp, dq)):
+        if _verdict(contacts, (com[0] + dx, com[1] + dy), Wrench.from_box_point(p + ddp, q + ddq)) != verdict:
+            return None
+    return verdict
+
+
+def _stairs_like_stance(rng):
+    """The stairs liftoff stance jittered (pads +-5 cm, slopes +-8 deg, mu +-0.15, COM, wrench): the uniform
+    stances above are rarely weak-only away from a boundary, these often are (a riser and a tread pad)."""
+    stance = load_stance(STANCES / "stairs_liftoff.toml")
+    contacts = []
+    for c in stance.contacts:
+        angle = math.atan2(-c.normal[0], c.normal[1]) + math.radians(rng.uniform(-8.0, 8.0))
+        contacts.append(Contact((c.point[0] + float(rng.uniform(-0.05, 0.05)), c.point[1] + float(rng.uniform(-0.05, 0.05))),
+                                (-math.sin(angle), math.cos(angle)), c.mu + float(rng.uniform(-0.15, 0.15))))
+    com = (stance.com[0] + float(rng.uniform(-0.3, 0.3)), stance.com[1] + float(rng.uniform(-0.5, 0.3)))
+    wrench = Wrench.from_box_point(float(rng.uniform(-0.1, 0.15)), float(rng.uniform(-0.05, 0.05)))
+    return contacts, com, wrench
+
+
+def _random_agreement(seed, count, draw=_random_stance):
+    rng = np.random.default_rng(seed)
+    table = {"strong": [], "weak": [], "not": []}
+    drawn = 0
+    while sum(map(len, table.values())) < count:
+        drawn += 1
+        contacts, com, wrench = draw(rng)
+        verdict = _robust_verdict(contacts, com, wrench)
+        if verdict is not None:
+            table[verdict].append((contacts, com, wrench, simulate(contacts, com, wrench)))
+    return table, drawn
+
+
+def _check_agreement(table, creep_ok=False):
+    """creep_ok (slow tests only): a strong stance may creep below MOVE instead of holding. Seen on a wedged
+    3-contact stance (seed 7): 0.38 / 1.15 / 2.96 mm in 0.8 s at timeconst 2 / 5 / 10 ms, i.e. proportional to
+    the contact softness (a rigid-body mode would accelerate at ~g whatever the stiffness). MuJoCo's friction
+    rows have no tangential spring, so the statically indeterminate wedge forces come from creep."""
+    for contacts, com, wrench, run in table["strong"]:
+        ok = not run.moves if creep_ok else run.holds
+        assert ok, ("strong but MuJoCo does not hold", contacts, com, wrench, run)
+    for contacts, com, wrench, run in table["not"]:
+        assert run.moves, ("not even weak but MuJoCo does not move", contacts, com, wrench, run)
+    weak = table["weak"]
+    moved = sum(run.moves for *_, run in weak)
+    print(f"\nMuJoCo: strong {sum(r.holds for *_, r in table['strong'])}/{len(table['strong'])} hold, "
+          f"weak-only {moved}/{len(weak)} move, not-weak {sum(r.moves for *_, r in table['not'])}/"
+          f"{len(table['not'])} move")
+    return moved, len(weak)
+
+
+def test_random_stances_agree_with_mujoco():
+    """Seeded stances away from region boundaries: strong holds, not-weak moves, weak-only mostly moves."""
+    table, _ = _random_agreement(seed=20240611, count=30)
+    assert len(table["strong"]) >= 5 and len(table["not"]) >= 5
+    moved, weak = _check_agreement(table)
+    assert moved >= 0.5 * weak        # a weak-only stance may hold (the engine picks the static solution)
+
+
+def test_stairs_like_stances_agree_with_mujoco():
+    """Jittered stairs stances, away from boundaries: the weak-only ones move (the issue's 121 of 123)."""
+    table, _ = _random_agreement(seed=3, count=25, draw=_stairs_like_stance)
+    assert len(table["strong"]) >= 3 and len(table["weak"]) >= 3
+    moved, weak = _check_agreement(table)
+    assert moved >= 0.5 * weak
+
+
+@pytest.mark.slow
+def test_many_stairs_like_stances_agree_with_mujoco():
+    table, _ = _random_agreement(seed=11, count=150, draw=_stairs_like_stance)
+    moved, weak = _check_agreement(table)
+    assert moved >= 0.5 * weak
+
+
+@pytest.mark.slow
+def test_many_random_stances_agree_with_mujoco():
+    table, _ = _random_agreement(seed=7, count=200)
+    assert len(table["weak"]) >= 3
+    moved, weak = _check_agreement(table, creep_ok=True)
+    assert moved >= 0.5 * weak
+
+
+# ------------------------------------------------------------ a shipped plan
+
+def test_zigzag_first_knot_strong_and_holds_for_every_box_vertex():
+    """A strongly stable knot of a shipped plan holds in MuJoCo for all four box vertices."""
+    from planning import solved
+
+    from models import WrenchBox
+
+    solution, plan = solved("zigzag_30")
+    _, _, knot = plan.knots[0]
+    contacts = [Contact(c.point, c.normal, c.mu) for c in knot.contacts]
+    box = WrenchBox(tuple(plan.disturbance["p"]), tuple(plan.disturbance["q"]))
+    for wrench in box.vertices():
+        result = strong_equilibrium(contacts, knot.com, wrench)
+        assert result.strong, (wrench, result.mode_names)
+        run = simulate(contacts, knot.com, wrench)
+        assert run.holds, (wrench, run)
