@@ -26,8 +26,8 @@ the touchdown instant, floored at FORCE_FLOOR so that Ipopt starts inside the
 bounds; ``sigma`` starts at 0.
 
 Measured on the shipped scenarios (Ipopt iterations from this guess, adaptive
-barrier, AMD ordering): zigzag_30 33, rough_slope 88, stairs 35, ledge 186, long_zigzag 96;
-the infeasible icy_infeasible is detected in 73. A half-sine pad arc with
+barrier, AMD ordering): zigzag_30 47, rough_slope 56, stairs 40, ledge 110, long_zigzag 107;
+the infeasible icy_infeasible is detected in 78. A half-sine pad arc with
 uniformly spaced abscissae put its first air knot over the next segment, across a
 ridge from the old foothold, which the knot-only plans never noticed. Two further
 alternatives were tried and rejected before the checks between knots: all

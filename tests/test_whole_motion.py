@@ -227,3 +227,26 @@ def test_the_plan_file_states_its_motion_and_refuses_another(tmp_path):
         path.write_text(json.dumps(edited))
         with pytest.raises(PlanFileError, match="field 'motion'"):
             read_plan(path)
+
+
+@pytest.mark.parametrize("pattern, mu", [("[[1.206, 30.79], [0.898, -15.31]]", 0.662),
+                                         ("[[1.129, 33.67], [0.949, -35.76]]", 0.448)])
+def test_a_pad_cannot_pass_through_the_base_to_escape_the_inner_reach(tmp_path, pattern, mu):
+    """Two random zigzags on which the solver once moved the swinging pad straight through the base, where the
+    supporting line of the inner-reach rows is undefined: the plan must hold between knots now."""
+    from pathlib import Path
+
+    from planner.plan import plan_from_solution
+    from planner.scenario import load_scenario
+    from planner.solve import solve
+    from planning import scenario_path
+
+    text = Path(scenario_path("zigzag_30")).read_text()
+    text = text.replace("segments = [[1.0, 30.0], [1.0, -30.0]]", f"segments = {pattern}").replace("mu = 0.5", f"mu = {mu}")
+    path = tmp_path / "zigzag.toml"
+    path.write_text(text)
+    solution = solve(load_scenario(path))
+    assert solution.success
+    report = verify_plan(plan_from_solution(solution))
+    assert report.ok, report.format()
+    assert report.worst["interval_reach"]["slack"] > -1e-6

@@ -11,7 +11,10 @@ Inner bound, every interval and leg: ``u . D0 >= lo`` and ``u . D1 >= lo`` with
 ``u = (D0 + D1) / |D0 + D1|``, the direction at the interval's middle. ``u . D(t)`` is
 affine in t, so it stays >= lo on the whole interval, and ``|D(t)| >= u . D(t)``: the
 leg never gets shorter than ``lo`` between the knots (a sufficient condition, tight
-when ``D`` keeps its direction; the knot bound ``|D| >= lo`` follows from it).
+when ``D`` keeps its direction; the knot bound ``|D| >= lo`` follows from it). Written
+without the division, ``(D0 + D1) . Dj >= lo |D0 + D1|`` also holds at ``D0 + D1 = 0``,
+where ``u`` is undefined (a pad passing through the base); the third row,
+``|D0 + D1|^2 >= 4 lo^2`` (the middle of the interval outside the disc), excludes that.
 """
 
 import casadi as ca
@@ -35,8 +38,9 @@ def _inner_function(legs):
     d0, d1 = pads0 - ca.repmat(base0, 1, legs), pads1 - ca.repmat(base1, 1, legs)
     middle = d0 + d1
     norm = ca.sqrt(ca.sum1(middle * middle))
-    slack = ca.vertcat(ca.sum1(middle * d0) - reach[0] * norm, ca.sum1(middle * d1) - reach[0] * norm)
-    return ca.Function("reach_inner", [base0, pads0, base1, pads1, reach], [ca.reshape(slack, 2 * legs, 1)],
+    slack = ca.vertcat(ca.sum1(middle * d0) - reach[0] * norm, ca.sum1(middle * d1) - reach[0] * norm,
+                       ca.sum1(middle * middle) - 4 * reach[0] ** 2)
+    return ca.Function("reach_inner", [base0, pads0, base1, pads1, reach], [ca.reshape(slack, 3 * legs, 1)],
                        ["base0", "pads0", "base1", "pads1", "reach"], ["slack"])
 
 
