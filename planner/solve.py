@@ -187,8 +187,8 @@ def _solver(transcription, options):
         solver = ca.nlpsol("climb", "ipopt", nlp, {
             "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
             "ipopt.hessian_approximation": "exact", "ipopt.linear_solver": "mumps",
-            # the adaptive barrier update: 33 instead of 90 iterations on the default scenario, 90 instead of
-            # 198 on 16 swings, with the checks between knots (bench/REPORT.md)
+            # the adaptive barrier update (measured when introduced: 33 instead of 90 iterations on the default
+            # scenario, 90 instead of 198 on 16 swings, with the checks between knots)
             "ipopt.mu_strategy": "adaptive",
             # MUMPS with AMD ordering: 12 instead of 17 ms per iteration on 16 swings, same optima
             "ipopt.mumps_pivot_order": 0,
