@@ -53,10 +53,6 @@ class Interval:
     lifts: bool
     lands: bool
 
-    def at(self, t):
-        """(base (2,), pads (legs, 2)) at parameter ``t`` in [0, 1]."""
-        return (1.0 - t) * self.base[0] + t * self.base[1], (1.0 - t) * self.pads[0] + t * self.pads[1]
-
 
 def knot_list(plan):
     """``[(phase, index, PlanKnot, grounded legs)]`` in plan order; grounded: pads resting on a foothold."""
@@ -86,33 +82,6 @@ def intervals(plan):
     return out
 
 
-def com_of(base, pads, base_mass, pad_mass):
-    """[m] COM of base and pads (legs are massless, Rimon et al. Sec. VI-C); pads (legs, 2) or (n, legs, 2)."""
-    pads = np.asarray(pads, dtype=float)
-    total = base_mass + pad_mass * pads.shape[-2]
-    return (base_mass * np.asarray(base, dtype=float) + pad_mass * pads.sum(axis=-2)) / total
-
-
 def required_pad_clearance(interval, pad_clearance):
     """(at t = 0, at t = 1) [m] the swinging pad's required clearance, linear in between (module doc)."""
     return (0.0 if interval.lifts else pad_clearance, 0.0 if interval.lands else pad_clearance)
-
-
-def dense(plan, per_interval=50):
-    """Samples of the whole motion: ``(knot_time, base (n, 2), pads (n, legs, 2), com (n, 2))``.
-
-    ``knot_time`` is the knot index plus the fraction of the interval (0, 0.02, ..., 1, 1.02, ...);
-    ``per_interval`` samples per interval, the last knot included once.
-    """
-    robot = plan.scenario["robot"]
-    times, bases, pads = [], [], []
-    parts = intervals(plan)
-    for k, interval in enumerate(parts):
-        last = k == len(parts) - 1
-        for t in np.linspace(0.0, 1.0, per_interval + 1)[: None if last else -1]:
-            base, pad = interval.at(t)
-            times.append(k + t)
-            bases.append(base)
-            pads.append(pad)
-    bases, pads = np.array(bases), np.array(pads)
-    return np.array(times), bases, pads, com_of(bases, pads, robot["base_mass"], robot["pad_mass"])
