@@ -286,11 +286,13 @@ def _random_stance(rng):
     return contacts, com, wrench, float(rng.uniform(0.5, 3.0)), float(rng.uniform(0.2, 1.2))
 
 
-def test_random_stances_match_independent_enumeration():
-    rng = np.random.default_rng(20261215)
-    counts = {"strong": 0, "weak_not_strong": 0, "not_weak": 0}
-    for _ in range(60):
-        contacts, com, wrench, mass, rho = _random_stance(rng)
+def _outcomes_against_enumeration(stance, seed, count=60):
+    """Check ``count`` seeded stances of the factory ``stance`` against the brute-force enumeration; returns the
+    outcome (weak, strong) of each."""
+    rng = np.random.default_rng(seed)
+    outcomes = []
+    for _ in range(count):
+        contacts, com, wrench, mass, rho = stance(rng)
         inertia = mass * rho * rho
         result = strong_equilibrium(contacts, com, wrench, mass=mass, inertia=inertia)
         # (2) every reported mode satisfies its conditions, from first principles
@@ -302,11 +304,13 @@ def test_random_stances_match_independent_enumeration():
         assert result.weak == _weak_enumerated(contacts, com, wrench)
         if result.strong:
             assert not expected and result.weak
-            counts["strong"] += 1
-        elif result.weak:
-            counts["weak_not_strong"] += 1
-        else:
-            counts["not_weak"] += 1
+        outcomes.append((result.weak, result.strong))
+    return outcomes
+
+
+def test_random_stances_match_independent_enumeration():
+    outcomes = _outcomes_against_enumeration(_random_stance, 20261215)
+    counts = {kind: outcomes.count(kind) for kind in ((True, True), (True, False), (False, False))}
     assert all(v >= 3 for v in counts.values()), counts     # the sample exercises every outcome
 
 
@@ -351,18 +355,7 @@ def _structured_stance(rng):
 
 
 def test_structured_stances_match_independent_enumeration():
-    rng = np.random.default_rng(7)
-    outcomes = set()
-    for _ in range(60):
-        contacts, com, wrench, mass, rho = _structured_stance(rng)
-        inertia = mass * rho * rho
-        result = strong_equilibrium(contacts, com, wrench, mass=mass, inertia=inertia)
-        for motion in result.modes:
-            _check_mode_motion(contacts, com, wrench, mass, inertia, motion)
-        assert set(result.mode_names) == _enumerated_modes(contacts, com, wrench, mass, inertia)
-        assert result.weak == _weak_enumerated(contacts, com, wrench)
-        outcomes.add((result.weak, result.strong))
-    assert outcomes == {(True, True), (True, False), (False, False)}
+    assert set(_outcomes_against_enumeration(_structured_stance, 7)) == {(True, True), (True, False), (False, False)}
 
 
 def test_three_floor_contacts_indeterminate_loads_slide():
