@@ -67,6 +67,18 @@ class Schedule:
     def air_count(self):
         return sum(knot.air is not None for knot in self.knots)
 
+    def swinging_leg(self, k):
+        """The leg whose pad moves on the interval from knot ``k`` to knot ``k + 1`` (None when no pad moves)."""
+        for knot in (self.knots[k + 1], self.knots[k]):
+            if knot.air is not None:
+                return knot.lifted_leg
+        return None
+
+    def pad_clearances(self, k, pad_clearance):
+        """(at knot k, at knot k + 1) [m] the swinging pad's required clearance on that interval: 0 at a
+        foothold (liftoff, touchdown), ``pad_clearance`` at an air knot, linear in between (`planner.motion`)."""
+        return tuple(0.0 if self.knots[j].air is None else pad_clearance for j in (k, k + 1))
+
     def liftoff_knot(self, swing):
         """Global index of the liftoff knot of swing ``swing``."""
         return next(i for i, k in enumerate(self.knots) if k.kind == LIFTOFF and k.swing == swing)

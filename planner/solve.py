@@ -20,7 +20,7 @@ from models.stability import equilibrium_region
 
 from models.sweep import leg_sweep, path_clearance
 
-from .constraints.clearance import peaks_between, planes_under
+from .constraints.clearance import peak_vertices, peaks_between, planes_under
 from .cost import TERMS
 from .errors import InfeasibleError
 from .initial_guess import contacts_of, foothold_points, initial_guess, new_footholds
@@ -213,7 +213,7 @@ def structure_of(scenario, schedule, base, air, points):
     base_discs, pad_discs = set(), set()
     for k in range(len(schedule.knots) - 1):
         _path_rows(terrain, base[k], base[k + 1], base_planes, k, base_discs)
-        leg = _swinging_leg(schedule, k)
+        leg = schedule.swinging_leg(k)
         if leg is not None:
             start, end = _pad_at(schedule, air, points, k, leg), _pad_at(schedule, air, points, k + 1, leg)
             _path_rows(terrain, start, end, pad_planes, k, pad_discs)
@@ -240,16 +240,6 @@ def _path_rows(terrain, start, end, planes, k, discs):
             planes[j].update(shared)
 
 
-def _swinging_leg(schedule, k):
-    """The leg whose pad moves on the interval from knot ``k`` to ``k + 1``, or None."""
-    knots = schedule.knots
-    if knots[k + 1].air is not None:
-        return knots[k + 1].lifted_leg
-    if knots[k].air is not None:
-        return knots[k].lifted_leg
-    return None
-
-
 def _merge(*groups):
     return tuple(sorted(set().union(*groups)))
 
@@ -262,13 +252,6 @@ def _pad_at(schedule, air, points, k, leg):
 
 def _pads(schedule, air, points, k):
     return [_pad_at(schedule, air, points, k, leg) for leg in range(len(schedule.knots[k].footholds))]
-
-
-def peak_vertices(terrain):
-    """Indices of the terrain's convex (peak) vertices: where the polyline turns right."""
-    d = np.diff(terrain.vertices, axis=0)
-    turns = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-    return [i + 1 for i in np.flatnonzero(turns < 0)]
 
 
 def leg_vertices(terrain, schedule, base, air, points):
@@ -344,11 +327,6 @@ def parameters(scenario, transcription):
         columns = [list(terrain.vertices[s]) + list(terrain.normal(s)) for group in assignments for s in group]
         return np.array(columns, dtype=float).T if columns else np.zeros((4, 1))
 
-    knots = structure.schedule.knots
-
-    def pad_clearance(k):      # 0 at a foothold (liftoff, touchdown), pad_clearance in the air (planner.motion)
-        return [0.0 if knots[j].air is None else robot.pad_clearance for j in (k, k + 1)]
-
     return transcription.p_layout.join({
         "origin": np.array([terrain.vertices[s] for s in segments]).T,
         "direction": np.array([terrain.direction(s) for s in segments]).T,
@@ -367,7 +345,8 @@ def parameters(scenario, transcription):
         "base_planes": planes(structure.base_planes),
         "pad_planes": planes(structure.pad_planes),
         "base_discs": _disc_parameters(terrain, structure.base_discs, lambda k: [robot.base_clearance] * 2),
-        "pad_discs": _disc_parameters(terrain, structure.pad_discs, pad_clearance),
+        "pad_discs": _disc_parameters(terrain, structure.pad_discs,
+                                      lambda k: structure.schedule.pad_clearances(k, robot.pad_clearance)),
         "leg_vertex": _leg_vertices_parameter(terrain, structure),
         "weights": [getattr(scenario.cost, name) for name in TERMS],
     })
@@ -452,9 +431,9 @@ def unsafe_intervals(scenario, schedule, base, air, points):
             unsafe.add(k)
             continue
         first, second = _pads(schedule, air, points, k), _pads(schedule, air, points, k + 1)
-        leg = _swinging_leg(schedule, k)
+        leg = schedule.swinging_leg(k)
         if leg is not None:
-            c0, c1 = (0.0 if schedule.knots[j].air is None else robot.pad_clearance for j in (k, k + 1))
+            c0, c1 = schedule.pad_clearances(k, robot.pad_clearance)
             if path_clearance(terrain, first[leg], second[leg], c0, c1).slack < -UNSAFE:
                 unsafe.add(k)
                 continue

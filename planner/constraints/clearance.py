@@ -28,7 +28,6 @@ every interval.
 import casadi as ca
 import numpy as np
 
-from ..schedule import SWING
 from .rows import Rows, mapped
 
 FAMILY = "clearance"
@@ -50,6 +49,16 @@ def peaks_between(terrain, first, second):
     return tuple(v for v in range(min(a, b) + 1, max(a, b) + 1) if turns[v - 1] < 0)
 
 
+def peak_vertices(terrain):
+    """Indices of the terrain's convex (peak) vertices: where the polyline turns right."""
+    return [i + 1 for i in np.flatnonzero(_turns(np.diff(terrain.vertices, axis=0)) < 0)]
+
+
+def _turns(direction):
+    """Turn of every inner vertex from the segment vectors ``direction``: > 0 valley, < 0 peak."""
+    return direction[:-1, 0] * direction[1:, 1] - direction[:-1, 1] * direction[1:, 0]
+
+
 def _nearest(terrain, point):
     """(index of the segment nearest to ``point``, turn of every inner vertex: > 0 valley, < 0 peak)."""
     point = np.asarray(point, dtype=float)
@@ -59,7 +68,7 @@ def _nearest(terrain, point):
     along = np.clip(np.einsum("kj,kj->k", point - starts, direction) / lengths ** 2, 0.0, 1.0)
     distance = np.hypot(*(starts + along[:, None] * direction - point).T)
     nearest = int(np.argmin(distance))
-    turns = direction[:-1, 0] * direction[1:, 1] - direction[:-1, 1] * direction[1:, 0]   # > 0: valley
+    turns = _turns(direction)
     corner = nearest - 1 if along[nearest] == 0.0 else nearest if along[nearest] == 1.0 else None
     if corner is not None and 0 <= corner < len(turns) and turns[corner] < 0:
         # nearest to a convex (peak) vertex: keep the side the point is in front of
@@ -97,20 +106,14 @@ def constrain(problem):
         if what == "base":
             ends = [(knots[k].base, knots[k + 1].base) for k, _ in discs]
         else:
-            ends = [(knots[k].pads[:, _swing_leg(problem, k)], knots[k + 1].pads[:, _swing_leg(problem, k)])
-                    for k, _ in discs]
+            legs = [problem.schedule.swinging_leg(k) for k, _ in discs]
+            ends = [(knots[k].pads[:, leg], knots[k + 1].pads[:, leg]) for (k, _), leg in zip(discs, legs)]
         slack = mapped(_disc_function(), len(discs), ca.horzcat(*[a for a, _ in ends]),
                        ca.horzcat(*[b for _, b in ends]), params[name][:2, :len(discs)],
                        params[name][2:, :len(discs)])
         rows.append(Rows(FAMILY, f"{what} clears a terrain peak between the knots", slack,
                          [k for k, _ in discs], 0.0, float("inf")))
     return rows
-
-
-def _swing_leg(problem, k):
-    """The leg that swings on the interval from knot ``k`` to ``k + 1``."""
-    knot = problem.knots[k + 1] if problem.knots[k + 1].kind == SWING else problem.knots[k]
-    return problem.schedule.swings[knot.swing][0]
 
 
 def _plane_rows(problem):
