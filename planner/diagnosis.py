@@ -58,6 +58,10 @@ def diagnose(solution):
     block = tr.rows[tr.row_block[row]]
     knot = tr.knots[tr.row_knot[row]]
     phase = tr.schedule.phases[knot.phase]
+    detail = block.detail
+    if block.labels:
+        first = int(np.flatnonzero(tr.row_block == tr.row_block[row])[0])
+        detail = f"{detail}; {block.labels[(row - first) % len(block.labels)]}"
     return Diagnosis(return_status=solution.return_status, iterations=solution.iterations, phase=knot.phase,
-                     phase_kind=phase.kind, knot=knot.index, family=block.family, detail=block.detail,
+                     phase_kind=phase.kind, knot=knot.index, family=block.family, detail=detail,
                      violation=float(violation[row]))

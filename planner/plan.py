@@ -22,15 +22,18 @@ import numpy as np
 from models import Contact
 
 from .atomic import write_atomically
+from .body import radius_of_gyration, stance_internal_force, stance_strong_margin
 from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
 
 SCHEMA = "climb.plan/1"
-MARGINS = ("force", "lambda", "kappa_G", "sliding", "footprint", "reach", "clearance")
+MARGINS = ("force", "strong", "lambda", "kappa_G", "sliding", "footprint", "reach", "clearance")
 """Per-knot margins, each positive when its condition holds with room to spare:
 
 force       [-] the smallest cone-edge multiplier over the box vertices (weight-relative), the touchdown
             instant's two-leg forces included; the NLP's sigma bounds it from below
+strong      [-] the closed-form strong-equilibrium margin (`models.contact_modes.strong_margin`) over the box
+            vertices, the touchdown instant included, minus stability.strong_margin (strong plans only)
 lambda      [-] min_i lambda_i - stability.lambda_margin (stance knots)
 kappa_G     [m] -kappa_G - stability.kappa_margin (liftoff knots)
 sliding     [m] horizontal room left in the Lemma 6.2 cone (swing and touchdown knots)
@@ -69,6 +72,9 @@ class PlanKnot:
     # excursion, 2 arm_i |delta_theta|, that stability.sliding_tolerance bounds; "excursion" is the exact
     # signed travel of each footprint along its segment at the far end of the swing
     # (`models.sliding.exact_excursion`)
+    internal_force: float | None = None     # [N] the largest, over box vertices (and the touchdown instant),
+    # internal "wedging" force any static solution needs (`models.internal_force.required_internal_force`):
+    # what position-controlled legs would have to squeeze; 0 when the minimum-norm forces lie in the cones
     touchdown_forces: tuple | None = None   # [N] touchdown knots: per box vertex, per leg that carried the
     # swing (the loaded contacts without the swung leg, in contact order): (f_x, f_y) at the touchdown instant
 
@@ -163,15 +169,22 @@ def plan_from_solution(solution, diagnosis=None):
                                   + blocks["sigma"][0, k])
                 touchdown_forces = _forces([c for c in contacts if c.leg != swing_leg], multipliers_td, weight)
                 smallest = min(smallest, float(multipliers_td.min()))
+            com, base = tuple(report["com"][:, k]), tuple(blocks["base"][:, k])
+            pads = tuple(tuple(p) for p in report["pads"][:, k].reshape(-1, 2))
+            stances = _stances(contacts, com, swing_leg if knot.touchdown else None)
+            margins = _margins(scenario, terrain, knot, k, smallest, blocks, report, per_knot)
+            if scenario.stability.equilibrium == "strong":
+                radius = radius_of_gyration(com, base, pads, scenario.robot)
+                margins["strong"] = (stance_strong_margin(stances, radius, scenario.disturbance.vertices())
+                                     - scenario.stability.strong_margin)
             knots.append(PlanKnot(
-                com=tuple(report["com"][:, k]), base=tuple(blocks["base"][:, k]),
-                pads=tuple(tuple(p) for p in report["pads"][:, k].reshape(-1, 2)),
+                com=com, base=base, pads=pads,
                 liftoff=knot.kind == LIFTOFF, touchdown=knot.touchdown, contacts=contacts,
                 forces=_forces(contacts, multipliers, weight),
                 lambdas=tuple(float(v) for v in per_knot["lambda"][k]),
-                margins=_margins(scenario, terrain, knot, k, smallest, blocks, report, per_knot),
-                kappa_G=_scalar(per_knot, "kappa_G", k),
-                predicted_sliding=_sliding(per_knot, k), touchdown_forces=touchdown_forces))
+                margins=margins, kappa_G=_scalar(per_knot, "kappa_G", k), predicted_sliding=_sliding(per_knot, k),
+                internal_force=stance_internal_force(stances, scenario.disturbance.vertices(), weight),
+                touchdown_forces=touchdown_forces))
         phases.append(PlanPhase(phase.kind, phase.swing_leg, tuple(knots)))
     status = "optimal" if solution.success else "failed"
     return Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
@@ -191,6 +204,17 @@ def _per_knot(tr, report):
         for column, k in enumerate(ids):
             out.setdefault(name, {})[k] = values[:, column]
     return out
+
+
+def _stances(contacts, com, swing_leg):
+    """(model contacts, com) of a knot's loaded contacts, and of the legs that carried the swing at a touchdown."""
+    def model(plan_contacts):
+        return [Contact(c.point, c.normal, c.mu) for c in plan_contacts]
+
+    stances = [(model(contacts), com)]
+    if swing_leg is not None:
+        stances.append((model([c for c in contacts if c.leg != swing_leg]), com))
+    return stances
 
 
 def _contact(scenario, schedule, report, knot, leg):
@@ -241,6 +265,7 @@ def _margins(scenario, terrain, knot, k, smallest_multiplier, blocks, report, pe
     room = per_knot.get("footprint_room", {}).get(k)
     return {
         "force": smallest_multiplier,
+        "strong": None,      # filled by plan_from_solution in strong plans
         "lambda": float(min(per_knot["lambda"][k]) - stability.lambda_margin) if knot.kind == STANCE else None,
         "kappa_G": None if kappa is None else -kappa - stability.kappa_margin,
         "sliding": None if sides is None else float(min(sides)),

@@ -23,7 +23,7 @@ from models.errors import ModelInputError
 from .errors import PlanFileError, ScenarioError
 from .motion import MODEL
 from .plan import MARGINS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
-from .scenario import (CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions, Stability,
+from .scenario import (EQUILIBRIA, CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions, Stability,
                        TerrainSpec)
 from .textfile import read_user_text
 
@@ -248,7 +248,7 @@ def _knot(node, legs, loaded):
         liftoff=node["liftoff"].boolean(), touchdown=node["touchdown"].boolean(), contacts=contacts,
         forces=tuple(forces), lambdas=tuple(v.number() for v in node["lambdas"].items(length=loaded)),
         margins=margins, kappa_G=node["kappa_G"].number(allow_null=True), predicted_sliding=predicted,
-        touchdown_forces=touchdown_forces)
+        internal_force=node["internal_force"].number(allow_null=True, minimum=0.0), touchdown_forces=touchdown_forces)
 
 
 def _contact(node, legs):
@@ -275,7 +275,8 @@ def scenario_from_dict(node_or_data, source="<plan>"):
         robot = Robot(base_mass=r["base_mass"].number(), pad_mass=r["pad_mass"].number(),
                       pad_radius=r["pad_radius"].number(), reach=r["reach"].vector(2),
                       base_clearance=r["base_clearance"].number(), pad_clearance=r["pad_clearance"].number(),
-                      foothold_margin=r["foothold_margin"].number(), legs=r["legs"].integer())
+                      foothold_margin=r["foothold_margin"].number(), base_inertia=r["base_inertia"].number(),
+                      legs=r["legs"].integer())
         start = tuple(Foothold(segment=f["segment"].integer(0, terrain.segment_count - 1), s=f["s"].number())
                       for f in node["start"].items(minimum=1))
         g = node["gait"]
@@ -286,7 +287,9 @@ def scenario_from_dict(node_or_data, source="<plan>"):
         disturbance = WrenchBox(p=d["p"].interval(), q=d["q"].interval())
         s = node["stability"]
         stability = Stability(sliding_tolerance=s["sliding_tolerance"].number(),
-                              lambda_margin=s["lambda_margin"].number(), kappa_margin=s["kappa_margin"].number())
+                              lambda_margin=s["lambda_margin"].number(), kappa_margin=s["kappa_margin"].number(),
+                              equilibrium=s["equilibrium"].string(EQUILIBRIA),
+                              strong_margin=s["strong_margin"].number())
         k = node["knots"]
         knots = Knots(stance=k["stance"].integer(lo=2), swing=k["swing"].integer(lo=2))
         c = node["cost"]

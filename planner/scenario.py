@@ -31,6 +31,7 @@ LEGS = 3  # the 3-2-3 gait of Rimon et al. Sec. VI-C is for a three-legged robot
 MAX_SEGMENTS = 10_000     # terrain segments (after `repeat`)
 MAX_SWINGS = 100          # gait.swings, also through `climb plan --steps`
 MAX_KNOTS = 50            # knots.stance and knots.swing
+EQUILIBRIA = ("strong", "weak")   # stability.equilibrium
 MAX_PLAN_KNOTS = 1000     # knots of the whole plan (long_zigzag has 148: 2.3 s to build, 120 MB)
 
 
@@ -85,6 +86,7 @@ class Robot:
     base_clearance: float     # [m] >= 0, base height above the terrain (normal distance)
     pad_clearance: float      # [m] >= 0, swinging pad above the terrain
     foothold_margin: float    # [m] >= 0, footholds stay this far from their segment's ends
+    base_inertia: float = 0.0  # [kg m^2] >= 0, the base's own rotational inertia about its centre (0: a point mass)
     legs: int = LEGS          # must be 3
 
     def __post_init__(self):
@@ -94,6 +96,7 @@ class Robot:
         _require(self.pad_radius >= 0, "robot.pad_radius", f"must be >= 0 m, got {self.pad_radius:g}")
         lo, hi = self.reach
         _require(0 <= lo < hi, "robot.reach", f"must be [lo, hi] with 0 <= lo < hi, got [{lo:g}, {hi:g}]")
+        _require(self.base_inertia >= 0, "robot.base_inertia", f"must be >= 0 kg m^2, got {self.base_inertia:g}")
         for name in ("base_clearance", "pad_clearance", "foothold_margin"):
             value = getattr(self, name)
             _require(value >= 0, f"robot.{name}", f"must be >= 0 m, got {value:g}")
@@ -147,12 +150,17 @@ class Stability:
     sliding_tolerance: float  # [m] > 0, allowed footprint displacement when a leg lifts (Lemma 6.2)
     lambda_margin: float      # [-] >= 0, three-leg frictionless multipliers >= this (weight-relative)
     kappa_margin: float       # [m] >= 0, kappa_G <= -kappa_margin at liftoff (eq. 20)
+    equilibrium: str = "strong"   # "strong": every knot strongly balanced (Pang & Trinkle); "weak": the LP only
+    strong_margin: float = 0.001  # [-] >= 0, every non-static contact mode violates a condition by this
 
     def __post_init__(self):
         _require(self.sliding_tolerance > 0, "stability.sliding_tolerance",
                  f"must be > 0 m, got {self.sliding_tolerance:g}")
         _require(self.lambda_margin >= 0, "stability.lambda_margin", f"must be >= 0, got {self.lambda_margin:g}")
         _require(self.kappa_margin >= 0, "stability.kappa_margin", f"must be >= 0 m, got {self.kappa_margin:g}")
+        _require(self.equilibrium in EQUILIBRIA, "stability.equilibrium",
+                 f"must be one of {', '.join(map(repr, EQUILIBRIA))}, got {self.equilibrium!r}")
+        _require(self.strong_margin >= 0, "stability.strong_margin", f"must be >= 0, got {self.strong_margin:g}")
 
 
 @dataclass(frozen=True)
@@ -406,6 +414,7 @@ def _robot(table):
         base_clearance=table.number("base_clearance", minimum=0.0),
         pad_clearance=table.number("pad_clearance", minimum=0.0),
         foothold_margin=table.number("foothold_margin", minimum=0.0, default=0.05),
+        base_inertia=table.number("base_inertia", minimum=0.0, default=0.0),
     )
     table.finish()
     return robot
@@ -450,6 +459,8 @@ def _stability(table):
         sliding_tolerance=table.number("sliding_tolerance", positive=True),
         lambda_margin=table.number("lambda_margin", minimum=0.0, default=0.02),
         kappa_margin=table.number("kappa_margin", minimum=0.0, default=0.05),
+        equilibrium=table.string("equilibrium", choices=EQUILIBRIA, default="strong"),
+        strong_margin=table.number("strong_margin", minimum=0.0, default=0.001),
     )
     table.finish()
     return stability

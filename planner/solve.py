@@ -25,6 +25,7 @@ from .cost import TERMS
 from .errors import InfeasibleError
 from .initial_guess import contacts_of, foothold_points, initial_guess, new_footholds
 from .schedule import LIFTOFF, build_schedule
+from .strong_selection import SELECT, mode_margins, select_modes
 from .transcription import Structure, transcription_for
 
 
@@ -222,7 +223,16 @@ def structure_of(scenario, schedule, base, air, points):
     ends, middles = leg_vertices(terrain, schedule, base, air, points)
     base_discs, pad_discs = tuple(sorted(base_discs)), tuple(sorted(pad_discs))
     return Structure(schedule=schedule, base_planes=tuple(base_planes), pad_planes=tuple(pad_planes),
-                     base_discs=base_discs, pad_discs=pad_discs, leg_ends=ends, leg_middles=middles)
+                     base_discs=base_discs, pad_discs=pad_discs, leg_ends=ends, leg_middles=middles,
+                     strong_modes=_strong_modes(scenario, schedule, base, air, points, SELECT))
+
+
+def _strong_modes(scenario, schedule, base, air, points, threshold):
+    """The strong-equilibrium rows a configuration selects (none in weak plans)."""
+    if scenario.stability.equilibrium != "strong":
+        return ()
+    pads = [_pads(schedule, air, points, k) for k in range(len(schedule.knots))]
+    return select_modes(mode_margins(scenario, schedule, base, pads, points), threshold)
 
 
 def _path_rows(terrain, start, end, planes, k, discs):
@@ -335,10 +345,12 @@ def parameters(scenario, transcription):
         "mu": np.array([[terrain.mu(s) for s in segments]]),
         "start_s": [f.s for f in scenario.start],
         "masses": [robot.base_mass, robot.pad_mass],
+        "base_inertia": robot.base_inertia,
         "pad_curvature": robot.pad_curvature,
         "box": box,
         "lambda_margin": stability.lambda_margin,
         "kappa_margin": stability.kappa_margin,
+        "strong_margin": stability.strong_margin,
         "sliding_tolerance": stability.sliding_tolerance,
         "reach": robot.reach,
         "clearance": [robot.base_clearance, robot.pad_clearance],
@@ -386,10 +398,12 @@ UNSAFE = 1e-6          # [m] an interval whose exact clearance or leg check fail
 def solve(scenario, listener=None):
     """Plan ``scenario`` with Ipopt and return the `Solution` (successful or not).
 
-    The clearance planes and leg-terrain pairs are chosen at the initial guess (`structure_of`). When the
-    exact checks of the motion between knots (`models.sweep`, what `climb verify` runs) fail on some
-    intervals of the solution, the rows of those intervals are selected again at the solution (adding
-    rows, never removing them) and Ipopt starts again from that solution, up to SELECTION_ROUNDS solves.
+    The clearance planes, leg-terrain pairs and strong-equilibrium modes are chosen at the initial guess
+    (`structure_of`). When the exact checks of the motion between knots (`models.sweep`, what `climb
+    verify` runs) fail on some intervals of the solution, the rows of those intervals are selected again
+    at the solution, and so are the contact modes excluded there by less than SELECT / 2
+    (`planner.strong_selection`); rows are added, never removed, and Ipopt starts again from that
+    solution, up to SELECTION_ROUNDS solves.
     Raises `InfeasibleError` before solving when the contact normals of a stance cannot hold the robot at
     all (`check_normals`).
     """
@@ -412,7 +426,7 @@ def solve(scenario, listener=None):
         configuration = _configuration(solution)
         unsafe = unsafe_intervals(scenario, schedule, *configuration)
         refined = _refine(scenario, schedule, structure, configuration, unsafe)
-        if not unsafe or refined == structure:
+        if refined == structure:
             break
         structure, start = refined, solution.x
     solution.iterations, solution.solve_time_s, solution.build_time_s = (
@@ -459,7 +473,8 @@ def _refine(scenario, schedule, structure, configuration, unsafe):
         base_discs=_merge(structure.base_discs, [d for d in fresh.base_discs if d[0] in unsafe]),
         pad_discs=_merge(structure.pad_discs, [d for d in fresh.pad_discs if d[0] in unsafe]),
         leg_ends=_merge(structure.leg_ends, [e for e in fresh.leg_ends if e[0] in knots]),
-        leg_middles=_merge(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]))
+        leg_middles=_merge(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]),
+        strong_modes=_merge(structure.strong_modes, _strong_modes(scenario, schedule, *configuration, SELECT / 2)))
 
 
 def _configuration(solution):

@@ -31,6 +31,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from .body import squared_radius_of_gyration
 from .constraints import FAMILIES
 from .cost import TERMS, cost_terms
 from .layout import Layout
@@ -49,14 +50,16 @@ class Structure:
     pad_discs: tuple = ()     # (knot, terrain vertex): the same for the swinging pad
     leg_ends: tuple = ()      # (knot, leg, terrain vertex): a peak kept below the leg at that knot
     leg_middles: tuple = ()   # the same between knot and knot + 1 (Bernstein middle rows)
+    strong_modes: tuple = ()  # (knot, instant, box vertex, mode): strong-equilibrium rows (`planner.strong_selection`)
 
 
 class KnotSymbols:
     """The symbolic state of one knot, as the constraint families see it."""
 
-    def __init__(self, id, knot, base, pads, com, support, forces, sigma, carried=None):
+    def __init__(self, id, knot, base, pads, com, rho2, support, forces, sigma, carried=None):
         self.id, self.knot = id, knot
         self.base, self.pads, self.com = base, pads, com
+        self.rho2 = rho2            # squared radius of gyration of the locked body (`planner.body`)
         self.points, self.normals, self.mu = support.points, support.normals, support.mu
         self.support_s, self.support_length = support.s, support.length
         self.forces, self.sigma = forces, sigma
@@ -101,10 +104,12 @@ class Transcription:
             "mu": p.add("mu", 1, footholds),                # its friction coefficient
             "start_s": p.add("start_s", schedule.start_count),
             "masses": p.add("masses", 2),                   # base, one pad [kg]
+            "base_inertia": p.add("base_inertia"),          # [kg m^2]
             "pad_curvature": p.add("pad_curvature"),        # kappa_B [1/m], inf for a point pad
             "box": p.add("box", 3, VERTICES),               # (p, -1, q) of each box vertex
             "lambda_margin": p.add("lambda_margin"),
             "kappa_margin": p.add("kappa_margin"),
+            "strong_margin": p.add("strong_margin"),
             "sliding_tolerance": p.add("sliding_tolerance"),
             "reach": p.add("reach", 2),
             "clearance": p.add("clearance", 2),             # base, swinging pad [m]
@@ -167,6 +172,8 @@ class Transcription:
             pads = ca.horzcat(*[self.vars["air"][:, knot.air] if foothold is None else self.foothold_point(foothold)
                                 for foothold in knot.footholds])
             com = (masses[0] * base + masses[1] * ca.sum2(pads)) / total   # legs are massless (Sec. VI-C)
+            rho2 = squared_radius_of_gyration(com, base, [pads[:, leg] for leg in range(legs)], masses[0],
+                                              masses[1], self.params["base_inertia"])
             block, column = self.force_column[i]
             sigma = self.vars["sigma"][i]
             carried = None
@@ -176,7 +183,7 @@ class Transcription:
                 carried.forces = (ca.reshape(self.vars["forces_td"][:, self.touchdown_column[i]], 4, VERTICES)
                                   + sigma)
             symbols.append(KnotSymbols(
-                i, knot, base, pads, com, self.support([knot.footholds[leg] for leg in knot.support]),
+                i, knot, base, pads, com, rho2, self.support([knot.footholds[leg] for leg in knot.support]),
                 ca.reshape(self.vars[block][:, column], 2 * len(knot.support), VERTICES) + sigma, sigma, carried))
         return symbols
 

@@ -28,6 +28,8 @@ contact                each loaded pad on its foothold; the file's contact      
 com                    COM = (m_base base + m_pad sum pads) / M                   every knot
 robust_equilibrium     COM in the strip of every box vertex: an LP per knot and   every knot
                        vertex (Or & Rimon Thm. 1-2, `feasible_region`)
+strong_equilibrium     no contact mode but the static one can start from rest, per   every knot, touchdown
+                       box vertex (Pang & Trinkle; `verify_strong`); strong plans   instants
 three_leg_lambda       frictionless lambda_i >= lambda_margin (Rimon et al.       stance knots
                        Thm. 1, `frictionless_multipliers`)
 two_leg_lambda         both two-leg lambda_i > 0 (eq. 21: normals span e)         liftoff, swing knots
@@ -72,12 +74,13 @@ from .plan_reader import scenario_from_dict
 from .scenario_diff import differences, format_difference
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion
 from .verify_stored import check_stored
+from .verify_strong import check_strong
 
 TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this (Ipopt's solution accuracy)
 MATCH_TOL = 1e-6  # [m] / [-] a stored copy of a derived number must match its recomputed value to this
 
 CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "contact", "com",
-              "robust_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line", "kappa_G",
+              "robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line", "kappa_G",
               "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values", "evaluation",
               *MOTION_CONDITIONS)
 
@@ -323,6 +326,7 @@ def _check_knot(phase, i, knot, support, lifted, current, points, segments, scen
     com = np.array(knot.com, dtype=float)
     _check_com(knot, robot, com, check)
     check_equilibrium(contacts, vertices, com, check, "robust_equilibrium", "the loaded contacts", strips)
+    check_strong(contacts, knot, scenario, check, "the loaded contacts")
     if phase.kind == "stance":
         _check_lambdas(contacts, com, stability.lambda_margin, check, "three_leg_lambda",
                        f"below stability.lambda_margin (Rimon et al. Thm. 1), the COM {_pt(com)} is outside "

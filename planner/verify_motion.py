@@ -48,6 +48,7 @@ from models.sliding import exact_excursion, travel_extent
 from models.sweep import leg_sweep, min_distance_along, path_clearance
 
 from .motion import intervals, knot_list, required_pad_clearance
+from .verify_strong import check_strong
 
 MOTION_CONDITIONS = ("touchdown_equilibrium", "footprint_on_segment", "interval_base_clearance",
                      "interval_pad_clearance", "interval_leg_terrain", "interval_reach")
@@ -172,6 +173,8 @@ def _check_touchdowns(plan, scenario, points, check):
         check_equilibrium(carried[(p, i)], vertices, np.array(knot.com, dtype=float), check, "touchdown_equilibrium",
                           "the two legs that carried the swing, at the touchdown instant (the arriving pad "
                           "carries nothing yet)")
+        check_strong(carried[(p, i)], knot, scenario, check,
+                     "the two legs that carried the swing, at the touchdown instant")
 
 
 def check_equilibrium(contacts, vertices, com, check, condition, who, strips=None):

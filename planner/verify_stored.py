@@ -62,8 +62,11 @@ from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sl
                             theta_max_from_tolerance)
 from models.stability import frictionless_multipliers, relative_curvature
 
+from .body import radius_of_gyration, stance_internal_force, stance_strong_margin
+
 CONDITION = "stored_values"
 VALUE_TOL = 1e-6     # [m] / [rad] / [-] a stored number must match its recomputed value to this
+INTERNAL_FORCE_TOL = 1e-5   # [N] a QP optimum from HiGHS (its tolerances are 1e-7 relative, forces ~100 N)
 BALANCE_TOL = 1e-6   # [-] / [m] net force and torque / (M g) the stored forces may leave at a box vertex
 
 
@@ -86,7 +89,13 @@ class StoredKnot:
     cone: bool               # the sliding cone of the running swing applies (swing knots after liftoff, touchdown)
     swing: tuple | None
     swing_footholds: tuple = ()   # (s [m], segment length [m]) of the liftoff contacts, in their order
+    carried: tuple | None = None  # touchdown knots: the contacts of the legs that carried the swing
     multipliers: np.ndarray | None = None
+
+    @property
+    def stances(self):
+        """(contacts, com) of the loaded contacts, and of the touchdown instant at a touchdown knot."""
+        return [(self.contacts, self.com)] + ([] if self.carried is None else [(self.carried, self.com)])
 
 
 def check_stored(plan, scenario, points, check):
@@ -147,11 +156,15 @@ def _knots(plan, scenario, points):
                 swing_footholds = [(plan.footholds[current[leg]]["s"], terrain.length(segments[current[leg]]))
                                    for leg in order]
             air = phase.kind == "swing" and i > 0
+            touchdown = phase.kind == "stance" and i == 0 and p > 0
+            carried = None
+            if touchdown:
+                swung = plan.phases[p - 1].swing_leg
+                carried = tuple(c for c, leg in zip(contacts, order) if leg != swung)
             yield (p, phase.kind, i), StoredKnot(
                 knot=knot, scenario=scenario, contacts=contacts, com=com, stance=phase.kind == "stance",
                 liftoff=liftoff, swinging=lifted if air else None,
-                cone=air or (phase.kind == "stance" and i == 0 and p > 0), swing=swing,
-                swing_footholds=swing_footholds)
+                cone=air or touchdown, swing=swing, swing_footholds=swing_footholds, carried=carried)
         if phase.kind == "swing":
             current[phase.swing_leg] = legs + swings
             swings += 1
@@ -283,11 +296,26 @@ def _footprint_room(k):
     return min(min(far, length - far) for far, length in ends)
 
 
+def _strong_margin(k):
+    stability, robot = k.scenario.stability, k.scenario.robot
+    if stability.equilibrium != "strong":
+        return None
+    radius = radius_of_gyration(k.com, k.knot.base, k.knot.pads, robot)
+    return stance_strong_margin(k.stances, radius, k.scenario.disturbance.vertices()) - stability.strong_margin
+
+
+def _internal_force(k):
+    weight = k.scenario.robot.total_mass * k.scenario.gravity
+    return stance_internal_force(k.stances, k.scenario.disturbance.vertices(), weight)
+
+
 VALUES = (
     # (stored field, its recomputation from a StoredKnot (None: null here), tolerance, where the number comes from)
     ("lambdas", _lambdas, VALUE_TOL, "the contacts give (Rimon et al. eq. 1)"),
     ("kappa_G", _kappa_G, VALUE_TOL, "the contacts and the COM give (eq. 20)"),
     ("margins.force", _force_margin, VALUE_TOL, "the stored forces' smallest cone-edge multiplier is"),
+    ("margins.strong", _strong_margin, VALUE_TOL, "the closed-form contact modes give (Pang & Trinkle)"),
+    ("internal_force", _internal_force, INTERNAL_FORCE_TOL, "the least-internal-force QP gives"),
     ("margins.lambda", _lambda_margin, VALUE_TOL, "the contacts give"),
     ("margins.kappa_G", _kappa_margin, VALUE_TOL, "the contacts and the COM give (eq. 20)"),
     ("margins.sliding", _sliding_margin, VALUE_TOL, "the Lemma 6.2 cone of the swing's liftoff gives"),

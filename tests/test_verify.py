@@ -66,7 +66,10 @@ def test_accepts_every_shipped_scenarios_plan(tmp_path, capsys, name):
     plan.write(path)
     report = verify_plan(read_plan(path))                              # and through the file
     assert report.ok and report.knots == len(plan.knots)
-    assert set(report.worst) >= set(CONDITIONS) - {"status", "schedule", "disturbance", "evaluation"}
+    unchecked = {"status", "schedule", "disturbance", "evaluation"}
+    if plan.scenario["stability"]["equilibrium"] == "weak":
+        unchecked.add("strong_equilibrium")
+    assert set(report.worst) >= set(CONDITIONS) - unchecked
     assert cli.main(["verify", str(path)]) == 0
     out = capsys.readouterr().out
     assert out.startswith(f"{path} ({name}): all ") and "checks hold" in out

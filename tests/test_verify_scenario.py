@@ -23,6 +23,7 @@ from models.equilibrium import equilibrium_multipliers
 from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sliding_lever_arms,
                             theta_max_from_tolerance)
 from planner import cli
+from planner.body import radius_of_gyration, stance_internal_force, stance_strong_margin
 from planner.plan import plan_from_solution
 from planner.plan_reader import plan_from_dict, scenario_from_dict
 from planner.scenario import load_scenario
@@ -91,11 +92,20 @@ def force_sets(data, knot, phase):
 
 
 def restore_force_margins(data):
-    """Every knot's force margin: the smallest cone-edge multiplier of its stored forces, / (M g)."""
+    """Every knot's force margin: the smallest cone-edge multiplier of its stored forces, / (M g); and the
+    values that follow the embedded scenario's contacts and box: the strong margin and the internal force."""
     weight = weight_of(data)
+    scenario = scenario_from_dict(data["scenario"])
+    vertices = scenario.disturbance.vertices()
     for p, _, knot, _ in knots(data):
-        knot["margins"]["force"] = min(min(cone_multipliers(c, f)) for forces, contacts in force_sets(data, knot, p)
+        sets = force_sets(data, knot, p)
+        knot["margins"]["force"] = min(min(cone_multipliers(c, f)) for forces, contacts in sets
                                        for vertex in forces for c, f in zip(contacts, vertex)) / weight
+        stances = [([Contact(tuple(c["point"]), tuple(c["normal"]), c["mu"]) for c in contacts], knot["com"])
+                   for _, contacts in sets]
+        radius = radius_of_gyration(knot["com"], knot["base"], knot["pads"], scenario.robot)
+        knot["margins"]["strong"] = stance_strong_margin(stances, radius, vertices) - scenario.stability.strong_margin
+        knot["internal_force"] = stance_internal_force(stances, vertices, weight)
 
 
 def weaken(data, box=False, mu=None, tolerance=None):

@@ -83,7 +83,8 @@ def test_every_stored_field_has_a_row(zigzag):
     keys = {f"{name}.{key}" for phase in zigzag["phases"] for knot in phase["knots"] for name in stored
             if isinstance(knot[name], dict) for key in knot[name]}
     assert keys <= rows
-    assert all(limit <= VALUE_TOL for _, _, limit, _ in VALUES) and VALUE_TOL == BALANCE_TOL == 1e-6
+    assert all(limit <= VALUE_TOL for path, _, limit, _ in VALUES if path != "internal_force")
+    assert VALUE_TOL == BALANCE_TOL == 1e-6
 
 
 # --- rejects: forces ------------------------------------------------------------------------------------
@@ -93,8 +94,8 @@ def test_rejects_a_tangential_force_outside_every_cone(zigzag, tmp_path, capsys)
     knot = knot_of(data, 0, 1)
     normal = np.array(knot["contacts"][1]["normal"])
     tangent = np.array([-normal[1], normal[0]])
-    for vertex in knot["forces"]:                                      # 50 N along the tangent, every box vertex
-        vertex[1] = list(np.array(vertex[1]) + 50.0 * tangent)
+    for vertex in knot["forces"]:                                      # 100 N along the tangent, every box vertex
+        vertex[1] = list(np.array(vertex[1]) + 100.0 * tangent)
     violations, conditions = stored_violations(data)
     assert conditions == {"stored_values"} and {(v.phase, v.knot) for v in violations} == {(0, 1)}
     details = [v.detail for v in violations]
@@ -102,7 +103,7 @@ def test_rejects_a_tangential_force_outside_every_cone(zigzag, tmp_path, capsys)
         assert any(d.startswith(f"stored forces[{v}][1] = ") and "outside the friction cone" in d for d in details)
         assert any(d.startswith(f"stored forces[{v}] (box vertex") and "unbalanced" in d for d in details)
     unbalanced = [v.amount for v in violations if "unbalanced" in v.detail]
-    assert unbalanced == pytest.approx([50.0 / weight_of(data)] * 4, rel=1e-6)     # the 50 N, weight-relative
+    assert unbalanced == pytest.approx([100.0 / weight_of(data)] * 4, rel=1e-6)    # the 100 N, weight-relative
     path = tmp_path / "tampered.json"
     path.write_text(json.dumps(data))
     assert cli.main(["verify", str(path)]) == 1

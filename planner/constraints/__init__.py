@@ -7,6 +7,6 @@ twin over the knots where it applies (`casadi.Function.map`), so the twin's
 graph is built once per family, not once per knot.
 """
 
-from . import clearance, equilibrium, footprint, legs, liftoff, reach, sliding, three_leg, touchdown
+from . import clearance, equilibrium, footprint, legs, liftoff, reach, sliding, strong, three_leg, touchdown
 
-FAMILIES = (equilibrium, touchdown, three_leg, liftoff, sliding, footprint, reach, clearance, legs)
+FAMILIES = (equilibrium, touchdown, strong, three_leg, liftoff, sliding, footprint, reach, clearance, legs)

@@ -7,9 +7,10 @@ import numpy as np
 class Rows:
     """Rows ``lb <= g <= ub`` of one family; ``detail`` says which condition of the family they are."""
 
-    def __init__(self, family, detail, columns, knots, lb, ub):
-        """``columns``: SX matrix with one column per entry of ``knots`` (global knot indices)."""
-        self.family, self.detail = family, detail
+    def __init__(self, family, detail, columns, knots, lb, ub, labels=None):
+        """``columns``: SX matrix with one column per entry of ``knots`` (global knot indices); ``labels``:
+        optionally, what each row of a column is, for diagnoses."""
+        self.family, self.detail, self.labels = family, detail, labels
         self.g = ca.vec(columns)
         per_knot = columns.shape[0]
         self.knots = np.repeat(np.asarray(knots, dtype=int), per_knot)

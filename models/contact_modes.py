@@ -1,0 +1,302 @@
+"""Closed-form contact-mode motions from rest: a fast, exact strong-equilibrium test and its NLP twin.
+
+`models.strong_equilibrium` decides strong equilibrium (Pang & Trinkle 1996;
+Trinkle, Pang, Sudarsky & Lo 1997) by enumerating all 4^k contact modes with LPs.
+This module decides the same question from the structure of those modes, in
+closed form, so that it is fast enough for every knot of a plan and smooth
+enough to be an NLP constraint.
+
+Which modes can move. In the scaled coordinates of `models.strong_equilibrium`
+(accelerations in units of g, ``alpha`` times the radius of gyration ``rho``,
+moment arms ``r / rho``, forces in units of M g) the body's mass matrix is the
+identity, so Newton-Euler from rest reads ``a = w + sum_i J_i^T f_i`` with the
+contact Jacobian rows ``Jn_i = (n_x, n_y, cross(r_i, n_i))`` and ``Jt_i = (t_x,
+t_y, cross(r_i, t_i))``. A sticking contact pins two rows of ``a`` (``J_i a =
+0``), a sliding contact one (``Jn_i a = 0``), a separating contact none. Two
+distinct sticking contacts, a sticking and a sliding one, or three sliding ones
+pin all of ``a``, unless the geometry is degenerate (a 3 x 3 determinant below
+vanishes: coincident contacts, a normal line through the sticking contact,
+three concurrent normal lines). So for non-degenerate geometry only these modes
+can have ``a != 0``, every other contact separating:
+
+    free fall          no contact force:                  a = w
+    pivot about j      j sticks:   f_j = -(J_j J_j^T)^-1 J_j w,   det = 1 + |r_j|^2
+    slide i (+ or -)   i slides:   f_n,i = -Jn_i w / d_i,        d_i = Jn_i . E_i
+    slide i and l      both slide: (f_n,i, f_n,l) = -G^-1 (Jn_i w, Jn_l w)
+
+with the sliding force direction ``E_i = Jn_i - s mu Jt_i`` (``s = +1`` for
+``slide+``, whose tangential acceleration is ``>= 0``: friction opposes it) and
+``G`` the 2 x 2 matrix of ``Jn . E``. Each has a *unique* solution, so it is
+dynamically consistent exactly when all its sign conditions hold:
+
+    free fall        Jn_m a >= 0 for every contact
+    pivot about j    f_n,j >= 0, mu f_n,j -+ f_t,j >= 0; Jn_m a >= 0, m != j
+    slide            f_n >= 0;  s Jt a >= 0 per slider; Jn_m a >= 0 for the rest
+
+and strong equilibrium holds iff weak equilibrium holds and every such mode is
+inconsistent or has ``a = 0``. The *strong margin* is the smallest, over the
+modes, of the largest violation of a mode's conditions (``min over modes of
+-min(conditions)``, dimensionless): positive means every mode is excluded with
+that margin. The test is exact when the geometry is non-degenerate and the
+sliding denominators ``d_i``, ``det G`` are non-zero; `strongly_balanced` falls back
+to the LP enumeration otherwise, and when the margin is within its tolerance of 0.
+
+The same arithmetic builds floats and CasADi SX (`strong_mode_function`), so
+the NLP constrains exactly what the verifier checks.
+"""
+
+import itertools
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+
+from .contact import Wrench, check_contacts
+from .equilibrium import equilibrium_multipliers
+from .errors import ModelInputError
+from .geometry import finite_scalar, finite_vector
+from .strong_equilibrium import strong_equilibrium
+
+__all__ = ["ModeCandidate", "StrongMargin", "mode_candidates", "strong_margin", "strongly_balanced",
+           "strong_mode_function", "mode_count"]
+
+SOFTMIN_SHARPNESS = 10.0   # beta of the soft-min weights, per unit of (dimensionless) condition
+
+
+@dataclass(frozen=True)
+class ModeCandidate:
+    """One mode that can move from rest, with its unique solution's sign conditions (all >= 0: consistent)."""
+
+    mode: tuple            # per contact: 'stick', 'slide+', 'slide-' or 'separate'
+    conditions: tuple      # dimensionless, see the module docstring
+    acceleration: tuple    # scaled (a_x / g, a_y / g, alpha rho / g) of the unique solution
+    denominator: object    # d_i or det G of a sliding mode (None otherwise): 0 makes it non-unique
+
+
+def _jacobian_rows(normal, arm):
+    (nx, ny), (rx, ry) = normal, arm
+    tx, ty = -ny, nx
+    return (nx, ny, rx * ny - ry * nx), (tx, ty, rx * ty - ry * tx)
+
+
+def _dot(u, v):
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _add(a, *terms):
+    """a + sum of coefficient * vector over ``terms`` = ((coefficient, vector), ...)."""
+    return tuple(a[j] + sum(c * v[j] for c, v in terms) for j in range(3))
+
+
+def _det3(u, v, w):
+    return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+            + u[2] * (v[0] * w[1] - v[1] * w[0]))
+
+
+def mode_candidates(normals, arms, mus, wrench):
+    """The modes that can move from rest and the sign conditions of their unique solutions.
+
+    Pang & Trinkle's acceleration-level contact problem from rest, solved per mode in
+    closed form (module docstring). Plain arithmetic only: the inputs may be floats or
+    CasADi SX scalars.
+
+    The conditions are scaled so that their values compare across modes and stay
+    smooth where a sliding denominator ``d`` (``det G``) crosses 0: each is the
+    condition times ``d^2 / (1 + d^2)`` (same sign; it tends to 0, not to infinity,
+    as the mode loses its unique solution). A mode with one degree of freedom (pivot,
+    two slides) moves as ``a = s v`` with ``v`` fixed by the kinematics; its
+    acceleration conditions are ``s g_m``, and the products ``g_m g_n`` of their
+    geometric factors are conditions too. They hold whenever the others do with
+    ``s != 0``, so they change no answer, but when two factors disagree in sign the
+    mode is impossible whatever the wrench, and they say so with a margin that does
+    not shrink with ``|s|``.
+
+    Parameters
+    ----------
+    normals : sequence of (nx, ny)   # unit, terrain into body
+    arms : sequence of (rx, ry)      # (contact - com) / rho
+    mus : sequence of float
+    wrench : (w_x, w_y, w_tau / rho) # weight-relative external wrench, scaled
+
+    Returns
+    -------
+    list of ModeCandidate, in the order free fall, pivots, single slides, pairs of slides.
+    """
+    k = len(normals)
+    rows = [_jacobian_rows(n, r) for n, r in zip(normals, arms)]
+    w = tuple(wrench)
+
+    def others(moving):
+        return [rows[m][0] for m in range(k) if m not in moving]
+
+    def name(**modes):
+        return tuple(modes.get(str(m), "separate") for m in range(k))
+
+    def one_freedom(factors, amplitude, scale):
+        """A motion a = s v: its acceleration conditions ``scale s g`` and the products ``g h`` of the factors."""
+        return (*[scale * amplitude * g for g in factors],
+                *[g * h for g, h in itertools.combinations(factors, 2)])
+
+    def sliding_edge(i, s):
+        return _add(rows[i][0], (-s * mus[i], rows[i][1]))
+
+    candidates = [ModeCandidate(name(), tuple(_dot(jn, w) for jn in others(())), w, None)]
+    for j in range(k):
+        jn, jt = rows[j]
+        v = _cross3(jn, jt)
+        det = _dot(v, v)                       # 1 + |r_j|^2 >= 1: no scaling needed
+        s = _det3(w, jn, jt) / det
+        fn, ft = -_det3(v, w, jt) / det, -_det3(v, jn, w) / det
+        candidates.append(ModeCandidate(
+            name(**{str(j): "stick"}),
+            (fn, mus[j] * fn - ft, mus[j] * fn + ft, *one_freedom([_dot(g, v) for g in others((j,))], s, 1)),
+            tuple(s * c for c in v), None))
+    for i in range(k):
+        for s, label in ((1, "slide+"), (-1, "slide-")):
+            jn, jt = rows[i]
+            E = sliding_edge(i, s)
+            d = _dot(jn, E)
+            force = -_dot(jn, w)                       # the normal force times d
+            a = _add(tuple(d * c for c in w), (force, E))   # the acceleration times d
+            scale = d / (1 + d * d)
+            conditions = (force, s * _dot(jt, a), *[_dot(g, a) for g in others((i,))])
+            candidates.append(ModeCandidate(name(**{str(i): label}), tuple(scale * c for c in conditions),
+                                            tuple(c / d for c in a) if _nonzero(d) else (math.nan,) * 3, d))
+    for i, l in itertools.combinations(range(k), 2):
+        for (si, li), (sl, ll) in itertools.product(((1, "slide+"), (-1, "slide-")), repeat=2):
+            Ei, El = sliding_edge(i, si), sliding_edge(l, sl)
+            v = _cross3(rows[i][0], rows[l][0])
+            det = _det3(v, Ei, El)                     # = det G (Binet-Cauchy)
+            amplitude, fi, fl = _det3(w, Ei, El), -_det3(v, w, El), -_det3(v, Ei, w)   # s, f_i, f_l times det G
+            factors = [si * _dot(rows[i][1], v), sl * _dot(rows[l][1], v), *[_dot(g, v) for g in others((i, l))]]
+            scale = det / (1 + det * det)
+            candidates.append(ModeCandidate(
+                name(**{str(i): li, str(l): ll}), (scale * fi, scale * fl, *one_freedom(factors, amplitude, scale)),
+                tuple(amplitude * c / det for c in v) if _nonzero(det) else (math.nan,) * 3, det))
+    return candidates
+
+
+def _nonzero(value):
+    """True for a non-zero float; symbolic values (SX) count as non-zero (the acceleration is not used there)."""
+    return not isinstance(value, (int, float)) or value != 0
+
+
+def _cross3(u, v):
+    return (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+
+
+def mode_count(k):
+    """Number of `mode_candidates` for k contacts: 1 + k + 2k + 4 k (k - 1) / 2."""
+    return 1 + 3 * k + 2 * k * (k - 1)
+
+
+def _degenerate_determinants(normals, arms):
+    """The 3 x 3 determinants whose zero lets a mode outside `mode_candidates` move (module docstring)."""
+    rows = [_jacobian_rows(n, r) for n, r in zip(normals, arms)]
+    dets = [_det3(rows[j][0], rows[j][1], rows[i][0]) for j in range(len(rows)) for i in range(len(rows)) if i != j]
+    if len(rows) == 3:
+        dets.append(_det3(rows[0][0], rows[1][0], rows[2][0]))
+    return dets
+
+
+@dataclass(frozen=True)
+class StrongMargin:
+    """Result of `strong_margin`.
+
+    Attributes
+    ----------
+    margin : float          # min over modes of -min(conditions); > 0: every mode excluded
+    mode : tuple            # the least excluded mode (the one attaining `margin`)
+    acceleration : tuple    # (a_x, a_y) [m/s^2], alpha [rad/s^2] of that mode's unique solution
+    degenerate : float      # smallest |3x3 determinant| or |sliding denominator|: near 0, the closed form
+                            # may miss a mode (`strongly_balanced` then asks the LP enumeration)
+    """
+
+    margin: float
+    mode: tuple
+    acceleration: tuple
+    degenerate: float
+
+
+def _scaled(contacts, com, wrench, radius_of_gyration):
+    contacts = check_contacts(contacts)
+    if not 1 <= len(contacts) <= 3:
+        raise ModelInputError(f"contacts must hold 1..3 Contact, got {len(contacts)}")
+    if not isinstance(wrench, Wrench):
+        raise ModelInputError(f"wrench must be a Wrench, got {type(wrench).__name__}: {wrench!r}")
+    cx, cy = finite_vector(com, "com")
+    rho = finite_scalar(radius_of_gyration, "radius_of_gyration")
+    if not rho > 0.0:
+        raise ModelInputError(f"radius_of_gyration must be > 0 m, got {radius_of_gyration!r}")
+    arms = [((c.point[0] - cx) / rho, (c.point[1] - cy) / rho) for c in contacts]
+    w = (wrench.force[0], wrench.force[1], wrench.torque / rho)
+    return contacts, [c.normal for c in contacts], arms, [c.mu for c in contacts], w, rho
+
+
+def strong_margin(contacts, com, wrench, radius_of_gyration, gravity=9.81):
+    """The closed-form strong margin of a body at rest on 1..3 contacts (module docstring).
+
+    Parameters
+    ----------
+    contacts : sequence of 1..3 Contact
+    com : (float, float)         # [m]
+    wrench : Wrench              # weight-relative, at the COM (``Wrench.from_box_point(p, q)``)
+    radius_of_gyration : float   # [m] rho, I = M rho^2
+    gravity : float              # [m/s^2] scales the reported acceleration only
+
+    Returns
+    -------
+    StrongMargin. It does not check weak equilibrium (`models.equilibrium`).
+    """
+    contacts, normals, arms, mus, w, rho = _scaled(contacts, com, wrench, radius_of_gyration)
+    candidates = mode_candidates(normals, arms, mus, w)
+    worst = min(candidates, key=lambda c: -min(c.conditions))
+    sizes = [abs(d) for d in _degenerate_determinants(normals, arms)]
+    sizes += [abs(c.denominator) for c in candidates if c.denominator is not None]
+    a = worst.acceleration
+    return StrongMargin(margin=float(-min(worst.conditions)), mode=worst.mode,
+                        acceleration=(gravity * a[0], gravity * a[1], gravity * a[2] / rho),
+                        degenerate=float(min(sizes, default=math.inf)))
+
+
+def strongly_balanced(contacts, com, wrench, radius_of_gyration, tol=1e-7):
+    """Strong equilibrium (Pang & Trinkle) of a body at rest on 1..3 contacts, decided exactly.
+
+    The closed form of `strong_margin` when it is conclusive: margin beyond ``tol``
+    and non-degenerate geometry (every determinant and sliding denominator above
+    ``1e-6``). Otherwise `models.strong_equilibrium.strong_equilibrium` (4^k LPs)
+    decides. Weak equilibrium is part of the answer in both cases.
+    """
+    result = strong_margin(contacts, com, wrench, radius_of_gyration)
+    # a consistent mode at rest (a = 0) is static, not a motion: a balanced pivot on one pad
+    moving = not result.margin < 0 or max(map(abs, result.acceleration)) > tol
+    if result.degenerate > 1e-6 and abs(result.margin) > tol and moving:
+        if result.margin < 0:
+            return False
+        return equilibrium_multipliers(contacts, com, wrench) is not None
+    return strong_equilibrium(contacts, com, wrench, radius_of_gyration=radius_of_gyration).strong
+
+
+@lru_cache(maxsize=None)
+def strong_mode_function(k, mode):
+    """CasADi SX Function "strong_mode_k_m": the NLP twin of one mode of `mode_candidates`.
+
+    Inputs: points (2 x k) [m], normals (2 x k, unit), mu (1 x k), com (2 x 1) [m],
+    rho2 (1 x 1) [m^2] squared radius of gyration, wrench (3 x 1) = (p, -1, q) weight-relative.
+    Output: bound (1 x 1), the soft-min weighted mean of mode ``mode``'s conditions, an upper
+    bound of their minimum (weights exp(-beta c) / sum, beta = SOFTMIN_SHARPNESS):
+    ``bound <= -margin`` implies the mode is excluded by ``margin``.
+    """
+    points, normals, mu = ca.SX.sym("points", 2, k), ca.SX.sym("normals", 2, k), ca.SX.sym("mu", 1, k)
+    com, rho2, wrench = ca.SX.sym("com", 2), ca.SX.sym("rho2"), ca.SX.sym("wrench", 3)
+    rho = ca.sqrt(rho2)
+    arms = [((points[0, i] - com[0]) / rho, (points[1, i] - com[1]) / rho) for i in range(k)]
+    candidate = mode_candidates([(normals[0, i], normals[1, i]) for i in range(k)], arms,
+                                [mu[0, i] for i in range(k)], (wrench[0], wrench[1], wrench[2] / rho))[mode]
+    conditions = ca.vertcat(*candidate.conditions)
+    # shifted by the minimum, which the weights' ratio does not depend on, so exp cannot overflow
+    weights = ca.exp(-SOFTMIN_SHARPNESS * (conditions - ca.mmin(conditions)))
+    return ca.Function(f"strong_mode_{k}_{mode}", [points, normals, mu, com, rho2, wrench],
+                       [ca.dot(weights, conditions) / ca.sum1(weights)],
+                       ["points", "normals", "mu", "com", "rho2", "wrench"], ["bound"])
