@@ -6,7 +6,7 @@ status, cost and cost terms, the disturbance box, solver statistics, the
 validated scenario, the footholds, the motion model between knots (``"motion"``,
 `planner.motion`), and every phase with its knots (COM, base, pads, supporting
 contacts, forces per box vertex, the two-leg forces at touchdown instants,
-frictionless multipliers, margins and predicted sliding). Files are written atomically (temporary file,
+frictionless multipliers, margins, the internal force and predicted sliding). Files are written atomically (temporary file,
 then rename), so a reader never sees half a plan.
 
 Units: metres, newtons, radians; ``lambdas`` are weight-relative (M g = 1).

@@ -199,7 +199,7 @@ def _solver(transcription, options):
     return _SOLVERS[key]
 
 
-def structure_of(scenario, schedule, base, air, points):
+def structure_of(scenario, schedule, base, air, points, strong_threshold=SELECT):
     """The `Structure` of ``scenario``: its schedule, and the clearance planes, peak discs and leg-terrain pairs
     chosen at the configuration ``base`` (knots, 2), ``air`` (air knots, 2), ``points`` (footholds, 2).
 
@@ -224,7 +224,7 @@ def structure_of(scenario, schedule, base, air, points):
     base_discs, pad_discs = tuple(sorted(base_discs)), tuple(sorted(pad_discs))
     return Structure(schedule=schedule, base_planes=tuple(base_planes), pad_planes=tuple(pad_planes),
                      base_discs=base_discs, pad_discs=pad_discs, leg_ends=ends, leg_middles=middles,
-                     strong_modes=_strong_modes(scenario, schedule, base, air, points, SELECT))
+                     strong_modes=_strong_modes(scenario, schedule, base, air, points, strong_threshold))
 
 
 def _strong_modes(scenario, schedule, base, air, points, threshold):
@@ -461,7 +461,7 @@ def unsafe_intervals(scenario, schedule, base, air, points):
 
 def _refine(scenario, schedule, structure, configuration, unsafe):
     """``structure`` plus the rows that a selection at ``configuration`` gives to the ``unsafe`` intervals."""
-    fresh = structure_of(scenario, schedule, *configuration)
+    fresh = structure_of(scenario, schedule, *configuration, strong_threshold=SELECT / 2)
     knots = {j for k in unsafe for j in (k, k + 1)}
     air = [k for k, knot in enumerate(schedule.knots) if knot.air is not None]
     base_planes = [_merge(old, new) if k in knots else old
@@ -474,7 +474,7 @@ def _refine(scenario, schedule, structure, configuration, unsafe):
         pad_discs=_merge(structure.pad_discs, [d for d in fresh.pad_discs if d[0] in unsafe]),
         leg_ends=_merge(structure.leg_ends, [e for e in fresh.leg_ends if e[0] in knots]),
         leg_middles=_merge(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]),
-        strong_modes=_merge(structure.strong_modes, _strong_modes(scenario, schedule, *configuration, SELECT / 2)))
+        strong_modes=_merge(structure.strong_modes, fresh.strong_modes))
 
 
 def _configuration(solution):

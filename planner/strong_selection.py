@@ -18,7 +18,7 @@ from models.contact_modes import mode_candidates
 
 from .body import squared_radius_of_gyration
 
-SELECT = 0.1   # [-] modes excluded by less than this at the configuration get a row
+SELECT = 0.05   # [-] modes excluded by less than this at the configuration get a row
 LOADED, TOUCHDOWN = 0, 1   # the knot's loaded contacts; the legs that carried the swing at its touchdown instant
 
 

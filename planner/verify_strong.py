@@ -26,7 +26,9 @@ def check_strong(contacts, knot, scenario, check, who):
         closed_form = strong_margin(contacts, knot.com, vertex, radius)
         strong = strongly_balanced(contacts, knot.com, vertex, radius, tol=check.tol)
         p, q = vertex.force[0], vertex.torque
-        check.slack(CONDITION, closed_form.margin if strong else min(closed_form.margin, -2 * check.tol), lambda: (
+        # the margin where the exact decision agrees with its sign (degenerate geometry: the LPs decided)
+        slack = max(closed_form.margin, 0.0) if strong else min(closed_form.margin, -2 * check.tol)
+        check.slack(CONDITION, slack, lambda: (
             f"box vertex p = {p:g}, q = {q:g}: {who} are not in strong equilibrium: the contact mode "
             f"{_describe(closed_form.mode)} can start a motion from rest (acceleration "
             f"{', '.join(f'{a:.3g}' for a in closed_form.acceleration)}); the LP would hold the body, a "

@@ -84,8 +84,8 @@ REQUIRED = {  # keys without a default: removing one must say "is missing"
 }
 NON_NEGATIVE = {  # numbers whose negative is never allowed
     "robot.base_mass", "robot.pad_mass", "robot.pad_radius", "robot.base_clearance", "robot.pad_clearance",
-    "robot.foothold_margin", "stability.sliding_tolerance", "stability.lambda_margin", "stability.kappa_margin",
-    "gravity", "cost.robustness", "cost.sliding", "cost.smoothness", "solver.tol", "terrain.mu",
+    "robot.foothold_margin", "robot.base_inertia", "stability.sliding_tolerance", "stability.lambda_margin",
+    "stability.kappa_margin", "stability.strong_margin", "gravity", "cost.robustness", "cost.sliding", "cost.smoothness", "solver.tol", "terrain.mu",
     "robot.reach", "knots.stance", "knots.swing", "gait.swings", "solver.max_iter", "terrain.repeat",
 }
 FREE_STRINGS = {"name", "description"}
@@ -219,9 +219,10 @@ _KNOWN = {
          "knots", "cost", "solver"],
     "terrain": ["vertices", "segments", "start", "repeat", "mu"],
     "robot": ["legs", "base_mass", "pad_mass", "pad_radius", "reach", "base_clearance", "pad_clearance",
-              "foothold_margin"],
+              "foothold_margin", "base_inertia"],
     "start": ["footholds"], "gait": ["swings", "order", "targets"], "disturbance": ["p", "q"],
-    "stability": ["sliding_tolerance", "lambda_margin", "kappa_margin"], "knots": ["stance", "swing"],
+    "stability": ["sliding_tolerance", "lambda_margin", "kappa_margin", "equilibrium", "strong_margin"],
+    "knots": ["stance", "swing"],
     "cost": ["robustness", "sliding", "smoothness"], "solver": ["max_iter", "tol"],
 }
 
@@ -255,6 +256,10 @@ def fixed_mutations(path):
     short = copy.deepcopy(data)
     short["start"]["footholds"] = footholds[:2]
     out.append(Mutation("two start footholds", dump_toml(short), "start.footholds", r"needs one foothold per leg \(3\)"))
+    medium = copy.deepcopy(data)
+    medium["stability"]["equilibrium"] = "medium"
+    out.append(Mutation("unknown equilibrium", dump_toml(medium), "stability.equilibrium",
+                        r"must be one of 'strong', 'weak', got 'medium'"))
     return out
 
 

@@ -10,8 +10,11 @@ because the engine may pick the static solution; the fraction is reported).
 The model, per stance and wrench (no code of `models` is used to build or judge it):
 
 * one rigid body (the plan's lumped body "locked"), frame at the COM, mass M and
-  rotational inertia I = M rho^2 with rho the RMS distance of the contacts from
-  the COM, the default of `strong_equilibrium`, so both sides use the same body;
+  rotational inertia I = M rho^2. For the stances, rho is the RMS distance of the
+  contacts from the COM, the default of `strong_equilibrium`; for the shipped plans,
+  the plan's locked-body radius of gyration (`planner.body.radius_of_gyration`: base
+  and pads as point masses plus the base inertia), passed to both sides, so both
+  always use the same body;
 * planar: joints slide x, slide z, hinge about -y. The planar (x, y) of the
   project is MuJoCo's (x, z); the hinge axis is -y so that a positive angle and a
   positive torque are counter-clockwise in the planar frame (x cross z = -y);
@@ -65,6 +68,7 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from models import Contact, Wrench                              # noqa: E402
+from models.contact_modes import strong_margin                  # noqa: E402
 from models.strong_equilibrium import strong_equilibrium        # noqa: E402
 from planner.stance import load_stance                          # noqa: E402
 
@@ -118,10 +122,12 @@ def _xml(contacts, com, mass, rho):
 
 
 class Run:
-    """One MuJoCo run: max COM displacement [m], max |rotation| * rho [m], per-pad final normal gap [m]."""
+    """One MuJoCo run: max COM displacement [m], max |rotation| * rho [m], per-pad final normal gap [m],
+    final (x, y) COM displacement [m] and rotation [rad] (CCW +, planar frame)."""
 
-    def __init__(self, displacement, rotation, gaps, time):
+    def __init__(self, displacement, rotation, gaps, time, final=(0.0, 0.0, 0.0)):
         self.displacement, self.rotation, self.gaps, self.time = displacement, rotation, gaps, time
+        self.final = final
 
     @property
     def motion(self):
@@ -140,8 +146,9 @@ class Run:
                 f"gaps={[f'{g:.3g}' for g in self.gaps]}, t={self.time:.3g} s)")
 
 
-def simulate(contacts, com, wrench, mass=1.0, duration=DURATION):
-    rho = float(_rho(contacts, com))
+def simulate(contacts, com, wrench, mass=1.0, duration=DURATION, radius_of_gyration=None):
+    """Run the body from rest; ``radius_of_gyration`` [m] rho (I = M rho^2), by default `_rho` (RMS of the contacts)."""
+    rho = float(_rho(contacts, com) if radius_of_gyration is None else radius_of_gyration)
     model = mujoco.MjModel.from_xml_string(_xml(contacts, com, mass, rho))
     data = mujoco.MjData(model)
     body = model.body("body").id
@@ -160,7 +167,7 @@ def simulate(contacts, com, wrench, mass=1.0, duration=DURATION):
         centre = data.geom_xpos[model.geom(f"pad{i}").id]
         n = np.array(c.normal)
         gaps.append(float((np.array([centre[0], centre[2]]) - np.array(c.point)) @ n - RADIUS))
-    return Run(displacement, rotation, gaps, float(data.time))
+    return Run(displacement, rotation, gaps, float(data.time), tuple(float(v) for v in data.qpos[:3]))
 
 
 def _verdict(contacts, com, wrench):
@@ -322,20 +329,129 @@ def test_many_random_stances_agree_with_mujoco():
     assert moved >= 0.5 * weak
 
 
-# ------------------------------------------------------------ a shipped plan
+# ------------------------------------------------------------ shipped plans
 
-def test_zigzag_first_knot_strong_and_holds_for_every_box_vertex():
-    """A strongly stable knot of a shipped plan holds in MuJoCo for all four box vertices."""
+def _instants(name):
+    """Every knot's loaded contacts and every touchdown instant of a shipped plan, with the plan's locked body.
+
+    Returns (scenario, [(label, contacts, legs, com, rho)]): contacts rebuilt as `models.Contact` from the
+    knot's point / normal / mu; at a touchdown knot (first knot of a stance phase p > 0) also the instant
+    the arriving pad carries nothing yet: the knot's contacts without ``plan.phases[p - 1].swing_leg``, at
+    the knot's COM. rho from `planner.body.radius_of_gyration` (the knot's base and pads, scenario.robot).
+    """
     from planning import solved
 
-    from models import WrenchBox
+    from planner.body import radius_of_gyration
 
-    solution, plan = solved("zigzag_30")
-    _, _, knot = plan.knots[0]
-    contacts = [Contact(c.point, c.normal, c.mu) for c in knot.contacts]
-    box = WrenchBox(tuple(plan.disturbance["p"]), tuple(plan.disturbance["q"]))
-    for wrench in box.vertices():
-        result = strong_equilibrium(contacts, knot.com, wrench)
-        assert result.strong, (wrench, result.mode_names)
-        run = simulate(contacts, knot.com, wrench)
-        assert run.holds, (wrench, run)
+    solution, plan = solved(name)
+    scenario = solution.scenario
+    out = []
+    for p, i, knot in plan.knots:
+        rho = radius_of_gyration(knot.com, knot.base, knot.pads, scenario.robot)
+        stances = [(f"phase {p} knot {i}, loaded contacts", knot.contacts)]
+        if knot.touchdown:
+            swung = plan.phases[p - 1].swing_leg
+            stances.append((f"phase {p} knot {i}, touchdown instant (leg {swung} carries nothing)",
+                            [c for c in knot.contacts if c.leg != swung]))
+        for label, loaded in stances:
+            out.append((label, [Contact(c.point, c.normal, c.mu) for c in loaded], [c.leg for c in loaded],
+                        tuple(map(float, knot.com)), rho))
+    return scenario, out
+
+
+def _zigzag_cases(worst):
+    """(label, contacts, com, rho, wrench) of the default plan: per instant, the box vertex with the smallest
+    closed-form strong margin (``worst``) or the other three (not ``worst``)."""
+    scenario, instants = _instants("zigzag_30")
+    cases = []
+    for label, contacts, _, com, rho in instants:
+        vertices = scenario.disturbance.vertices()
+        low = min(range(len(vertices)), key=lambda v: strong_margin(contacts, com, vertices[v], rho).margin)
+        cases += [(label, contacts, com, rho, w) for v, w in enumerate(vertices) if (v == low) == worst]
+    return cases
+
+
+def _check_strong_and_holds(cases):
+    for label, contacts, com, rho, wrench in cases:
+        where = (label, f"p = {wrench.force[0]:g}, q = {wrench.torque:g}", f"rho = {rho:.4g} m")
+        result = strong_equilibrium(contacts, com, wrench, radius_of_gyration=rho)
+        assert result.strong, (*where, "LP enumeration: not strong", result.weak, result.mode_names)
+        run = simulate(contacts, com, wrench, radius_of_gyration=rho)
+        assert run.holds, (*where, "strong but MuJoCo does not hold", run)
+
+
+def test_zigzag_plan_worst_vertex_strong_and_holds_at_every_instant():
+    """The default plan (zigzag_30), its locked body: at every knot and every touchdown instant, the box
+    vertex with the smallest closed-form strong margin (`models.contact_modes.strong_margin`) is strong by
+    the LP enumeration and holds in MuJoCo. A deterministic sample (one vertex of four, 24 of the 96 cases,
+    ~2 s); the slow test below runs the other three vertices, so the two together cover every case."""
+    cases = _zigzag_cases(worst=True)
+    assert len(cases) == 24          # 22 knots + 2 touchdown instants
+    _check_strong_and_holds(cases)
+
+
+@pytest.mark.slow
+def test_zigzag_plan_other_vertices_strong_and_hold_at_every_instant():
+    """The rest of the default plan's (instant, box vertex) cases: the three vertices per knot and touchdown
+    instant that the test above leaves out (72 cases, ~6 s): strong by the LP enumeration, MuJoCo holds."""
+    cases = _zigzag_cases(worst=False)
+    assert len(cases) == 72
+    _check_strong_and_holds(cases)
+
+
+def test_stairs_weak_plan_tips_where_the_strong_margin_is_most_negative():
+    """The weak stairs plan (stability.equilibrium = "weak"): among every (knot or touchdown instant, box
+    vertex), the one with the most negative closed-form strong margin whose LP enumeration says weak but
+    not strong. Chosen by that rule alone, before simulating (no fallback was needed: it moves). It is the
+    touchdown instant that ends the last swing (phase 6; leg 2 arrives, legs 0 and 1 carry), vertex p = +0.05,
+    q = -0.02, margin -0.0079: leg 0's riser pad separates and the body pivots clockwise about leg 1's
+    sticking tread pad (mode (separate, stick)).
+
+    MuJoCo moves it: the COM passes `MOVE` (5 mm) after ~0.17 s, as the closed-form pivot acceleration
+    |a| ~ 0.36 m/s^2 predicts (t = sqrt(2 MOVE / |a|)); the COM moves along that acceleration and the body
+    turns its way; the separating pad has lifted off its plane (~1 mm) while the sticking one stays on it
+    without sliding along it.
+
+    (Cases with margin ~ -1e-4 accelerate at ~6e-3 m/s^2 and need ~1.3 s to pass 5 mm, beyond `DURATION`:
+    they creep 3 mm in 0.8 s, undecided, which is why the most negative margin is the test's criterion.)
+    """
+    scenario, instants = _instants("stairs")
+    assert scenario.stability.equilibrium == "weak"
+    ranked = sorted(((strong_margin(contacts, com, wrench, rho).margin, label, contacts, legs, com, rho, wrench)
+                     for label, contacts, legs, com, rho in instants for wrench in scenario.disturbance.vertices()),
+                    key=lambda case: case[0])
+    for margin, label, contacts, legs, com, rho, wrench in ranked:
+        result = strong_equilibrium(contacts, com, wrench, radius_of_gyration=rho)
+        if result.weak and not result.strong:
+            break
+    else:
+        pytest.fail("no weak-only (instant, box vertex) in the stairs plan")
+    assert margin < 0.0
+    closed = strong_margin(contacts, com, wrench, rho)
+    run = simulate(contacts, com, wrench, radius_of_gyration=rho)
+    mode = dict(zip((f"leg {leg}" for leg in legs), closed.mode))
+    where = (f"{label}, p = {wrench.force[0]:g}, q = {wrench.torque:g}, rho = {rho:.4g} m: strong margin "
+             f"{margin:.4g}, mode {mode} (LP modes {result.mode_names}), closed-form acceleration "
+             f"({', '.join(f'{a:.3g}' for a in closed.acceleration)}); MuJoCo {run}, final (x, y, theta) "
+             f"({', '.join(f'{v:.3g}' for v in run.final)})")
+    assert closed.mode in result.mode_names, where
+    assert run.moves, where
+    ax, ay, alpha = closed.acceleration
+    dx, dy, theta = run.final
+    # the COM moves along the mode's acceleration, the body turns its way, at its rate
+    assert (dx * ax + dy * ay) > 0.95 * math.hypot(dx, dy) * math.hypot(ax, ay), where
+    assert theta * alpha > 0.0, where
+    predicted = math.sqrt(2.0 * MOVE / math.hypot(ax, ay))
+    assert 0.8 < run.time / predicted < 1.25, (where, f"predicted time to {MOVE} m: {predicted:.3g} s")
+    # the separating pad lifts off its plane; the sticking one stays on it and does not slide along it (its
+    # sphere centre moves tangentially only by rolling, RADIUS * |theta|): a pivot, not a slide
+    lift = max(gap for gap, kind in zip(run.gaps, closed.mode) if kind == "separate")
+    assert lift > 5e-4, where
+    for c, gap, kind in zip(contacts, run.gaps, closed.mode):
+        if kind == "stick":
+            assert abs(gap) < 1e-4, where
+            centre = np.array(c.point) + RADIUS * np.array(c.normal) - np.array(com)
+            moved = np.array([dx, dy]) + theta * np.array([-centre[1], centre[0]])
+            slip = abs(moved @ np.array(c.tangent))
+            assert slip < 0.05 * lift + RADIUS * abs(theta) + 1e-5, (where, f"sticking pad slips {slip:.3g} m")
+    print(f"\nstairs weak plan, most negative strong margin: {where}")
