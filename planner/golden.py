@@ -1,4 +1,4 @@
-"""Golden optimal costs: one file with the cost, status and Ipopt iteration count of every shipped scenario.
+"""Golden optimal costs: one file with the cost, status and Ipopt iterations (all attempts) of every scenario.
 
     python -m planner.golden            # re-solve every scenario and compare with the file
     python -m planner.golden --update   # re-solve and rewrite tests/golden_costs.json
@@ -17,7 +17,7 @@ from pathlib import Path
 from .atomic import write_atomically
 from .errors import InfeasibleError
 from .scenario import load_scenario
-from .solve import solve
+from .strategy import plan_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
@@ -34,13 +34,13 @@ def record(path):
     """``{"status", "cost", "iterations"}`` of one scenario, re-solved now."""
     scenario = load_scenario(path)
     try:
-        solution = solve(scenario)
-    except InfeasibleError:          # refused before solving (contact normals)
+        outcome = plan_scenario(scenario)
+    except InfeasibleError:          # refused before solving (contact normals, certificates)
         return {"status": "refused", "cost": None, "iterations": 0}
-    # Ipopt's own word when there is no plan: an iteration limit is not a proof of infeasibility
-    status = "optimal" if solution.success else solution.return_status
-    return {"status": status, "cost": solution.objective if solution.success else None,
-            "iterations": solution.iterations}
+    iterations = sum(a["iterations"] for a in outcome.attempts)
+    if outcome.plan is None:         # the first attempt's Ipopt status: an iteration limit proves nothing
+        return {"status": outcome.attempts[0]["return_status"], "cost": None, "iterations": iterations}
+    return {"status": outcome.plan.status, "cost": outcome.plan.cost, "iterations": iterations}
 
 
 def load_golden(path=GOLDEN):

@@ -84,14 +84,15 @@ def contacts_of(scenario, schedule, points, footholds):
             for f in footholds]
 
 
-def initial_guess(scenario, schedule):
-    """The default `Guess` of ``scenario`` laid out on ``schedule``."""
+def initial_guess(scenario, schedule, height=NOMINAL_HEIGHT):
+    """The `Guess` of ``scenario`` laid out on ``schedule``, the COM ``height`` [m] above the mean foothold
+    (before the cap below the stable half-line); NOMINAL_HEIGHT is the default guess."""
     robot = scenario.robot
     new_s = new_footholds(scenario, schedule)
     points = foothold_points(scenario, schedule, new_s)
     knots = schedule.knots
     com = np.zeros((len(knots), 2))
-    waypoints = _com_waypoints(scenario, schedule, points)
+    waypoints = _com_waypoints(scenario, schedule, points, height)
     for phase in schedule.phases:
         ids = phase.knots
         start, end = waypoints[ids[0]], waypoints[ids[-1]]
@@ -146,7 +147,7 @@ def _before_liftoff(schedule, k):
     return k + 1 < len(schedule.knots) and schedule.knots[k + 1].kind == LIFTOFF
 
 
-def _com_waypoints(scenario, schedule, points):
+def _com_waypoints(scenario, schedule, points, height):
     """COM at the end points of every phase: ``{knot id: com}`` for phase first and last knots."""
     knots = schedule.knots
     waypoints = {}
@@ -154,10 +155,10 @@ def _com_waypoints(scenario, schedule, points):
     for phase in schedule.phases:
         first, last = phase.knots[0], phase.knots[-1]
         if phase.kind == STANCE:
-            begin = current if current is not None else _strip_middle(scenario, schedule, points, knots[first])
+            begin = current if current is not None else _strip_middle(scenario, schedule, points, knots[first], height)
             nxt = last + 1
-            end = (_liftoff_com(scenario, schedule, points, knots[nxt]) if nxt < len(knots)
-                   else _strip_middle(scenario, schedule, points, knots[last]))
+            end = (_liftoff_com(scenario, schedule, points, knots[nxt], height) if nxt < len(knots)
+                   else _strip_middle(scenario, schedule, points, knots[last], height))
             waypoints[first], waypoints[last] = begin, end
             current = end
         else:
@@ -169,26 +170,26 @@ def _mean_height(points, knot):
     return float(np.mean([points[f][1] for f in knot.footholds if f is not None]))
 
 
-def _strip_middle(scenario, schedule, points, knot):
-    """Middle of the three-leg stable strip of ``knot``'s footholds, at the nominal height."""
+def _strip_middle(scenario, schedule, points, knot, height):
+    """Middle of the three-leg stable strip of ``knot``'s footholds, ``height`` above their mean."""
     region = stable_region(contacts_of(scenario, schedule, points, knot.footholds))
     lo, hi = region.x_interval
     xs = [points[f][0] for f in knot.footholds]
     lo, hi = max(lo, min(xs)), min(hi, max(xs))
-    return np.array([0.5 * (lo + hi), _mean_height(points, knot) + NOMINAL_HEIGHT])
+    return np.array([0.5 * (lo + hi), _mean_height(points, knot) + height])
 
 
-def _liftoff_com(scenario, schedule, points, knot):
-    """On the two-leg equilibrium line, at the nominal height capped below the stable half-line."""
+def _liftoff_com(scenario, schedule, points, knot, height):
+    """On the two-leg equilibrium line, ``height`` above the mean foothold, capped below the stable half-line."""
     support = [knot.footholds[leg] for leg in knot.support]
     xs = np.array([points[f] for f in support]).T
     normals = np.array([scenario.terrain_model.normal(schedule.segments[f]) for f in support]).T
-    trial = np.array([0.0, _mean_height(points, knot) + NOMINAL_HEIGHT])
+    trial = np.array([0.0, _mean_height(points, knot) + height])
     _, line_x = multipliers_function(2)(xs, normals, trial)
     curvature = np.full((1, 2), scenario.robot.pad_curvature)
     _, _, _, y_max = kappa_G_function()(xs, normals, curvature, np.zeros((1, 2)), trial)
-    height = min(trial[1], float(y_max) - scenario.stability.kappa_margin - SLIDING_ROOM)
-    return np.array([float(line_x), height])
+    capped = min(trial[1], float(y_max) - scenario.stability.kappa_margin - SLIDING_ROOM)
+    return np.array([float(line_x), capped])
 
 
 def _arc_point(scenario, schedule, points, knot):

@@ -88,11 +88,11 @@ class PlanPhase:
 
 @dataclass(frozen=True)
 class Plan:
-    status: str               # "optimal" or "failed"
+    status: str               # "optimal" (Ipopt converged), "feasible" (verified, Ipopt did not converge) or "failed"
     cost: float
     cost_terms: dict          # name -> {"weight", "value", "weighted"}
     disturbance: dict         # {"p": [lo, hi], "q": [lo, hi]}
-    solver: dict              # return_status, iterations, solve_time_s, build_time_s
+    solver: dict              # return_status, iterations, solve_time_s, build_time_s, selection_rounds, attempts
     scenario: dict
     footholds: tuple          # [{"segment", "s", "point"}], start footholds first
     phases: tuple
@@ -141,8 +141,9 @@ def _json_ready(value):
 
 # --- from a solution ------------------------------------------------------------------------------
 
-def plan_from_solution(solution, diagnosis=None):
-    """The `Plan` of a `planner.solve.Solution` (marked failed unless Ipopt succeeded)."""
+def plan_from_solution(solution, diagnosis=None, status=None):
+    """The `Plan` of a `planner.solve.Solution`: ``status`` (default: "optimal" when Ipopt succeeded, else
+    "failed"; `planner.strategy` marks a verified iterate "feasible")."""
     scenario, tr = solution.scenario, solution.transcription
     report = {name: np.array(value) for name, value in tr.report_function(x=solution.x, p=solution.p).items()}
     per_knot = _per_knot(tr, report)
@@ -186,12 +187,13 @@ def plan_from_solution(solution, diagnosis=None):
                 internal_force=stance_internal_force(stances, scenario.disturbance.vertices(), weight),
                 touchdown_forces=touchdown_forces))
         phases.append(PlanPhase(phase.kind, phase.swing_leg, tuple(knots)))
-    status = "optimal" if solution.success else "failed"
+    if status is None:
+        status = "optimal" if solution.success else "failed"
     return Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
                 disturbance={"p": list(scenario.disturbance.p), "q": list(scenario.disturbance.q)},
                 solver={"return_status": solution.return_status, "iterations": solution.iterations,
                         "solve_time_s": solution.solve_time_s, "build_time_s": solution.build_time_s,
-                        "selection_rounds": solution.selection_rounds},
+                        "selection_rounds": solution.selection_rounds, "attempts": []},
                 scenario=scenario.to_dict(), footholds=footholds, phases=tuple(phases), diagnosis=diagnosis)
 
 

@@ -23,11 +23,11 @@ from models.errors import ModelInputError
 from .errors import PlanFileError, ScenarioError
 from .motion import MODEL
 from .plan import MARGINS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
-from .scenario import (EQUILIBRIA, CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions, Stability,
+from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions, Stability,
                        TerrainSpec)
 from .textfile import read_user_text
 
-STATUSES = ("optimal", "failed")
+STATUSES = ("optimal", "feasible", "failed")
 PHASE_KINDS = ("stance", "swing")
 BOX_VERTICES = 4     # WrenchBox.vertices()
 
@@ -185,7 +185,8 @@ def plan_from_dict(data, source="<plan>"):
                    "iterations": solver["iterations"].integer(lo=0),
                    "solve_time_s": solver["solve_time_s"].number(allow_null=True),
                    "build_time_s": solver["build_time_s"].number(allow_null=True),
-                   "selection_rounds": solver["selection_rounds"].integer(lo=1)}
+                   "selection_rounds": solver["selection_rounds"].integer(lo=1),
+                   "attempts": [_attempt(a) for a in solver["attempts"].items()]}
     phases_node = root["phases"]
     phase_nodes = phases_node.items(minimum=1)
     swings = sum(1 for node in phase_nodes if node["kind"].string(PHASE_KINDS) == "swing")
@@ -196,6 +197,12 @@ def plan_from_dict(data, source="<plan>"):
     return Plan(status=status, cost=math.nan if cost is None else cost, cost_terms=cost_terms,
                 disturbance=disturbance, solver=solver_info, scenario=data["scenario"], footholds=footholds,
                 phases=phases, diagnosis=None if diagnosis is None else diagnosis.obj().value)
+
+
+def _attempt(node):
+    return {"name": node["name"].string(), "mu_strategy": node["mu_strategy"].string(MU_STRATEGIES),
+            "guess_height": node["guess_height"].number(), "return_status": node["return_status"].string(),
+            "iterations": node["iterations"].integer(lo=0), "verified": node["verified"].boolean()}
 
 
 def _footholds(node, scenario, count):
@@ -295,7 +302,9 @@ def scenario_from_dict(node_or_data, source="<plan>"):
         c = node["cost"]
         cost = CostWeights(**{name: c[name].number() for name in ("robustness", "sliding", "smoothness")})
         sv = node["solver"]
-        solver = SolverOptions(max_iter=sv["max_iter"].integer(lo=1), tol=sv["tol"].number())
+        solver = SolverOptions(max_iter=sv["max_iter"].integer(lo=1), tol=sv["tol"].number(),
+                               mu_strategy=sv["mu_strategy"].string(MU_STRATEGIES),
+                               attempts=sv["attempts"].integer(lo=1))
         return Scenario(name=node["name"].string(), description=node["description"].string(),
                         gravity=node["gravity"].number(), terrain=terrain, robot=robot, start=start, gait=gait,
                         disturbance=disturbance, stability=stability, knots=knots, cost=cost, solver=solver)

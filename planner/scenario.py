@@ -32,6 +32,8 @@ MAX_SEGMENTS = 10_000     # terrain segments (after `repeat`)
 MAX_SWINGS = 100          # gait.swings, also through `climb plan --steps`
 MAX_KNOTS = 50            # knots.stance and knots.swing
 EQUILIBRIA = ("strong", "weak")   # stability.equilibrium
+MU_STRATEGIES = ("adaptive", "monotone")   # solver.mu_strategy: Ipopt's barrier parameter update
+MAX_ATTEMPTS = 4          # solver.attempts: the length of `planner.strategy.ATTEMPTS`
 MAX_PLAN_KNOTS = 1000     # knots of the whole plan (long_zigzag has 148: 2.3 s to build, 120 MB)
 
 
@@ -194,12 +196,18 @@ class CostWeights:
 class SolverOptions:
     """Ipopt options exposed to scenarios."""
 
-    max_iter: int = 500       # Ipopt iteration limit
+    max_iter: int = 500       # Ipopt iteration limit, per attempt
     tol: float = 1e-8         # Ipopt convergence tolerance
+    mu_strategy: str = "adaptive"   # Ipopt's barrier update of the first attempt (the last one uses the other)
+    attempts: int = MAX_ATTEMPTS    # solve attempts tried in order until one verifies (`planner.strategy`)
 
     def __post_init__(self):
         _require(self.max_iter >= 1, "solver.max_iter", f"must be an integer >= 1, got {self.max_iter}")
         _require(self.tol > 0, "solver.tol", f"must be > 0, got {self.tol:g}")
+        _require(self.mu_strategy in MU_STRATEGIES, "solver.mu_strategy",
+                 f"must be one of {', '.join(map(repr, MU_STRATEGIES))}, got {self.mu_strategy!r}")
+        _require(1 <= self.attempts <= MAX_ATTEMPTS, "solver.attempts",
+                 f"must be an integer in [1, {MAX_ATTEMPTS}], got {self.attempts}")
 
 
 @dataclass(frozen=True)
@@ -488,6 +496,10 @@ def _solver(table):
         return SolverOptions()
     defaults = SolverOptions()
     solver = SolverOptions(max_iter=table.integer("max_iter", minimum=1, default=defaults.max_iter),
-                           tol=table.number("tol", positive=True, default=defaults.tol))
+                           tol=table.number("tol", positive=True, default=defaults.tol),
+                           mu_strategy=table.string("mu_strategy", choices=MU_STRATEGIES,
+                                                    default=defaults.mu_strategy),
+                           attempts=table.integer("attempts", minimum=1, maximum=MAX_ATTEMPTS,
+                                                  default=defaults.attempts))
     table.finish()
     return solver

@@ -20,10 +20,11 @@ from models.stability import equilibrium_region
 
 from models.sweep import leg_sweep, path_clearance
 
+from .certificates import check_first_liftoff
 from .constraints.clearance import peak_vertices, peaks_between, planes_under
 from .cost import TERMS
 from .errors import InfeasibleError
-from .initial_guess import contacts_of, foothold_points, initial_guess, new_footholds
+from .initial_guess import NOMINAL_HEIGHT, contacts_of, foothold_points, initial_guess, new_footholds
 from .schedule import LIFTOFF, build_schedule
 from .strong_selection import SELECT, mode_margins, select_modes
 from .transcription import Structure, transcription_for
@@ -179,8 +180,8 @@ class Solution:
 _SOLVERS = {}
 
 
-def _solver(transcription, options):
-    key = (transcription.structure, options.max_iter, options.tol)
+def _solver(transcription, options, mu_strategy):
+    key = (transcription.structure, options.max_iter, options.tol, mu_strategy)
     if key not in _SOLVERS:
         hook = IterationHook(transcription)
         nlp = {"x": transcription.x_layout.vector(), "p": transcription.p_layout.vector(),
@@ -188,9 +189,9 @@ def _solver(transcription, options):
         solver = ca.nlpsol("climb", "ipopt", nlp, {
             "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
             "ipopt.hessian_approximation": "exact", "ipopt.linear_solver": "mumps",
-            # the adaptive barrier update (measured when introduced: 33 instead of 90 iterations on the default
-            # scenario, 90 instead of 198 on 16 swings, with the checks between knots)
-            "ipopt.mu_strategy": "adaptive",
+            # the adaptive barrier update by default (measured when introduced: 33 instead of 90 iterations on
+            # the default scenario, 90 instead of 198 on 16 swings, with the checks between knots)
+            "ipopt.mu_strategy": mu_strategy,
             # MUMPS with AMD ordering: 12 instead of 17 ms per iteration on 16 swings, same optima
             "ipopt.mumps_pivot_order": 0,
             "ipopt.max_iter": options.max_iter, "ipopt.tol": options.tol,
@@ -395,7 +396,7 @@ SELECTION_ROUNDS = 4   # solves at most: the first, then re-selections of planes
 UNSAFE = 1e-6          # [m] an interval whose exact clearance or leg check fails by more is re-selected
 
 
-def solve(scenario, listener=None):
+def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None):
     """Plan ``scenario`` with Ipopt and return the `Solution` (successful or not).
 
     The clearance planes, leg-terrain pairs and strong-equilibrium modes are chosen at the initial guess
@@ -408,13 +409,16 @@ def solve(scenario, listener=None):
     all (`check_normals`).
     """
     schedule = build_schedule(scenario)
-    check_normals(scenario, schedule, foothold_points(scenario, schedule, new_footholds(scenario, schedule)))
-    guess = initial_guess(scenario, schedule)
+    points = foothold_points(scenario, schedule, new_footholds(scenario, schedule))
+    check_normals(scenario, schedule, points)
+    check_first_liftoff(scenario, schedule, points)
+    guess = initial_guess(scenario, schedule, guess_height)
+    mu_strategy = scenario.solver.mu_strategy if mu_strategy is None else mu_strategy
     configuration = (guess.base, guess.air, foothold_points(scenario, schedule, guess.foothold_s))
     structure = structure_of(scenario, schedule, *configuration)
     start, totals, history = None, {"iterations": 0, "solve": 0.0, "build": 0.0}, {}
     for round_ in range(SELECTION_ROUNDS):
-        solution = _solve_structure(scenario, structure, guess, start, listener,
+        solution = _solve_structure(scenario, structure, guess, start, listener, mu_strategy,
                                     iterates=len(history.get("obj", ())))
         totals["iterations"] += solution.iterations
         totals["solve"] += solution.solve_time_s
@@ -485,12 +489,12 @@ def _configuration(solution):
     return blocks["base"].T, blocks["air"].T, points
 
 
-def _solve_structure(scenario, structure, guess, start, listener, iterates):
+def _solve_structure(scenario, structure, guess, start, listener, mu_strategy, iterates):
     """One Ipopt solve of ``structure``, from ``guess`` or from the decision vector ``start``; the hook numbers
     its iterates on from ``iterates`` (those of earlier rounds)."""
     started = time.perf_counter()
     transcription = transcription_for(structure)
-    solver, hook = _solver(transcription, scenario.solver)
+    solver, hook = _solver(transcription, scenario.solver, mu_strategy)
     build_time = time.perf_counter() - started
     p = parameters(scenario, transcription)
     lbx, ubx = bounds(scenario, transcription)

@@ -17,7 +17,7 @@ report lists every difference between the two (`planner.scenario_diff`).
 =====================  =========================================================  ======================
 condition              test (paper)                                               where
 =====================  =========================================================  ======================
-status                 the plan is marked "optimal"                               plan
+status                 the plan is marked "optimal" or "feasible" (`planner.strategy`)  plan
 schedule               phases, knots and footholds follow the scenario's gait     plan
 disturbance            the plan's box is its scenario's box                       plan
 foothold_on_segment    foothold point on its segment's line, at its arc           every foothold
@@ -218,8 +218,8 @@ def verify_plan(plan, tol=TOL, scenario=None):
     else:
         report.scenario_source, report.differences = "file", differences(embedded, scenario)
     check = _Checker(report, tol)
-    if plan.status != "optimal":
-        check.fail("status", None, f"the plan is marked {plan.status!r}, not 'optimal'")
+    if plan.status not in ("optimal", "feasible"):
+        check.fail("status", None, f"the plan is marked {plan.status!r}, not 'optimal' or 'feasible'")
     box = scenario.disturbance
     if (tuple(plan.disturbance["p"]), tuple(plan.disturbance["q"])) != (box.p, box.q):
         check.fail("disturbance", None, f"the plan's box p {plan.disturbance['p']}, q {plan.disturbance['q']} is not "

@@ -90,11 +90,11 @@ def test_plan_write_interrupted_at_rename_keeps_the_previous_plan(target, monkey
 
 
 def test_interrupted_climb_plan_keeps_the_previous_plan(target, monkeypatch, capsys):
-    from planner.commands import plan as plan_command
+    from planner import strategy
 
-    def interrupted(scenario, listener=None):
+    def interrupted(scenario, listener=None, **options):
         raise KeyboardInterrupt
-    monkeypatch.setattr(plan_command, "solve", interrupted)
+    monkeypatch.setattr(strategy, "solve", interrupted)
     assert cli.main(["plan", str(ROOT / "scenarios" / "zigzag_30.toml"), "-o", str(target)]) == 130
     assert "interrupted" in capsys.readouterr().err
     assert target.read_text() == GOOD and leftovers(target.parent) == []

@@ -26,9 +26,11 @@ SEED = 1234
 COUNT = 150
 
 # Fields whose value is free-form or optional: a mutation there may be valid.
-FREE = re.compile(r"^(diagnosis|scenario\.(name|description)|solver\.return_status)(\.|\[|$)")
+FREE = re.compile(r"^(diagnosis|scenario\.(name|description)|solver\.return_status"
+                  r"|solver\.attempts\[\d+\]\.(name|return_status))(\.|\[|$)")
 OPTIONAL = re.compile(r"(^diagnosis$|^scenario\.gait\.targets$|\.predicted_sliding$)")
-NULLABLE = re.compile(r"(\.margins\.\w+|\.kappa_G|\.pad_curvature|solve_time_s|build_time_s|\.predicted_sliding"
+NULLABLE = re.compile(r"(\.margins\.\w+|\.kappa_G|\.internal_force|\.pad_curvature|solve_time_s|build_time_s"
+                      r"|\.predicted_sliding"
                       r"|^scenario\.gait\.targets|^diagnosis)$")
 
 
@@ -159,7 +161,7 @@ def test_directory(tmp_path, capsys):
     (lambda d: d["scenario"]["robot"].update(base_mass=-1.0), "scenario.robot.base_mass", "must be > 0 kg"),
     (lambda d: d["scenario"]["terrain"]["mu"].pop(), "scenario.terrain.mu", "needs one value per segment"),
     (lambda d: d["scenario"]["start"][0].update(s=99.0), "scenario.start.footholds[0].s", "must lie on segment"),
-    (lambda d: d.update(status="great"), "status", "must be one of 'optimal', 'failed'"),
+    (lambda d: d.update(status="great"), "status", "must be one of 'optimal', 'feasible', 'failed'"),
     (lambda d: d["phases"][0]["knots"][0]["margins"].pop("force"), "phases[0].knots[0].margins.force",
      "is missing"),
 ])

@@ -223,7 +223,7 @@ _KNOWN = {
     "start": ["footholds"], "gait": ["swings", "order", "targets"], "disturbance": ["p", "q"],
     "stability": ["sliding_tolerance", "lambda_margin", "kappa_margin", "equilibrium", "strong_margin"],
     "knots": ["stance", "swing"],
-    "cost": ["robustness", "sliding", "smoothness"], "solver": ["max_iter", "tol"],
+    "cost": ["robustness", "sliding", "smoothness"], "solver": ["max_iter", "tol", "mu_strategy", "attempts"],
 }
 
 
@@ -447,7 +447,7 @@ def test_shipped_infeasible_scenario_is_exit_3_naming_the_family(tmp_path):
 @pytest.mark.parametrize("status", ["Restoration_Failed", "Invalid_Number_Detected", "Error_In_Step_Computation"])
 def test_other_ipopt_failures_are_exit_3_with_the_diagnosis(tmp_path, capsys, monkeypatch, status):
     """Statuses that are hard to provoke on purpose: a real failed solve with its status replaced."""
-    from planner.commands import plan as plan_command
+    from planner import strategy
     from planner.scenario import load_scenario
     from planner.solve import solve
 
@@ -455,7 +455,7 @@ def test_other_ipopt_failures_are_exit_3_with_the_diagnosis(tmp_path, capsys, mo
                                      solver=dataclasses.replace(load_scenario(
                                          ROOT / "scenarios" / "zigzag_30.toml").solver, max_iter=1)))
     failed = dataclasses.replace(real, return_status=status, success=False)
-    monkeypatch.setattr(plan_command, "solve", lambda scenario, listener=None: failed)
+    monkeypatch.setattr(strategy, "solve", lambda scenario, listener=None, **options: failed)   # every attempt
     output = tmp_path / "plan.json"
     code = cli.main(["plan", str(ROOT / "scenarios" / "zigzag_30.toml"), "-o", str(output)])
     err = capsys.readouterr().err

@@ -238,10 +238,10 @@ def test_report_error_is_exit_3(zigzag):
 
 
 def test_climb_plan_refuses_to_write_a_plan_failing_verification(zigzag, tmp_path, monkeypatch, capsys):
-    from planner.commands import plan as plan_command
+    from planner import strategy
     data = copy.deepcopy(zigzag)
     move_base(data, 0, 1, 1.0)
-    monkeypatch.setattr(plan_command, "plan_from_solution", lambda solution, *a: plan_from_dict(data, "bad"))
+    monkeypatch.setattr(strategy, "plan_from_solution", lambda solution, *a, **k: plan_from_dict(data, "bad"))
     output = tmp_path / "plan.json"
     code = cli.main(["plan", str(ROOT / "scenarios" / "zigzag_30.toml"), "-o", str(output)])
     err = capsys.readouterr().err

@@ -5,10 +5,12 @@ Plans a climb with the 3-2-3 gait.
 Prints a live progress line (iteration, objective, infeasibility) on stderr
 and a summary (status, cost and its terms, iterations, times) on stdout, then
 writes the plan file, once `planner.verify` (what `climb verify` runs) has
-re-checked it independently of the NLP. When Ipopt finds no plan: exit 3 with
-a diagnosis (the phase, knot and constraint family with the largest violation)
-and no plan file, unless --keep-failed writes it marked "failed"; a solution
-that fails verification also ends in exit 3 without a plan file.
+re-checked it independently of the NLP. Solve attempts run in a fixed order until
+one verifies (`planner.strategy`); a verified iterate is a plan whatever Ipopt's
+status (marked "feasible" when Ipopt did not converge). When no attempt verifies:
+exit 3 with a diagnosis of the first attempt (the phase, knot and constraint
+family with the largest violation, or the failed verification) and the list of
+attempts, and no plan file unless --keep-failed writes it marked "failed".
 """
 
 import argparse
@@ -19,8 +21,7 @@ from viz.options import add_viewer_arguments, wants_viewer
 from ..diagnosis import diagnose
 from ..plan import plan_from_solution
 from ..scenario import load_scenario
-from ..solve import solve
-from ..verify import verify_plan
+from ..strategy import plan_scenario
 
 
 def register(subparsers):
@@ -77,23 +78,21 @@ def run(args):
     try:
         progress = ProgressLine()
         try:
-            solution = solve(scenario, listener=progress if recorder is None else recorder.listener(progress))
+            outcome = plan_scenario(scenario, listener=progress if recorder is None else recorder.listener(progress))
         finally:
             progress.close()
-        if not solution.success:
-            diagnosis = diagnose(solution)
+        solution, plan = outcome.solution, outcome.plan
+        if plan is None:
+            diagnosis = diagnose(solution) if not solution.success else None
             if args.keep_failed:
-                plan_from_solution(solution, diagnosis.to_dict()).write(args.output)
+                plan_from_solution(solution, None if diagnosis is None else diagnosis.to_dict(),
+                                   status="failed").write(args.output)
                 print(f"failed plan written to {args.output}", file=sys.stderr)
             if recorder is not None:
                 # the iterates of a failed solve show why it failed; --serve keeps the viewer up until Ctrl-C
                 live, recorder = recorder, None
                 live.finish(None, ipopt_history=solution.ipopt_history)
-            raise diagnosis.error()
-        plan = plan_from_solution(solution)
-        report = verify_plan(plan)
-        if not report.ok:
-            raise report.error()
+            raise no_plan_error(diagnosis, outcome)
         plan.write(args.output)
         print(summary(plan))
         print(f"plan written to {args.output}")
@@ -110,6 +109,18 @@ def run(args):
     return 0
 
 
+def no_plan_error(diagnosis, outcome):
+    """The error of a scenario no attempt could plan: the first attempt's diagnosis (or its failed
+    verification), every attempt, and the reminder that failed solves prove nothing."""
+    error = outcome.report.error() if diagnosis is None else diagnosis.error()
+    tried = "; ".join(f"{a['name']}: {a['return_status']} after {a['iterations']} iterations"
+                      for a in outcome.attempts)
+    error.args = (f"{error.args[0]}. Attempts ({len(outcome.attempts)}): {tried}. No infeasibility certificate "
+                  f"applies, so the problem may still have a plan: try other solver options or a finer "
+                  f"scenario",) + error.args[1:]
+    return error
+
+
 def summary(plan):
     """The lines printed after a solve: status, cost and its terms, iterations, times, smallest margins."""
     solver = plan.solver
@@ -117,6 +128,8 @@ def summary(plan):
     margins = ", ".join(f"{name} {entry['value']:.3g}" for name, entry in plan.worst_margins().items())
     return "\n".join([
         f"{plan.scenario['name']}: {plan.status}, cost {plan.cost:.10g} = {terms}",
+        f"  attempt {len(solver['attempts'])} of {plan.scenario['solver']['attempts']} "
+        f"({solver['attempts'][-1]['name']}) verified" if solver["attempts"] else "  not verified",
         f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",

@@ -1,0 +1,71 @@
+"""Plan a scenario: solve attempts in a fixed order until one passes verification (`climb plan`, golden costs).
+
+Ipopt is a local method. From one initial guess and one barrier update it can stop
+at its iteration limit, or report local infeasibility, on a problem that has a
+plan. So `plan_scenario` tries `ATTEMPTS` in order, up to ``solver.attempts`` of
+them, and returns the first plan that `planner.verify` accepts, whatever Ipopt's
+return status says: a verified iterate is a plan. Its status is "optimal" when
+Ipopt converged and "feasible" when it did not (every condition holds, but the
+cost may not be a local optimum). The plan file records Ipopt's status and every
+attempt (``solver.attempts``). The order and the guesses are fixed, so the same
+scenario gives the same plan. When no attempt verifies, the outcome carries them
+all for the diagnosis; a failed solve is not a proof of infeasibility
+(`planner.certificates` gives those).
+"""
+
+from dataclasses import dataclass, replace
+
+from .initial_guess import NOMINAL_HEIGHT
+from .plan import plan_from_solution
+from .scenario import MAX_ATTEMPTS, MU_STRATEGIES
+from .solve import solve
+from .verify import verify_plan
+
+
+@dataclass(frozen=True)
+class Attempt:
+    name: str
+    guess_height: float       # [m] COM above the mean foothold in the initial guess
+    other_barrier: bool       # Ipopt's mu_strategy: the scenario's (False) or the other one
+
+
+ATTEMPTS = (
+    Attempt("default", NOMINAL_HEIGHT, False),
+    Attempt("low COM guess", 0.35, False),
+    Attempt("high COM guess", 0.9, False),
+    Attempt("other barrier update", NOMINAL_HEIGHT, True),
+)
+assert len(ATTEMPTS) == MAX_ATTEMPTS
+
+
+@dataclass
+class Outcome:
+    """The result of `plan_scenario`."""
+
+    plan: object              # the verified `Plan`, or None
+    solution: object          # its `Solution`; without a plan, the first attempt's (the diagnosis reads it)
+    report: object            # the verification report of ``solution``'s plan
+    attempts: list            # per attempt tried: {"name", "return_status", "iterations", "verified"}
+
+
+def plan_scenario(scenario, listener=None):
+    """Try the attempts of ``scenario.solver.attempts`` in order; return the `Outcome` (see the module docstring).
+
+    Raises what `planner.solve.solve` raises before solving (`InfeasibleError` from its pre-checks).
+    """
+    attempts, first = [], None
+    for attempt in ATTEMPTS[:scenario.solver.attempts]:
+        barrier = scenario.solver.mu_strategy
+        if attempt.other_barrier:
+            barrier = next(m for m in MU_STRATEGIES if m != barrier)
+        solution = solve(scenario, listener, guess_height=attempt.guess_height, mu_strategy=barrier)
+        plan = plan_from_solution(solution, status="optimal" if solution.success else "feasible")
+        report = verify_plan(plan)
+        attempts.append({"name": attempt.name, "mu_strategy": barrier, "guess_height": attempt.guess_height,
+                         "return_status": solution.return_status, "iterations": solution.iterations,
+                         "verified": report.ok})
+        if report.ok:
+            return Outcome(replace(plan, solver={**plan.solver, "attempts": attempts}), solution, report, attempts)
+        if first is None:
+            first = (solution, report)
+    return Outcome(None, first[0], first[1], attempts)

@@ -1,0 +1,57 @@
+"""Infeasibility certificates (`planner.certificates`): exact necessary conditions at the first liftoff."""
+
+import numpy as np
+import pytest
+
+from models.stability import normal_intersection
+from models.sweep import leg_sweep
+from planner import cli
+from planner.errors import InfeasibleError
+from planner.scenario import load_scenario
+from planner.solve import solve
+from planning import FEASIBLE, scenario_path
+
+
+def _strong_copy(tmp_path, name):
+    text = scenario_path(name).read_text().replace('equilibrium = "weak"', 'equilibrium = "strong"')
+    path = tmp_path / f"{name}_strong.toml"
+    path.write_text(text)
+    return path
+
+
+def test_strong_stairs_is_certified_with_the_numbers_of_the_hand_analysis(tmp_path, capsys):
+    out = tmp_path / "plan.json"
+    assert cli.main(["plan", str(_strong_copy(tmp_path, "stairs")), "-o", str(out)]) == 3
+    message = capsys.readouterr().err
+    assert "swing 0 liftoff" in message and "x = 1.099 m" in message and "strong equilibrium" in message
+    assert "y = 1.418 m" in message and "leg 1 above the terrain vertex (0.784, 0.241)" in message
+    assert "iteration" not in message and not out.exists()      # refused before any Ipopt iteration
+
+
+def test_the_lowest_base_of_the_certificate_is_what_the_exact_checks_allow(tmp_path):
+    """The bound from below, independently: scan the vertical line of the base with the verifier's exact
+    clearance and leg checks; the lowest base they accept is the certificate's (1.822 m) to the scan step."""
+    scenario = load_scenario(scenario_path("stairs"))
+    terrain, robot = scenario.terrain_model, scenario.robot
+    contacts = [terrain.contact(f.segment, f.s, robot.pad_radius) for f in scenario.start]
+    pads = [np.array(c.point) for c in contacts]
+    p, _ = normal_intersection(contacts[1:])
+    base_x = (robot.total_mass * p[0] - robot.pad_mass * sum(q[0] for q in pads)) / robot.base_mass
+    accepted = [y for y in np.arange(0.0, 3.0, 0.001)
+                if terrain.signed_distance(np.array([base_x, y])) >= robot.base_clearance
+                and not any(leg_sweep(terrain, np.array([base_x, y]), np.array([base_x, y]), q, q).crosses
+                            for q in pads)]
+    assert min(accepted) == pytest.approx(1.822, abs=0.0015)
+
+
+def test_strong_icy_is_certified(tmp_path, capsys):
+    assert cli.main(["plan", str(_strong_copy(tmp_path, "icy_infeasible")), "-o", str(tmp_path / "p.json")]) == 3
+    assert "no plan exists" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", FEASIBLE)
+def test_no_certificate_refuses_a_shipped_feasible_scenario(name):
+    try:
+        solve(load_scenario(scenario_path(name)))      # the checks run before Ipopt
+    except InfeasibleError as error:                   # pragma: no cover - a false certificate
+        pytest.fail(f"{name} refused: {error}")
