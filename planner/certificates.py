@@ -8,6 +8,7 @@ The first liftoff. Its three pads rest on the start footholds, which are fixed, 
 its COM lies on the two-leg equilibrium line ``x = p_x`` of the two legs that stay
 (Rimon et al. eqs. 20-22), so the base lies on a vertical line too. On that line:
 
+* the reach annulus bounds the base from above: ``|pad - base| <= reach[1]`` for each pad;
 * from below, the base must clear the terrain (``y >= height(x) + base_clearance``,
   since the signed distance is at most the vertical gap) and every leg must pass
   above every terrain vertex strictly between the base and its pad (a leg below a
@@ -58,6 +59,23 @@ def check_first_liftoff(scenario, schedule, points):
     def com_y(base_y):
         return (robot.base_mass * base_y + robot.pad_mass * pads[:, 1].sum()) / robot.total_mass
 
+    for leg, (px, py) in enumerate(pads):        # the reach annulus bounds the base from above
+        gap = abs(px - base_x)
+        if gap > robot.reach[1] + SLACK:
+            raise InfeasibleError(
+                f"swing 0 liftoff (leg {scenario.gait.leg(0)} lifts): the COM on the two-leg equilibrium line "
+                f"x = {p[0]:.4g} m puts the base at x = {base_x:.4g} m, {gap:.4g} m from leg {leg}'s pad at "
+                f"({px:.3g}, {py:.3g}), beyond robot.reach[1] = {robot.reach[1]:g} m: no plan exists; change the start "
+                f"footholds or the reach", phase=knot.phase, knot=knot.index, family=FAMILY, violation=gap - robot.reach[1])
+        base_high = py + math.sqrt(max(robot.reach[1] ** 2 - gap ** 2, 0.0)) + SLACK
+        if base_low > base_high:
+            raise InfeasibleError(
+                f"swing 0 liftoff (leg {scenario.gait.leg(0)} lifts): on the vertical x = {base_x:.4g} m that the "
+                f"two-leg equilibrium line x = {p[0]:.4g} m gives the base, robot.reach[1] = {robot.reach[1]:g} m to "
+                f"leg {leg}'s pad keeps the base below y = {base_high:.4g} m, but it must be above y = "
+                f"{base_low:.4g} m ({why}, the pads on the start footholds): no plan exists; change the start "
+                f"footholds, the reach or the clearance", phase=knot.phase, knot=knot.index, family=FAMILY,
+                violation=base_low - base_high)
     lowest = com_y(base_low)
     where = (f"swing 0 liftoff (leg {scenario.gait.leg(0)} lifts): the COM lies on the two-leg equilibrium line "
              f"x = {p[0]:.4g} m of the legs that stay")

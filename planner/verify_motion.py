@@ -133,7 +133,12 @@ def _check_footprints(plan, scenario, points, check):
                 continue
             check.at(q, plan.phases[q].kind, i)
             lo, hi = min(0.0, first, second), max(0.0, first, second)
-            for f, leg, (low, high) in zip(footholds, staying, travel_extent(contacts, lo, hi)):
+            try:
+                extents = travel_extent(contacts, lo, hi)
+            except ModelInputError as error:     # e.g. a rotation range of pi or more: no bounded sliding at all
+                check.fail("footprint_on_segment", None, f"cannot bound the footprints' excursion up to here: {error}")
+                continue
+            for f, leg, (low, high) in zip(footholds, staying, extents):
                 s, length = plan.footholds[f]["s"], terrain.length(plan.footholds[f]["segment"])
                 room = min(s + low, length - (s + high))
                 check.slack("footprint_on_segment", room, lambda: (

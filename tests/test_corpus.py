@@ -1,0 +1,109 @@
+"""The random-scenario corpus (tests/random_scenarios.py, issue 10): valid, deterministic, and planned or
+certified or honestly unknown, never a crash. bench/bench_corpus.py measures the whole corpus."""
+
+import math
+
+import pytest
+
+import planner.solve
+from planner.scenario import MAX_SWINGS as SCENARIO_MAX_SWINGS
+from planner.strategy import plan_scenario
+from planner.verify import verify_plan
+from random_scenarios import (CERTIFIED, KINDS, MAX_SWINGS, PLANNED, UNKNOWN, corpus, kind_of, load_text,
+                              plan_case, random_scenario, scenario_name)
+
+SEEDS = range(50)
+# A fixed subset for the slow test, about 30 s in all: planned, certified and unknown cases of every kind.
+PLANNED_SUBSET = (0, 1, 3, 5, 7, 9, 11, 12)
+CERTIFIED_SUBSET = (2, 8)
+UNKNOWN_SUBSET = (4, 6)
+CRASH_SEED = 18      # the first attempt's iterate makes verify_plan raise (see its test)
+
+
+def test_the_generator_is_deterministic_in_the_seed():
+    assert [random_scenario(seed) for seed in SEEDS] == [random_scenario(seed) for seed in SEEDS]
+    assert len({random_scenario(seed) for seed in SEEDS}) == len(SEEDS)
+    assert corpus(6, seed=10) == [(scenario_name(s), random_scenario(s)) for s in range(10, 16)]
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_every_generated_text_loads_and_is_plausible(seed):
+    scenario = load_text(random_scenario(seed))
+    kind = kind_of(seed)
+    assert scenario.name == f"{kind}_{seed:04d}"
+    robot, terrain = scenario.robot, scenario.terrain_model
+    assert 1 <= scenario.gait.swings <= MAX_SWINGS <= SCENARIO_MAX_SWINGS
+    assert 1.6 <= robot.reach[1] <= 2.4 and 0.2 <= robot.reach[0] <= 0.4
+    assert 0.2 <= robot.base_clearance <= 0.35 and robot.pad_clearance == 0.1
+    assert robot.pad_radius == 0 or 0.3 <= robot.pad_radius <= 3.0
+    assert max(map(abs, scenario.disturbance.p)) <= 0.08 and max(map(abs, scenario.disturbance.q)) <= 0.03
+    assert [f.segment for f in scenario.start] == [0, 1, 2]
+    assert all(0.3 <= mu <= 1.0 for mu in scenario.terrain.mu)
+    angles = []
+    for i in range(scenario.terrain.segment_count):
+        (x0, y0), (x1, y1) = terrain.vertices[i], terrain.vertices[i + 1]
+        angles.append(math.degrees(math.atan2(y1 - y0, x1 - x0)))
+        assert terrain.length(i) <= robot.reach[1] / 1.6 + 1e-3
+    # consecutive segments lean opposite ways: every two-leg stance has an equilibrium line (Prop. 5.1)
+    assert all(a * b < 0 for a, b in zip(angles, angles[1:]))
+    if kind == "stairs":
+        assert all(-10.01 <= a <= -4.99 for a in angles[0::2]) and all(59.99 <= a <= 80.01 for a in angles[1::2])
+    else:
+        assert all(4.99 <= abs(a) <= 50.01 for a in angles)
+        assert kind == "irregular" or all(14.99 <= abs(a) <= 45.01 for a in angles)
+
+
+def test_the_corpus_mixes_kinds_pads_and_equilibria():
+    scenarios = [load_text(text) for _, text in corpus(len(SEEDS))]
+    assert {s.name.rsplit("_", 1)[0] for s in scenarios} == set(KINDS)
+    assert {s.stability.equilibrium for s in scenarios} == {"strong", "weak"}
+    assert any(s.robot.pad_radius == 0 for s in scenarios) and any(s.robot.pad_radius > 0 for s in scenarios)
+    assert {s.gait.swings for s in scenarios} == set(range(1, MAX_SWINGS + 1))
+
+
+def test_the_swing_cap_changes_nothing_else():
+    for seed in range(12):
+        capped = load_text(random_scenario(seed, max_swings=2))
+        full = load_text(random_scenario(seed))
+        assert capped.gait.swings == min(full.gait.swings, 2)
+        assert capped.terrain == full.terrain and capped.robot == full.robot and capped.start == full.start
+
+
+@pytest.mark.slow
+def test_a_fixed_subset_ends_planned_certified_or_unknown():
+    """Every case is planned (and verifies again), certified with a message, or unknown with the first
+    attempt's failure; an unexpected exception fails the test. The planner planned the seeds of
+    PLANNED_SUBSET when they were chosen, so a certificate on one of them would be wrong."""
+    seeds = sorted(PLANNED_SUBSET + CERTIFIED_SUBSET + UNKNOWN_SUBSET)
+    cases = [plan_case(scenario_name(seed), random_scenario(seed)) for seed in seeds]
+    counts = {outcome: sum(c.outcome == outcome for c in cases) for outcome in (PLANNED, CERTIFIED, UNKNOWN)}
+    summary = f"{counts}; " + ", ".join(f"{c.name}: {c.outcome}" for c in cases)
+    for case in cases:
+        assert case.outcome in (PLANNED, CERTIFIED, UNKNOWN), summary
+        if case.outcome == PLANNED:
+            assert case.plan is not None and verify_plan(case.plan).ok, f"{case.name}; {summary}"
+            assert case.attempt == case.attempts[-1] and case.iterations > 0, f"{case.name}; {summary}"
+        elif case.outcome == CERTIFIED:
+            assert case.message and case.iterations == 0 and not case.attempts, f"{case.name}; {summary}"
+            assert case.seed not in PLANNED_SUBSET, f"{case.name} was planned, its certificate is wrong; {summary}"
+        else:
+            assert case.message and case.plan is None and len(case.attempts) == 4, f"{case.name}; {summary}"
+    assert counts[PLANNED] >= 1 and counts[CERTIFIED] >= 1, summary
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", CERTIFIED_SUBSET[:1])
+def test_a_certified_scenario_has_no_plan_when_the_certificate_is_skipped(seed, monkeypatch):
+    """Checks that cannot lie: with the first-liftoff certificate switched off, no attempt verifies."""
+    name, text = scenario_name(seed), random_scenario(seed)
+    assert plan_case(name, text).outcome == CERTIFIED
+    monkeypatch.setattr(planner.solve, "check_first_liftoff", lambda *args: None)
+    assert plan_scenario(load_text(text, name)).plan is None
+
+
+@pytest.mark.slow
+def test_a_wild_failed_iterate_does_not_stop_the_attempts():
+    """verify_plan used to raise on a failed iterate whose predicted rotation range is wider than pi
+    (models.sliding.travel_extent) instead of reporting a violation; the third attempt of this seed verifies."""
+    case = plan_case(scenario_name(CRASH_SEED), random_scenario(CRASH_SEED))
+    assert case.outcome == PLANNED and verify_plan(case.plan).ok
