@@ -58,7 +58,7 @@ from .errors import ModelInputError
 from .geometry import finite_scalar, finite_vector
 from .strong_equilibrium import strong_equilibrium
 
-__all__ = ["ModeCandidate", "StrongMargin", "mode_candidates", "strong_margin", "strongly_balanced",
+__all__ = ["ModeCandidate", "StrongMargin", "mode_candidates", "mode_exclusions", "strong_margin", "strongly_balanced",
            "strong_mode_function", "mode_count"]
 
 SOFTMIN_SHARPNESS = 10.0   # beta of the soft-min weights, per unit of (dimensionless) condition
@@ -234,6 +234,20 @@ def _scaled(contacts, com, wrench, radius_of_gyration):
     return contacts, [c.normal for c in contacts], arms, [c.mu for c in contacts], w, rho
 
 
+def _exclusion(candidate):
+    """How far a mode is excluded: the largest failure of its conditions, -min (> 0: excluded)."""
+    return -min(candidate.conditions)
+
+
+def mode_exclusions(contacts, com, wrench, radius_of_gyration):
+    """Per mode of `mode_candidates` (in its order), how far it is excluded: -min of its conditions.
+
+    Same arguments as `strong_margin`, whose margin is the smallest of these.
+    """
+    _, normals, arms, mus, w, _ = _scaled(contacts, com, wrench, radius_of_gyration)
+    return [float(_exclusion(c)) for c in mode_candidates(normals, arms, mus, w)]
+
+
 def strong_margin(contacts, com, wrench, radius_of_gyration, gravity=9.81):
     """The closed-form strong margin of a body at rest on 1..3 contacts (module docstring).
 
@@ -251,11 +265,11 @@ def strong_margin(contacts, com, wrench, radius_of_gyration, gravity=9.81):
     """
     contacts, normals, arms, mus, w, rho = _scaled(contacts, com, wrench, radius_of_gyration)
     candidates = mode_candidates(normals, arms, mus, w)
-    worst = min(candidates, key=lambda c: -min(c.conditions))
+    worst = min(candidates, key=_exclusion)
     sizes = [abs(d) for d in _degenerate_determinants(normals, arms)]
     sizes += [abs(c.denominator) for c in candidates if c.denominator is not None]
     a = worst.acceleration
-    return StrongMargin(margin=float(-min(worst.conditions)), mode=worst.mode,
+    return StrongMargin(margin=float(_exclusion(worst)), mode=worst.mode,
                         acceleration=(gravity * a[0], gravity * a[1], gravity * a[2] / rho),
                         degenerate=float(min(sizes, default=math.inf)))
 

@@ -112,13 +112,13 @@ def initial_guess(scenario, schedule, height=NOMINAL_HEIGHT):
     base = (robot.total_mass * com - robot.pad_mass * pads.sum(axis=1)) / robot.base_mass
     forces = tuple(_forces(scenario, schedule, points, [knot.footholds[leg] for leg in knot.support], com[k])
                    for k, knot in enumerate(knots))
-    touchdown_forces = {k: _forces(scenario, schedule, points, _carried(schedule, knot), com[k])
+    touchdown_forces = {k: _forces(scenario, schedule, points, carried_footholds(schedule, knot), com[k])
                         for k, knot in enumerate(knots) if knot.touchdown}
     return Guess(foothold_s=new_s, base=base, air=air, com=com, forces=forces, touchdown_forces=touchdown_forces,
                  sigma=np.zeros(len(knots)))
 
 
-def _carried(schedule, knot):
+def carried_footholds(schedule, knot):
     """Footholds of the legs that carried the swing a touchdown ``knot`` ends."""
     swing_leg = schedule.swings[knot.swing][0]
     return [knot.footholds[leg] for leg in knot.support if leg != swing_leg]

@@ -13,22 +13,21 @@ the plan is strongly balanced wherever the closed form is conclusive (`climb ver
 decides the rest exactly).
 """
 
-from models import Contact
-from models.contact_modes import mode_candidates
+from models.contact_modes import mode_exclusions
 
-from .body import squared_radius_of_gyration
+from .body import radius_of_gyration
+from .initial_guess import carried_footholds, contacts_of
 
 SELECT = 0.05   # [-] modes excluded by less than this at the configuration get a row
 LOADED, TOUCHDOWN = 0, 1   # the knot's loaded contacts; the legs that carried the swing at its touchdown instant
 
 
-def stance_legs(schedule, k, instant):
-    """The legs whose contacts make stance ``instant`` of knot ``k``."""
+def stance_footholds(schedule, k, instant):
+    """The footholds whose contacts make stance ``instant`` of knot ``k``."""
     knot = schedule.knots[k]
     if instant == LOADED:
-        return knot.support
-    swung = schedule.swings[knot.swing][0]
-    return tuple(leg for leg in knot.support if leg != swung)
+        return [knot.footholds[leg] for leg in knot.support]
+    return carried_footholds(schedule, knot)
 
 
 def mode_margins(scenario, schedule, base, pads, points):
@@ -36,24 +35,18 @@ def mode_margins(scenario, schedule, base, pads, points):
 
     ``base`` (knots, 2), ``pads`` per knot the pad positions, ``points`` (footholds, 2).
     """
-    terrain, robot = scenario.terrain_model, scenario.robot
+    robot = scenario.robot
     vertices = scenario.disturbance.vertices()
-    masses = (robot.base_mass, robot.pad_mass)
     margins = {}
     for k, knot in enumerate(schedule.knots):
-        com = [(masses[0] * base[k][j] + masses[1] * sum(p[j] for p in pads[k])) / robot.total_mass for j in (0, 1)]
-        rho2 = squared_radius_of_gyration(com, base[k], pads[k], *masses, robot.base_inertia)
-        rho = rho2 ** 0.5
+        com = [(robot.base_mass * base[k][j] + robot.pad_mass * sum(p[j] for p in pads[k])) / robot.total_mass
+               for j in (0, 1)]
+        rho = radius_of_gyration(com, base[k], pads[k], robot)
         for instant in (LOADED, TOUCHDOWN) if knot.touchdown else (LOADED,):
-            contacts = [Contact(tuple(points[knot.footholds[leg]]), terrain.normal(schedule.segments[knot.footholds[leg]]),
-                                terrain.mu(schedule.segments[knot.footholds[leg]]))
-                        for leg in stance_legs(schedule, k, instant)]
-            arms = [((c.point[0] - com[0]) / rho, (c.point[1] - com[1]) / rho) for c in contacts]
-            for v, w in enumerate(vertices):
-                candidates = mode_candidates([c.normal for c in contacts], arms, [c.mu for c in contacts],
-                                             (w.force[0], w.force[1], w.torque / rho))
-                for m, candidate in enumerate(candidates):
-                    margins[(k, instant, v, m)] = -min(candidate.conditions)
+            contacts = contacts_of(scenario, schedule, points, stance_footholds(schedule, k, instant))
+            for v, wrench in enumerate(vertices):
+                for m, value in enumerate(mode_exclusions(contacts, com, wrench, rho)):
+                    margins[(k, instant, v, m)] = value
     return margins
 
 
