@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test bench plan figures golden screenshot clean
+.PHONY: test bench plan figures golden screenshot clean corpus-oracle
 
 DEFAULT_SCENARIO := scenarios/zigzag_30.toml
 
@@ -25,6 +25,10 @@ plan: $(STAMP)
 
 golden: $(STAMP)
 	$(BIN)/python -m planner.golden --update
+
+# the multi-start oracle of the random corpus (about 20 min): tests/corpus_oracle.json, read by `make bench`
+corpus-oracle: $(STAMP)
+	$(BIN)/python -m bench.bench_corpus --oracle
 
 screenshot: plan
 	$(BIN)/python -m viz.screenshot out/zigzag_30.rrd docs/plan_rerun.png

@@ -9,12 +9,19 @@ what `climb plan` runs. Each ends in one of:
 - *unknown*: no attempt verified, and no certificate says there is no plan;
 - *crashed*: anything else raised (a bug; the row says what).
 
-The issue's target is a plan for at least 98 % of the feasible scenarios. Which of the unknown ones
-are feasible nobody knows, so the row divides by every scenario not certified infeasible (planned,
-unknown and crashed): a lower bound of the share the target speaks of. Times are the whole
-``plan_scenario`` call, solver builds included (a new problem structure builds its solver once).
+The issue's target is a plan for at least 98 % of the feasible scenarios. Feasibility of an unknown
+scenario is established by the multi-start oracle (`random_scenarios.oracle_start`: starts the planner
+does not try, twice its iterations), whose findings live in tests/corpus_oracle.json: the start that
+verified for every feasible one (re-solved and re-verified here, one solve each: nothing is taken on
+trust) and the unknown ones no start could plan. The target row divides the planned scenarios by the
+planned plus the oracle's feasible ones; an unknown scenario the file does not list (the planner
+changed since it was written) is counted apart, and ``make corpus-oracle`` searches them again
+(`write_oracle`, about 20 minutes). The lower bound over every scenario not certified infeasible is
+reported too. Times are the whole ``plan_scenario`` call, solver builds included (a new problem
+structure builds its solver once).
 """
 
+import json
 import statistics
 import sys
 import time
@@ -29,7 +36,12 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))      # tests/random_scenarios.py, shared with tests/test_corpus.py
 
 import random_scenarios  # noqa: E402
-from random_scenarios import CERTIFIED, KINDS, PLANNED, UNKNOWN, Case, kind_of, plan_case  # noqa: E402
+from random_scenarios import (CERTIFIED, KINDS, ORACLE_MAX_ITER, ORACLE_STARTS, PLANNED, UNKNOWN, Case,  # noqa: E402
+                              kind_of, load_text, oracle_start, plan_case, random_scenario, solves_from)
+
+from planner.atomic import write_atomically  # noqa: E402
+
+ORACLE = ROOT / "tests" / "corpus_oracle.json"
 
 COUNT = 150          # scenarios: seeds 0 .. COUNT - 1, the kinds in turn
 MAX_SWINGS = 6       # gait.swings is drawn in 1 .. MAX_SWINGS
@@ -101,6 +113,53 @@ def _case_rows(cases):
     return rows
 
 
+def _oracle_rows(cases):
+    """The target row: planned among the feasible (planned, or planned by the oracle's recorded start)."""
+    oracle = json.loads(ORACLE.read_text())
+    unknown = [c for c in cases if c.outcome in (UNKNOWN, CRASHED)]
+    missed, infeasible_unknown, unsearched = [], [], []
+    for case in unknown:
+        start = oracle["feasible"].get(case.name)
+        if start is not None and solves_from(load_text(random_scenario(case.seed), case.name), start):
+            missed.append(case.name)
+        elif case.name in oracle["searched"]:
+            infeasible_unknown.append(case.name)
+        else:
+            unsearched.append(case.name)
+    planned = sum(c.outcome == PLANNED for c in cases)
+    share = 100.0 * planned / (planned + len(missed)) if planned + len(missed) else float("nan")
+    return [
+        Result("feasible, missed by the planner (the oracle's start verifies)", len(missed), "scenarios",
+               note=", ".join(missed) or "none"),
+        Result("unknown, no oracle start plans them either", len(infeasible_unknown), "scenarios",
+               note=f"{len(ORACLE_STARTS)} starts at {ORACLE_MAX_ITER} iterations each (tests/corpus_oracle.json)"),
+        Result("unknown, not searched by the oracle", len(unsearched), "scenarios",
+               note=(", ".join(unsearched) + "; run `make corpus-oracle`") if unsearched else "none"),
+        at_least("planned share of the feasible scenarios", share, "%", TARGET,
+                 f"{planned} planned / ({planned} planned + {len(missed)} feasible by the oracle only)"),
+    ]
+
+
+def write_oracle(path=ORACLE):
+    """Run the corpus and the oracle on its unknown scenarios; write ``path`` atomically when all are done."""
+    cases = run_corpus()
+    feasible, searched = {}, []
+    for case in cases:
+        if case.outcome in (UNKNOWN, CRASHED):
+            print(f"oracle: {case.name} ...", flush=True)
+            start = oracle_start(load_text(random_scenario(case.seed), case.name))
+            if start is None:
+                searched.append(case.name)
+            else:
+                feasible[case.name] = start
+    data = {"about": json.loads(path.read_text())["about"] if path.exists() else "",
+            "corpus": {"count": COUNT, "seed": 0, "max_swings": MAX_SWINGS},
+            "starts": [list(s) for s in ORACLE_STARTS], "max_iter": ORACLE_MAX_ITER,
+            "feasible": feasible, "searched": searched}
+    write_atomically(path, json.dumps(data, indent=1) + "\n")
+    print(f"{path}: {len(feasible)} feasible, {len(searched)} searched without a plan")
+
+
 def run() -> list[Result]:
     start = time.perf_counter()
     cases = run_corpus()
@@ -120,8 +179,9 @@ def run() -> list[Result]:
         Result("unknown (no plan, no certificate)", counts[UNKNOWN], "scenarios"),
         at_most("crashed (an exception other than InfeasibleError)", counts[CRASHED], "scenarios", 0),
         Result("planned share of all scenarios", 100.0 * counts[PLANNED] / len(cases), "%"),
-        at_least("planned share of scenarios not certified infeasible", share, "%", TARGET,
-                 f"{share_note}; a lower bound of the share of feasible ones"),
+        *_oracle_rows(cases),
+        Result("planned share of scenarios not certified infeasible", share, "%",
+               note=f"{share_note}; a lower bound of the share of feasible ones"),
     ]
     rows += _distribution_rows("all kinds", cases)
     unknown = [c.wall_s for c in cases if c.outcome == UNKNOWN]
@@ -148,3 +208,9 @@ def _certificate(case):
         if condition.startswith(key):
             return key
     return "other"
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--oracle"]:
+        sys.exit("usage: python -m bench.bench_corpus --oracle   (rewrites tests/corpus_oracle.json)")
+    write_oracle()

@@ -1,4 +1,4 @@
-"""Infeasibility certificates: necessary conditions that no plan can meet, checked before solving.
+"""Infeasibility certificates: necessary conditions that no plan can meet, checked before and after solving.
 
 A failed solve proves nothing (`planner.strategy`). These conditions are exact
 consequences of the constraints a plan must pass, so when one fails the scenario
@@ -19,11 +19,21 @@ its COM lies on the two-leg equilibrium line ``x = p_x`` of the two legs that st
   box vertex (the highest such COM, from a scan in `SCAN_STEP` steps with the exact
   test `models.contact_modes.strongly_balanced`).
 
-The lowest COM the base allows is compared with each upper bound. Later liftoffs
-have footholds the plan chooses, so they are not certified here.
+The lowest COM the base allows is compared with each upper bound (`liftoff_violation`).
+
+Later liftoffs, after every solve attempt failed (`check_later_liftoffs`). Their pads stand
+partly on footholds the plan chooses, each anywhere on its segment within the foothold
+margin: the same bounds (without the strong-equilibrium scan) are evaluated on a grid of
+those arc parameters, `SCAN_POINTS` per free foothold. The scan certifies only when every
+placement fails and the smallest violation exceeds twice the largest change between
+neighbouring placements, so that, the bounds being continuous between grid points, no
+placement in between can pass; a jump (a terrain vertex entering a leg's span) makes the
+change large and the scan says nothing.
 """
 
+import itertools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,79 +43,140 @@ from models.stability import kappa_G_function, normal_intersection
 
 from .body import radius_of_gyration
 from .errors import InfeasibleError
-from .initial_guess import contacts_of
+from .initial_guess import contacts_of, foothold_points, new_footholds
 from .schedule import LIFTOFF
 
 FAMILY = "certificate"
+SCAN_POINTS = {1: 201, 2: 41, 3: 13}   # grid points per free foothold of a later liftoff, by their number
 SCAN_STEP = 0.001    # [m] along the equilibrium line, for the strong-equilibrium top
 LEG_END = 1e-6       # [m] a vertex this close (in x) to a pad is its own foothold's
 SLACK = 1e-6         # [m] the verifier's tolerance: bounds are loosened by it
 
 
+@dataclass(frozen=True)
+class LiftoffViolation:
+    """A condition no COM on a liftoff's equilibrium line can meet, for one placement of its footholds."""
+
+    amount: float             # [m] by how much (inf: no height at all, from the strong-equilibrium scan)
+    message: str              # what fails, with the numbers
+
+
 def check_first_liftoff(scenario, schedule, points):
     """Raise `InfeasibleError` (family "certificate") when the first liftoff cannot be met (module docstring)."""
-    terrain, robot = scenario.terrain_model, scenario.robot
-    xs = [v[0] for v in terrain.vertices]
-    if not all(b > a for a, b in zip(xs, xs[1:])):
-        return                                   # not a graph of x: the bounds from below do not hold
+    if not _graph(scenario.terrain_model):
+        return
     k = next(i for i, knot in enumerate(schedule.knots) if knot.kind == LIFTOFF)
     knot = schedule.knots[k]
+    violation = liftoff_violation(scenario, schedule, knot, points, strong=True, placed="the pads on the start footholds")
+    if violation is not None:
+        raise InfeasibleError(f"{_where(scenario, knot)}: {violation.message}", phase=knot.phase, knot=knot.index,
+                              family=FAMILY, violation=violation.amount)
+
+
+def check_later_liftoffs(scenario, schedule):
+    """Raise `InfeasibleError` (family "certificate") when a liftoff after the first fails for every placement
+    of its chosen footholds (module docstring); called when no solve attempt found a plan."""
+    terrain, margin = scenario.terrain_model, scenario.robot.foothold_margin
+    if not _graph(terrain):
+        return
+    points = foothold_points(scenario, schedule, new_footholds(scenario, schedule))
+    liftoffs = [knot for knot in schedule.knots if knot.kind == LIFTOFF]
+    for knot in liftoffs[1:]:
+        free = sorted({f for f in knot.footholds if f >= schedule.start_count})
+        grids = [np.linspace(margin, terrain.length(schedule.segments[f]) - margin, SCAN_POINTS[len(free)])
+                 for f in free]
+        amounts, least = np.empty([len(g) for g in grids]), None
+        for index in itertools.product(*(range(len(g)) for g in grids)):
+            placed = points.copy()
+            for f, grid, i in zip(free, grids, index):
+                placed[f] = terrain.point(schedule.segments[f], grid[i])
+            where = ", ".join(f"foothold {f} at s = {grid[i]:.4g} m" for f, grid, i in zip(free, grids, index))
+            violation = liftoff_violation(scenario, schedule, knot, placed, strong=False, placed=where)
+            if violation is None:
+                break                            # a placement passes: no certificate for this liftoff
+            amounts[index] = violation.amount
+            if least is None or violation.amount < least.amount:
+                least = violation
+        else:
+            jump = max((float(np.abs(np.diff(amounts, axis=axis)).max(initial=0.0)) for axis in range(amounts.ndim)),
+                       default=0.0)
+            if amounts.min() > 2 * jump + SLACK:
+                ranges = "; ".join(f"foothold {f} on segment {schedule.segments[f]}, s in [{g[0]:.4g}, {g[-1]:.4g}] m"
+                                   for f, g in zip(free, grids))
+                raise InfeasibleError(
+                    f"{_where(scenario, knot)}: for every placement of its chosen footholds ({ranges}; scanned at "
+                    f"{amounts.size} placements, every one fails by at least {amounts.min():.3g} m, more than twice "
+                    f"the largest change between neighbours, {jump:.3g} m), e.g. the least violated: {least.message}",
+                    phase=knot.phase, knot=knot.index, family=FAMILY, violation=float(amounts.min()))
+
+
+def _graph(terrain):
+    """Whether the terrain is a graph of x (the bounds from below need it)."""
+    xs = [v[0] for v in terrain.vertices]
+    return all(b > a for a, b in zip(xs, xs[1:]))
+
+
+def _where(scenario, knot):
+    return f"swing {knot.swing} liftoff (leg {scenario.gait.leg(knot.swing)} lifts)"
+
+
+def liftoff_violation(scenario, schedule, knot, points, strong, placed):
+    """The `LiftoffViolation` of liftoff ``knot`` with its pads on ``points`` (by foothold), or None.
+
+    ``strong``: also scan the heights for strong equilibrium (stability.equilibrium = "strong");
+    ``placed`` says where the pads are, for the message.
+    """
+    terrain, robot = scenario.terrain_model, scenario.robot
     pads = np.array([points[f] for f in knot.footholds], dtype=float)
     staying = contacts_of(scenario, schedule, points, [knot.footholds[leg] for leg in knot.support])
     p, _ = normal_intersection(staying)
     base_x = (robot.total_mass * p[0] - robot.pad_mass * pads[:, 0].sum()) / robot.base_mass
     base_low, why = _lowest_base(terrain, robot, base_x, pads)
+    for leg, (px, py) in enumerate(pads):        # the reach annulus bounds the base from above
+        gap = abs(px - base_x)
+        if gap > robot.reach[1] + SLACK:
+            return LiftoffViolation(gap - robot.reach[1], (
+                f"the COM on the two-leg equilibrium line x = {p[0]:.4g} m puts the base at x = {base_x:.4g} m, "
+                f"{gap:.4g} m from leg {leg}'s pad at ({px:.3g}, {py:.3g}), beyond robot.reach[1] = "
+                f"{robot.reach[1]:g} m ({placed}): no plan exists; change the footholds or the reach"))
+        base_high = py + math.sqrt(max(robot.reach[1] ** 2 - gap ** 2, 0.0)) + SLACK
+        if base_low > base_high:
+            return LiftoffViolation(base_low - base_high, (
+                f"on the vertical x = {base_x:.4g} m that the two-leg equilibrium line x = {p[0]:.4g} m gives the "
+                f"base, robot.reach[1] = {robot.reach[1]:g} m to leg {leg}'s pad keeps the base below y = "
+                f"{base_high:.4g} m, but it must be above y = {base_low:.4g} m ({why}, {placed}): no plan exists; "
+                f"change the footholds, the reach or the clearance"))
 
     def com_y(base_y):
         return (robot.base_mass * base_y + robot.pad_mass * pads[:, 1].sum()) / robot.total_mass
 
-    for leg, (px, py) in enumerate(pads):        # the reach annulus bounds the base from above
-        gap = abs(px - base_x)
-        if gap > robot.reach[1] + SLACK:
-            raise InfeasibleError(
-                f"swing 0 liftoff (leg {scenario.gait.leg(0)} lifts): the COM on the two-leg equilibrium line "
-                f"x = {p[0]:.4g} m puts the base at x = {base_x:.4g} m, {gap:.4g} m from leg {leg}'s pad at "
-                f"({px:.3g}, {py:.3g}), beyond robot.reach[1] = {robot.reach[1]:g} m: no plan exists; change the start "
-                f"footholds or the reach", phase=knot.phase, knot=knot.index, family=FAMILY, violation=gap - robot.reach[1])
-        base_high = py + math.sqrt(max(robot.reach[1] ** 2 - gap ** 2, 0.0)) + SLACK
-        if base_low > base_high:
-            raise InfeasibleError(
-                f"swing 0 liftoff (leg {scenario.gait.leg(0)} lifts): on the vertical x = {base_x:.4g} m that the "
-                f"two-leg equilibrium line x = {p[0]:.4g} m gives the base, robot.reach[1] = {robot.reach[1]:g} m to "
-                f"leg {leg}'s pad keeps the base below y = {base_high:.4g} m, but it must be above y = "
-                f"{base_low:.4g} m ({why}, the pads on the start footholds): no plan exists; change the start "
-                f"footholds, the reach or the clearance", phase=knot.phase, knot=knot.index, family=FAMILY,
-                violation=base_low - base_high)
     lowest = com_y(base_low)
-    where = (f"swing 0 liftoff (leg {scenario.gait.leg(0)} lifts): the COM lies on the two-leg equilibrium line "
-             f"x = {p[0]:.4g} m of the legs that stay")
-    base_bound = f"the base must be above y = {base_low:.4g} m ({why}, the pads on the start footholds)"
-    because = (f"{base_bound}, which puts the COM at y >= {lowest:.4g} m: no plan exists; change the start "
-               f"footholds, the robot or the margins")
+    where = f"the COM lies on the two-leg equilibrium line x = {p[0]:.4g} m of the legs that stay"
+    base_bound = f"the base must be above y = {base_low:.4g} m ({why}, {placed})"
+    because = (f"{base_bound}, which puts the COM at y >= {lowest:.4g} m: no plan exists; change the footholds, the "
+               f"robot or the margins")
     tops = _tops(scenario, staying, p)
     for top, condition in tops:
         if lowest > top + SLACK:
-            raise InfeasibleError(f"{where}; {condition} needs the COM at or below y = {top:.4g} m there, but "
-                                  f"{because}", phase=knot.phase, knot=knot.index, family=FAMILY,
-                                  violation=lowest - top)
-    if scenario.stability.equilibrium == "strong":
+            return LiftoffViolation(lowest - top, f"{where}; {condition} needs the COM at or below y = {top:.4g} m "
+                                                  f"there, but {because}")
+    if strong and scenario.stability.equilibrium == "strong":
         upper = min(top for top, _ in tops)
         heights = np.arange(lowest, upper + SCAN_STEP / 2, SCAN_STEP)
 
-        def strong(y):
+        def balanced(y):
             base_y = (robot.total_mass * y - robot.pad_mass * pads[:, 1].sum()) / robot.base_mass
             rho = radius_of_gyration((p[0], y), (base_x, base_y), [tuple(q) for q in pads], robot)
             return all(strongly_balanced(staying, (p[0], y), w, rho) for w in scenario.disturbance.vertices())
 
-        if len(heights) and not any(strong(y) for y in heights):
-            raise InfeasibleError(
+        if len(heights) and not any(balanced(y) for y in heights):
+            return LiftoffViolation(math.inf, (
                 f"{where}; strong equilibrium at every box vertex (stability.equilibrium = \"strong\") holds at no "
                 f"COM height there between y = {lowest:.4g} m, the lowest the base allows ({base_bound}), and "
                 f"y = {upper:.4g} m, above which robust equilibrium or kappa_G fails (scanned in "
-                f"{SCAN_STEP * 1000:g} mm steps): no plan exists; change the start footholds, the robot or the "
-                f"margins, or plan with stability.equilibrium = \"weak\"", phase=knot.phase, knot=knot.index,
-                family=FAMILY,
-                violation=math.inf)
+                f"{SCAN_STEP * 1000:g} mm steps): no plan exists; change the footholds, the robot or the "
+                f"margins, or plan with stability.equilibrium = \"weak\""))
+    return None
 
 
 def _lowest_base(terrain, robot, base_x, pads):

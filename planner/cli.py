@@ -9,10 +9,10 @@ import sys
 
 from models.errors import ClimbError, ModelInputError
 
-from .commands import figures, plan, region, replay, verify
+from .commands import export, figures, plan, region, replay, verify
 from .errors import EXIT_BAD_INPUT
 
-COMMANDS = (plan, replay, verify, region, figures)
+COMMANDS = (plan, replay, verify, export, region, figures)
 
 
 def build_parser():

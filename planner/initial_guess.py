@@ -84,11 +84,12 @@ def contacts_of(scenario, schedule, points, footholds):
             for f in footholds]
 
 
-def initial_guess(scenario, schedule, height=NOMINAL_HEIGHT):
+def initial_guess(scenario, schedule, height=NOMINAL_HEIGHT, foothold_fraction=0.5):
     """The `Guess` of ``scenario`` laid out on ``schedule``, the COM ``height`` [m] above the mean foothold
-    (before the cap below the stable half-line); NOMINAL_HEIGHT is the default guess."""
+    (before the cap below the stable half-line), the new footholds ``foothold_fraction`` along their free
+    segments (`new_footholds`); the defaults are the default guess."""
     robot = scenario.robot
-    new_s = new_footholds(scenario, schedule)
+    new_s = new_footholds(scenario, schedule, foothold_fraction)
     points = foothold_points(scenario, schedule, new_s)
     knots = schedule.knots
     com = np.zeros((len(knots), 2))
@@ -124,9 +125,9 @@ def carried_footholds(schedule, knot):
     return [knot.footholds[leg] for leg in knot.support if leg != swing_leg]
 
 
-def new_footholds(scenario, schedule):
-    """Arc parameter of every new foothold: the middle of its segment, or of the larger free part of it
-    when another pad stands on that segment at touchdown."""
+def new_footholds(scenario, schedule, fraction=0.5):
+    """Arc parameter of every new foothold: ``fraction`` of the way along its segment (the middle by default),
+    or along the larger free part of it when another pad stands on that segment at touchdown."""
     terrain = scenario.terrain_model
     s_values = [f.s for f in scenario.start]
     for swing, (leg, foothold) in enumerate(schedule.swings):
@@ -136,9 +137,10 @@ def new_footholds(scenario, schedule):
         taken = [s_values[f] for other, f in enumerate(touchdown.footholds)
                  if other != leg and schedule.segments[f] == segment]
         if taken:
-            s = taken[0] / 2 if taken[0] > length / 2 else (taken[0] + length) / 2
+            # in this form the default fraction 0.5 gives the middle to the last bit (ledge's optimum depends on it)
+            s = fraction * taken[0] if taken[0] > length / 2 else (1 - fraction) * taken[0] + fraction * length
         else:
-            s = length / 2
+            s = fraction * length
         s_values.append(s)
     return np.array(s_values[schedule.start_count:])
 

@@ -1,4 +1,4 @@
-"""Plans: the result of a solve as plain data, and the plan file (JSON, ``"schema": "climb.plan/1"``).
+"""Plans: the result of a solve as plain data, and the plan file (JSON, ``"schema": "climb.plan/2"``).
 
 A `Plan` never holds CasADi objects: `plan_from_solution` evaluates the
 transcription's report function once and keeps floats. The file holds the
@@ -6,7 +6,7 @@ status, cost and cost terms, the disturbance box, solver statistics, the
 validated scenario, the footholds, the motion model between knots (``"motion"``,
 `planner.motion`), and every phase with its knots (COM, base, pads, supporting
 contacts, forces per box vertex, the two-leg forces at touchdown instants,
-frictionless multipliers, margins, the internal force and predicted sliding). Files are written atomically (temporary file,
+frictionless multipliers, margins, the internal force and predicted sliding), the timing and the dense trajectory (`planner.timing`). Files are written atomically (temporary file,
 then rename), so a reader never sees half a plan.
 
 Units: metres, newtons, radians; ``lambdas`` are weight-relative (M g = 1).
@@ -15,7 +15,7 @@ Reading a plan file back, trusting nothing in it, is `planner.plan_reader.read_p
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -25,8 +25,10 @@ from .atomic import write_atomically
 from .body import radius_of_gyration, stance_internal_force, stance_strong_margin
 from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
+from .timing import time_plan
 
-SCHEMA = "climb.plan/1"
+SCHEMA = "climb.plan/2"
+READABLE_SCHEMAS = ("climb.plan/1", SCHEMA)   # /1: plans from before timing (no timing, no trajectory)
 MARGINS = ("force", "strong", "lambda", "kappa_G", "sliding", "footprint", "reach", "clearance")
 """Per-knot margins, each positive when its condition holds with room to spare:
 
@@ -98,6 +100,10 @@ class Plan:
     phases: tuple
     diagnosis: dict | None = None
     motion: str = MODEL       # how bodies move between knots (`planner.motion`)
+    timing: dict | None = None       # `planner.timing`: profile, per-interval durations and what limits them,
+    # per-phase durations, total [s] (null with "untimed" naming why); None in failed and climb.plan/1 plans
+    trajectory: dict | None = None   # {"rate" [Hz], "samples": [{"t", "phase", "base", "com", "pads", "loaded",
+    # "inertial"}]} (`planner.timing.trajectory`); None when untimed
     schema: str = field(default=SCHEMA)
 
     @property
@@ -120,11 +126,29 @@ class Plan:
         return {"name": name, **entry}
 
     def to_dict(self):
-        return _json_ready(asdict(self))
+        """The plan file's JSON data; the trajectory's samples hold plain finite numbers already
+        (`planner.timing`), so only their tuples become lists (a deep copy of them all costs most of a write)."""
+        data = _json_ready(asdict(replace(self, trajectory=None)))
+        if self.trajectory is not None:
+            data["trajectory"] = {**self.trajectory, "samples": [
+                {**sample, "base": list(sample["base"]), "com": list(sample["com"]), "pads": [list(p) for p in sample["pads"]],
+                 "loaded": list(sample["loaded"]), "inertial": list(sample["inertial"])}
+                for sample in self.trajectory["samples"]]}
+        return data
 
     def write(self, path):
-        """Write the plan file atomically."""
-        write_atomically(path, json.dumps(self.to_dict(), indent=1) + "\n")
+        """Write the plan file atomically; trajectory samples one per line (they are most of the file)."""
+        data = self.to_dict()
+        samples = data["trajectory"]["samples"] if data["trajectory"] else None
+        if samples is not None:
+            data["trajectory"] = {**data["trajectory"], "samples": _SAMPLES}   # the plan's own dict stays whole
+        text = json.dumps(data, indent=1)
+        if samples is not None:
+            text = text.replace(json.dumps(_SAMPLES), "[\n" + ",\n".join(json.dumps(s) for s in samples) + "\n ]")
+        write_atomically(path, text + "\n")
+
+
+_SAMPLES = "@samples@"   # placeholder of `Plan.write`
 
 
 def _json_ready(value):
@@ -189,12 +213,16 @@ def plan_from_solution(solution, diagnosis=None, status=None):
         phases.append(PlanPhase(phase.kind, phase.swing_leg, tuple(knots)))
     if status is None:
         status = "optimal" if solution.success else "failed"
-    return Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
+    plan = Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
                 disturbance={"p": list(scenario.disturbance.p), "q": list(scenario.disturbance.q)},
                 solver={"return_status": solution.return_status, "iterations": solution.iterations,
                         "solve_time_s": solution.solve_time_s, "build_time_s": solution.build_time_s,
                         "selection_rounds": solution.selection_rounds, "attempts": []},
                 scenario=scenario.to_dict(), footholds=footholds, phases=tuple(phases), diagnosis=diagnosis)
+    if status == "failed":
+        return plan
+    timing, trajectory = time_plan(plan, scenario)
+    return replace(plan, timing=timing, trajectory=trajectory)
 
 
 def _per_knot(tr, report):

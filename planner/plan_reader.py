@@ -1,5 +1,6 @@
-"""Reading plan files (``"schema": "climb.plan/1"``, written by `planner.plan.Plan.write`) for `climb verify`
-and `climb replay`, trusting nothing in them.
+"""Reading plan files (``"schema": "climb.plan/2"``, written by `planner.plan.Plan.write`) for `climb verify`
+and `climb replay`, trusting nothing in them. Files of ``climb.plan/1`` (before timing) are read too: they
+have no timing and no trajectory.
 
 `read_plan` turns a file into the `planner.plan` dataclasses; `plan_from_dict`
 does the same for already parsed JSON. Every problem is one `PlanFileError`
@@ -13,6 +14,7 @@ counts consistent with the robot and the phases); whether the numbers describe
 a sound plan is `planner.verify`'s job.
 """
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -22,9 +24,9 @@ from models.errors import ModelInputError
 
 from .errors import PlanFileError, ScenarioError
 from .motion import MODEL
-from .plan import MARGINS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
-from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions, Stability,
-                       TerrainSpec)
+from .plan import MARGINS, READABLE_SCHEMAS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
+from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions,
+                       Stability, TerrainSpec, TimingOptions)
 from .textfile import read_user_text
 
 STATUSES = ("optimal", "feasible", "failed")
@@ -165,10 +167,10 @@ def plan_from_dict(data, source="<plan>"):
     if not isinstance(data, dict):
         raise root.error(f"a plan file must be a JSON object with \"schema\": {SCHEMA!r}, got {_describe(data)}")
     schema = root.get("schema")
-    if schema is None or schema.value != SCHEMA:
+    if schema is None or schema.value not in READABLE_SCHEMAS:
         found = None if schema is None else schema.value
-        raise root.error(f"must be {SCHEMA!r} (this climb reads only that plan format), got {_describe(found)}",
-                         "schema")
+        raise root.error(f"must be one of {', '.join(map(repr, READABLE_SCHEMAS))} (the plan formats this climb "
+                         f"reads), got {_describe(found)}", "schema")
     scenario = scenario_from_dict(root["scenario"])
     legs = scenario.robot.legs
     status = root["status"].string(STATUSES)
@@ -186,7 +188,7 @@ def plan_from_dict(data, source="<plan>"):
                    "solve_time_s": solver["solve_time_s"].number(allow_null=True),
                    "build_time_s": solver["build_time_s"].number(allow_null=True),
                    "selection_rounds": solver["selection_rounds"].integer(lo=1),
-                   "attempts": [_attempt(a) for a in solver["attempts"].items()]}
+                   "attempts": [_attempt(a, old=schema.value != SCHEMA) for a in solver["attempts"].items()]}
     phases_node = root["phases"]
     phase_nodes = phases_node.items(minimum=1)
     swings = sum(1 for node in phase_nodes if node["kind"].string(PHASE_KINDS) == "swing")
@@ -194,14 +196,54 @@ def plan_from_dict(data, source="<plan>"):
     phases = tuple(_phase(node, legs) for node in phase_nodes)
     diagnosis = root.get("diagnosis")
     root["motion"].string((MODEL,))
+    timed = schema.value == SCHEMA and root.get("timing") is not None
+    timing = _timing(root["timing"], len(phases)) if timed else None
+    trajectory = root.get("trajectory") if timed else None
+    if timed and (trajectory is None) != (timing["total"] is None):
+        raise root.error("must be the samples of a timed plan and null in an untimed one"
+                         if trajectory is None else "must be null in an untimed plan", "trajectory")
+    if trajectory is not None:
+        trajectory = _trajectory(trajectory, legs, len(phases))
     return Plan(status=status, cost=math.nan if cost is None else cost, cost_terms=cost_terms,
                 disturbance=disturbance, solver=solver_info, scenario=data["scenario"], footholds=footholds,
-                phases=phases, diagnosis=None if diagnosis is None else diagnosis.obj().value)
+                phases=phases, diagnosis=None if diagnosis is None else diagnosis.obj().value,
+                timing=timing, trajectory=trajectory, schema=schema.value)
 
 
-def _attempt(node):
+def _timing(node, phases):
+    intervals = [{"start": list(i["start"].vector(2)), "end": list(i["end"].vector(2)),
+                  "duration": _unlimited(i["duration"].number(allow_null=True, minimum=0.0)),
+                  "limited_by": i["limited_by"].string()} for i in node["intervals"].items(minimum=1)]
+    for interval in intervals:
+        interval["start"], interval["end"] = [int(v) for v in interval["start"]], [int(v) for v in interval["end"]]
+    total = node["total"].number(allow_null=True, minimum=0.0)
+    untimed = node.get("untimed")
+    if (total is None) == (untimed is None):
+        raise node.error("must have either a total or an 'untimed' reason", node._child_path("total"))
+    return {"profile": node["profile"].string(), "intervals": intervals,
+            "phases": [{"kind": ph["kind"].string(PHASE_KINDS), "swing_leg": ph["swing_leg"].integer(allow_null=True),
+                        "duration": _unlimited(ph["duration"].number(allow_null=True, minimum=0.0))}
+                       for ph in node["phases"].items(length=phases)],
+            "total": total, "untimed": None if untimed is None else untimed.string()}
+
+
+def _trajectory(node, legs, phases):
+    samples = []
+    for sample in node["samples"].items(minimum=2):
+        samples.append({"t": sample["t"].number(), "phase": sample["phase"].integer(0, phases - 1),
+                        "base": sample["base"].vector(2), "com": sample["com"].vector(2),
+                        "pads": tuple(pad.vector(2) for pad in sample["pads"].items(length=legs)),
+                        "loaded": [leg.integer(0, legs - 1) for leg in sample["loaded"].items()],
+                        "inertial": sample["inertial"].vector(2)})
+    return {"rate": node["rate"].number(minimum=0.0), "samples": samples}
+
+
+def _attempt(node, old):
+    """One solve attempt; ``old`` (climb.plan/1) files have no foothold_fraction: theirs was 0.5."""
     return {"name": node["name"].string(), "mu_strategy": node["mu_strategy"].string(MU_STRATEGIES),
-            "guess_height": node["guess_height"].number(), "return_status": node["return_status"].string(),
+            "guess_height": node["guess_height"].number(),
+            "foothold_fraction": 0.5 if old else node["foothold_fraction"].number(),
+            "return_status": node["return_status"].string(),
             "iterations": node["iterations"].integer(lo=0), "verified": node["verified"].boolean()}
 
 
@@ -266,6 +308,11 @@ def _contact(node, legs):
 
 # --- the embedded scenario --------------------------------------------------------------------------
 
+def _unlimited(value):
+    """A limit written as null (JSON has no infinity) is no limit."""
+    return math.inf if value is None else value
+
+
 def scenario_from_dict(node_or_data, source="<plan>"):
     """Rebuild the validated `Scenario` embedded in a plan (``Scenario.to_dict`` inverted).
 
@@ -305,9 +352,15 @@ def scenario_from_dict(node_or_data, source="<plan>"):
         solver = SolverOptions(max_iter=sv["max_iter"].integer(lo=1), tol=sv["tol"].number(),
                                mu_strategy=sv["mu_strategy"].string(MU_STRATEGIES),
                                attempts=sv["attempts"].integer(lo=1))
+        e = node.get("external")           # absent from climb.plan/1 files: no external part
+        external = WrenchBox() if e is None else WrenchBox(p=e["p"].interval(), q=e["q"].interval())
+        t = node.get("timing")
+        timing = TimingOptions() if t is None else TimingOptions(**{
+            f.name: _unlimited(t[f.name].number(allow_null=True)) for f in dataclasses.fields(TimingOptions)})
         return Scenario(name=node["name"].string(), description=node["description"].string(),
                         gravity=node["gravity"].number(), terrain=terrain, robot=robot, start=start, gait=gait,
-                        disturbance=disturbance, stability=stability, knots=knots, cost=cost, solver=solver)
+                        disturbance=disturbance, stability=stability, knots=knots, cost=cost, solver=solver,
+                        external=external, timing=timing)
     except ScenarioError as error:      # a FieldError of the scenario dataclasses: "key 'robot.reach': ..."
         key = getattr(error, "key", None)
         detail = getattr(error, "detail", str(error))

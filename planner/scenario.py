@@ -33,7 +33,8 @@ MAX_SWINGS = 100          # gait.swings, also through `climb plan --steps`
 MAX_KNOTS = 50            # knots.stance and knots.swing
 EQUILIBRIA = ("strong", "weak")   # stability.equilibrium
 MU_STRATEGIES = ("adaptive", "monotone")   # solver.mu_strategy: Ipopt's barrier parameter update
-MAX_ATTEMPTS = 4          # solver.attempts: the length of `planner.strategy.ATTEMPTS`
+MAX_ATTEMPTS = 5          # solver.attempts: the length of `planner.strategy.ATTEMPTS`
+MAX_RATE = 1000.0         # [Hz] timing.rate (a 100 s climb at 1 kHz is 10^5 samples)
 MAX_PLAN_KNOTS = 1000     # knots of the whole plan (long_zigzag has 148: 2.3 s to build, 120 MB)
 
 
@@ -211,6 +212,24 @@ class SolverOptions:
 
 
 @dataclass(frozen=True)
+class TimingOptions:
+    """How a plan is timed (`planner.timing`): the sample rate and optional speed and acceleration limits."""
+
+    rate: float = 100.0                      # [Hz] trajectory samples per second, at least (> 0)
+    max_base_speed: float = math.inf         # [m/s] > 0; inf: no limit
+    max_base_acceleration: float = math.inf  # [m/s^2] > 0
+    max_pad_speed: float = math.inf          # [m/s] > 0, the swinging pad
+    max_pad_acceleration: float = math.inf   # [m/s^2] > 0
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            _require(value > 0 and not math.isnan(value), f"timing.{f.name}", f"must be > 0, got {value:g}")
+        _require(math.isfinite(self.rate) and self.rate <= MAX_RATE, "timing.rate",
+                 f"must be a rate in (0, {MAX_RATE:g}] Hz, got {self.rate:g}")
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One validated climbing problem."""
 
@@ -226,9 +245,17 @@ class Scenario:
     solver: SolverOptions = field(default_factory=SolverOptions)
     gravity: float = 9.81     # [m/s^2] > 0
     description: str = ""
+    external: WrenchBox = field(default_factory=WrenchBox)   # the box's external-disturbance part; the rest
+    # of the box is the inertial budget of a timed plan (`planner.timing`)
+    timing: TimingOptions = field(default_factory=TimingOptions)
 
     def __post_init__(self):
         _require(self.gravity > 0, "gravity", f"must be > 0 m/s^2, got {self.gravity:g}")
+        for name in ("p", "q"):
+            (lo, hi), (box_lo, box_hi) = getattr(self.external, name), getattr(self.disturbance, name)
+            _require(box_lo <= lo and hi <= box_hi, f"disturbance.external_{name}",
+                     f"must lie within disturbance.{name} = [{box_lo:g}, {box_hi:g}] (the external part of the "
+                     f"box; the rest is the inertial budget), got [{lo:g}, {hi:g}]")
         _require(len(self.start) == self.robot.legs, "start.footholds",
                  f"needs one foothold per leg ({self.robot.legs}), got {len(self.start)}")
         for leg, foothold in enumerate(self.start):
@@ -302,6 +329,8 @@ class Scenario:
         """The scenario as plain JSON-ready data (embedded in plan files)."""
         data = dataclasses.asdict(self)
         data["disturbance"] = {"p": list(self.disturbance.p), "q": list(self.disturbance.q)}
+        data["external"] = {"p": list(self.external.p), "q": list(self.external.q)}
+        data["timing"] = {k: None if math.isinf(v) else v for k, v in data["timing"].items()}   # JSON: no inf
         return _jsonable(data)
 
 
@@ -349,15 +378,16 @@ def _scenario(root, path):
     robot = _robot(root.table("robot"))
     start = _start(root.table("start"))
     gait = _gait(root.table("gait"))
-    disturbance = _disturbance(root.table("disturbance", default=None))
+    disturbance, external = _disturbance(root.table("disturbance", default=None))
     stability = _stability(root.table("stability"))
     knots = _knots(root.table("knots"))
     cost = _cost(root.table("cost", default=None))
     solver = _solver(root.table("solver", default=None))
+    timing = _timing(root.table("timing", default=None))
     root.finish()
     return Scenario(name=name, description=description, gravity=gravity, terrain=terrain, robot=robot,
                     start=start, gait=gait, disturbance=disturbance, stability=stability, knots=knots,
-                    cost=cost, solver=solver)
+                    cost=cost, solver=solver, external=external, timing=timing)
 
 
 def _terrain(table):
@@ -455,11 +485,24 @@ def _integers(table, key, default):
 
 
 def _disturbance(table):
+    """(the box, its external part) of ``[disturbance]``."""
     if table is None:
-        return WrenchBox()
+        return WrenchBox(), WrenchBox()
     box = WrenchBox(p=table.interval("p", default=(0.0, 0.0)), q=table.interval("q", default=(0.0, 0.0)))
+    external = WrenchBox(p=table.interval("external_p", default=(0.0, 0.0)),
+                         q=table.interval("external_q", default=(0.0, 0.0)))
     table.finish()
-    return box
+    return box, external
+
+
+def _timing(table):
+    if table is None:
+        return TimingOptions()
+    defaults = TimingOptions()
+    timing = TimingOptions(**{f.name: table.number(f.name, positive=True, default=getattr(defaults, f.name))
+                              for f in dataclasses.fields(TimingOptions)})
+    table.finish()
+    return timing
 
 
 def _stability(table):

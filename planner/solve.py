@@ -396,8 +396,10 @@ SELECTION_ROUNDS = 4   # solves at most: the first, then re-selections of planes
 UNSAFE = 1e-6          # [m] an interval whose exact clearance or leg check fails by more is re-selected
 
 
-def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None):
-    """Plan ``scenario`` with Ipopt and return the `Solution` (successful or not).
+def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None, foothold_fraction=0.5):
+    """Plan ``scenario`` with Ipopt and return the `Solution` (successful or not); the guess puts the COM
+    ``guess_height`` above the mean foothold and the new footholds ``foothold_fraction`` along their segments
+    (`planner.initial_guess`).
 
     The clearance planes, leg-terrain pairs and strong-equilibrium modes are chosen at the initial guess
     (`structure_of`). When the exact checks of the motion between knots (`models.sweep`, what `climb
@@ -412,8 +414,8 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
     points = foothold_points(scenario, schedule, new_footholds(scenario, schedule))
     check_normals(scenario, schedule, points)
     check_first_liftoff(scenario, schedule, points)
-    guess = initial_guess(scenario, schedule, guess_height)
     mu_strategy = scenario.solver.mu_strategy if mu_strategy is None else mu_strategy
+    guess = initial_guess(scenario, schedule, guess_height, foothold_fraction)
     configuration = (guess.base, guess.air, foothold_points(scenario, schedule, guess.foothold_s))
     structure = structure_of(scenario, schedule, *configuration)
     start, totals, history = None, {"iterations": 0, "solve": 0.0, "build": 0.0}, {}

@@ -9,12 +9,15 @@ Ipopt converged and "feasible" when it did not (every condition holds, but the
 cost may not be a local optimum). The plan file records Ipopt's status and every
 attempt (``solver.attempts``). The order and the guesses are fixed, so the same
 scenario gives the same plan. When no attempt verifies, the outcome carries them
-all for the diagnosis; a failed solve is not a proof of infeasibility
-(`planner.certificates` gives those).
+all for the diagnosis; a failed solve is not a proof of infeasibility. Only
+`planner.certificates` gives those: before solving (`planner.solve`) and, once every
+attempt failed, for the later liftoffs (`check_later_liftoffs`).
 """
 
 from dataclasses import dataclass, replace
 
+from .certificates import check_later_liftoffs
+from .errors import InfeasibleError
 from .initial_guess import NOMINAL_HEIGHT
 from .plan import plan_from_solution
 from .scenario import MAX_ATTEMPTS, MU_STRATEGIES
@@ -27,12 +30,18 @@ class Attempt:
     name: str
     guess_height: float       # [m] COM above the mean foothold in the initial guess
     other_barrier: bool       # Ipopt's mu_strategy: the scenario's (False) or the other one
+    foothold_fraction: float = 0.5   # [-] where along their segments the guess puts the new footholds
 
 
+# Chosen on the random corpus (tests/random_scenarios.py, bench/bench_corpus.py): the high guess at 1.2 m
+# (not 0.9 m) plans zigzag_0006, which the multi-start oracle proved feasible; the early footholds plan the
+# two scenarios of seeds 150-249 that only the oracle's starts at 30 % planned. The other barrier update
+# planned none of the 250 (the default is the adaptive one): it is last, for scenarios that choose monotone.
 ATTEMPTS = (
     Attempt("default", NOMINAL_HEIGHT, False),
     Attempt("low COM guess", 0.35, False),
-    Attempt("high COM guess", 0.9, False),
+    Attempt("high COM guess", 1.2, False),
+    Attempt("early footholds", 0.9, False, foothold_fraction=0.3),
     Attempt("other barrier update", NOMINAL_HEIGHT, True),
 )
 assert len(ATTEMPTS) == MAX_ATTEMPTS
@@ -51,21 +60,31 @@ class Outcome:
 def plan_scenario(scenario, listener=None):
     """Try the attempts of ``scenario.solver.attempts`` in order; return the `Outcome` (see the module docstring).
 
-    Raises what `planner.solve.solve` raises before solving (`InfeasibleError` from its pre-checks).
+    Raises what `planner.solve.solve` raises before solving (`InfeasibleError` from its pre-checks), and the
+    `InfeasibleError` of `check_later_liftoffs` when no attempt verified and a later liftoff is certified
+    infeasible (its ``attempts`` attribute lists the attempts).
     """
     attempts, first = [], None
     for attempt in ATTEMPTS[:scenario.solver.attempts]:
         barrier = scenario.solver.mu_strategy
         if attempt.other_barrier:
             barrier = next(m for m in MU_STRATEGIES if m != barrier)
-        solution = solve(scenario, listener, guess_height=attempt.guess_height, mu_strategy=barrier)
+        solution = solve(scenario, listener, guess_height=attempt.guess_height, mu_strategy=barrier,
+                         foothold_fraction=attempt.foothold_fraction)
         plan = plan_from_solution(solution, status="optimal" if solution.success else "feasible")
         report = verify_plan(plan)
         attempts.append({"name": attempt.name, "mu_strategy": barrier, "guess_height": attempt.guess_height,
+                         "foothold_fraction": attempt.foothold_fraction,
                          "return_status": solution.return_status, "iterations": solution.iterations,
                          "verified": report.ok})
         if report.ok:
             return Outcome(replace(plan, solver={**plan.solver, "attempts": attempts}), solution, report, attempts)
         if first is None:
             first = (solution, report)
+    try:
+        check_later_liftoffs(scenario, solution.transcription.schedule)
+    except InfeasibleError as error:
+        error.args = (f"{error.args[0]} (certified once {len(attempts)} solve attempt(s) had found no plan)",)
+        error.attempts = attempts
+        raise
     return Outcome(None, first[0], first[1], attempts)

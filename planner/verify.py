@@ -8,7 +8,8 @@ and ``mu``, the robot's pad curvature), and each condition is decided again from
 the knot's COM, base and pads. The values the file stores for its users (forces,
 multipliers, margins, predicted sliding) are then recomputed and compared
 (`planner.verify_stored`), and the motion between knots is checked
-(`planner.verify_motion`, its conditions `MOTION_CONDITIONS` after these).
+(`planner.verify_motion`, its conditions `MOTION_CONDITIONS` after these), and so is
+a timed plan's trajectory (`planner.verify_timing`, `TIMING_CONDITIONS` last).
 
 The scenario is the plan's embedded copy, or the user's scenario file
 (``climb verify --scenario``): then every check runs against the file, and the
@@ -75,6 +76,7 @@ from .scenario_diff import differences, format_difference
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion
 from .verify_stored import check_stored
 from .verify_strong import check_strong
+from .verify_timing import TIMING_CONDITIONS, check_timing
 
 TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this (Ipopt's solution accuracy)
 MATCH_TOL = 1e-6  # [m] / [-] a stored copy of a derived number must match its recomputed value to this
@@ -82,7 +84,7 @@ MATCH_TOL = 1e-6  # [m] / [-] a stored copy of a derived number must match its r
 CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "contact", "com",
               "robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line", "kappa_G",
               "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values", "evaluation",
-              *MOTION_CONDITIONS)
+              *MOTION_CONDITIONS, *TIMING_CONDITIONS)
 
 
 @dataclass(frozen=True)
@@ -115,6 +117,7 @@ class Report:
     worst: dict = field(default_factory=dict)   # condition -> {"slack" or "residual", "phase", "knot"}
     scenario_source: str = "embedded"           # "embedded": the plan's copy was trusted; "file": a scenario file
     differences: list = field(default_factory=list)   # [{"key", "plan", "file"}]: embedded copy vs the file
+    timing: str = ""                            # what was timed: "19.08 s, 1919 samples", or why nothing was
 
     @property
     def ok(self):
@@ -123,6 +126,7 @@ class Report:
     def to_dict(self):
         return {"plan": self.name, "ok": self.ok, "knots": self.knots, "checks": self.checks,
                 "tolerance": TOL, "scenario_source": self.scenario_source, "differences": self.differences,
+                "timing": self.timing,
                 "violations": [_finite(asdict(v)) for v in self.violations],
                 "worst": {k: _finite(v) for k, v in self.worst.items()}}
 
@@ -143,7 +147,7 @@ class Report:
             lines = [f"{label}: {len(self.violations)} violation(s) in {self.checks} checks at {self.knots} knots "
                      f"(tolerance {TOL:g}):"]
             lines += [f"  {v.line()}" for v in self.violations]
-        return "\n".join(lines + self._scenario_lines())
+        return "\n".join(lines + [f"timing: {self.timing}"] + self._scenario_lines())
 
     def _scenario_lines(self):
         if self.scenario_source == "embedded":
@@ -230,7 +234,19 @@ def verify_plan(plan, tol=TOL, scenario=None):
     _check_knots(plan, scenario, points, check)
     check_stored(plan, scenario, points, check)
     check_motion(plan, scenario, points, check)
+    check_timing(plan, scenario, check)
+    report.timing = _timing_note(plan)
     return report
+
+
+def _timing_note(plan):
+    if plan.timing is None:
+        return f"none to check (a {plan.schema} plan without timing)"
+    if plan.trajectory is None:
+        return f"untimed: {plan.timing['untimed']}"
+    samples = plan.trajectory["samples"]
+    return (f"{samples[-1]['t']:.4g} s, {len(samples)} samples checked (inertial budget and limits recomputed "
+            f"from their times and positions)")
 
 
 def _check_footholds(plan, scenario, check):

@@ -33,10 +33,15 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from dataclasses import replace
+
 from planner.diagnosis import diagnose
 from planner.errors import InfeasibleError, ScenarioError
+from planner.plan import plan_from_solution
 from planner.scenario import load_scenario
+from planner.solve import solve
 from planner.strategy import plan_scenario
+from planner.verify import verify_plan
 
 KINDS = ("zigzag", "irregular", "stairs")
 MAX_SWINGS = 6
@@ -234,6 +239,7 @@ def _number(value):
 # --- planning one scenario ------------------------------------------------------------------------
 
 PLANNED, CERTIFIED, UNKNOWN = "planned", "certified infeasible", "unknown"
+PLANNED_SEEDS = (0, 1, 3, 5, 7, 9, 11, 12)   # planned when chosen: a certificate on one of them would be false
 
 
 @dataclass(frozen=True)
@@ -243,8 +249,8 @@ class Case:
     name: str
     kind: str
     seed: int
-    outcome: str              # PLANNED, CERTIFIED (an `InfeasibleError` before solving) or UNKNOWN
-    iterations: int           # Ipopt iterations over every attempt tried (0 when certified)
+    outcome: str              # PLANNED, CERTIFIED (an `InfeasibleError` before or after the attempts) or UNKNOWN
+    iterations: int           # Ipopt iterations over every attempt tried (0 when certified before solving)
     wall_s: float             # [s] the whole plan_scenario call (builds included)
     attempt: str | None       # name of the attempt that verified (PLANNED only)
     attempts: tuple           # names of the attempts tried
@@ -259,8 +265,10 @@ def plan_case(name, text):
     start = time.perf_counter()
     try:
         outcome = plan_scenario(scenario)
-    except InfeasibleError as error:
-        return Case(name, kind_of(seed), seed, CERTIFIED, 0, time.perf_counter() - start, None, (), str(error))
+    except InfeasibleError as error:        # before solving, or after every attempt failed (error.attempts)
+        tried = getattr(error, "attempts", ())
+        return Case(name, kind_of(seed), seed, CERTIFIED, sum(a["iterations"] for a in tried),
+                    time.perf_counter() - start, None, tuple(a["name"] for a in tried), str(error))
     wall = time.perf_counter() - start
     iterations = sum(a["iterations"] for a in outcome.attempts)
     names = tuple(a["name"] for a in outcome.attempts)
@@ -270,3 +278,31 @@ def plan_case(name, text):
     first = diagnose(solution).message() if not solution.success else outcome.report.error().args[0]
     return Case(name, kind_of(seed), seed, UNKNOWN, iterations, wall, None, names,
                 f"{outcome.attempts[0]['return_status']}: {first}")
+
+
+# --- the multi-start oracle: feasibility by other means -----------------------------------------------
+
+# A grid of starts around the strategy's (planner.strategy.ATTEMPTS): new footholds at 30 % and 70 % of their
+# segments as well as the middle, COM guesses from 0.35 to 1.2 m, twice the default iteration limit (the
+# middle footholds at 0.35, 0.6 and 0.9 m are left out: the strategy tried them when the grid was set).
+ORACLE_STARTS = tuple((fraction, height) for fraction in (0.3, 0.5, 0.7) for height in (0.35, 0.6, 0.9, 1.2)
+                      if not (fraction == 0.5 and height in (0.35, 0.6, 0.9)))
+ORACLE_MAX_ITER = 1000
+
+
+def oracle_start(scenario, starts=ORACLE_STARTS):
+    """The first start of ``starts`` from which Ipopt reaches an iterate `planner.verify` accepts, as
+    ``{"foothold_fraction", "guess_height", "max_iter"}``, or None: a plan found this way proves the
+    scenario feasible (the planner's own attempts may still miss it)."""
+    for fraction, height in starts:
+        if solves_from(scenario, {"foothold_fraction": fraction, "guess_height": height,
+                                  "max_iter": ORACLE_MAX_ITER}):
+            return {"foothold_fraction": fraction, "guess_height": height, "max_iter": ORACLE_MAX_ITER}
+    return None
+
+
+def solves_from(scenario, start):
+    """Whether the solve from ``start`` (an `oracle_start` result) gives an iterate that verifies."""
+    limited = replace(scenario, solver=replace(scenario.solver, max_iter=start["max_iter"]))
+    solution = solve(limited, guess_height=start["guess_height"], foothold_fraction=start["foothold_fraction"])
+    return verify_plan(plan_from_solution(solution, status="optimal" if solution.success else "feasible")).ok

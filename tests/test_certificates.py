@@ -1,4 +1,8 @@
-"""Infeasibility certificates (`planner.certificates`): exact necessary conditions at the first liftoff."""
+"""Infeasibility certificates (`planner.certificates`): exact necessary conditions at the first liftoff, and
+scans of the later liftoffs over their chosen footholds."""
+
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -6,10 +10,13 @@ import pytest
 from models.stability import normal_intersection
 from models.sweep import leg_sweep
 from planner import cli
+from planner.certificates import check_later_liftoffs
 from planner.errors import InfeasibleError
 from planner.scenario import load_scenario
+from planner.schedule import build_schedule
 from planner.solve import solve
 from planning import FEASIBLE, scenario_path
+from random_scenarios import PLANNED_SEEDS, load_text, random_scenario, scenario_name
 
 
 def _strong_copy(tmp_path, name):
@@ -55,3 +62,33 @@ def test_no_certificate_refuses_a_shipped_feasible_scenario(name):
         solve(load_scenario(scenario_path(name)))      # the checks run before Ipopt
     except InfeasibleError as error:                   # pragma: no cover - a false certificate
         pytest.fail(f"{name} refused: {error}")
+
+
+# --- later liftoffs, after every attempt failed ---------------------------------------------------------------
+
+LATER_CERTIFIED = 130        # irregular_0130: the second liftoff fails for every foothold of the new leg
+
+
+def test_a_later_liftoff_is_certified_for_every_placement_of_its_footholds():
+    name = scenario_name(LATER_CERTIFIED)
+    scenario = load_text(random_scenario(LATER_CERTIFIED), name)
+    with pytest.raises(InfeasibleError) as raised:
+        check_later_liftoffs(scenario, build_schedule(scenario))
+    message = str(raised.value)
+    assert message.startswith("swing 1 liftoff (leg 1 lifts): for every placement of its chosen footholds")
+    assert "scanned at 201 placements" in message and "no plan exists" in message
+    assert raised.value.family == "certificate" and raised.value.violation > 0
+    # the multi-start oracle, an independent search, found no plan for it either
+    assert name in json.loads((Path(__file__).parent / "corpus_oracle.json").read_text())["searched"]
+
+
+@pytest.mark.parametrize("name", FEASIBLE)
+def test_no_later_liftoff_certificate_refuses_a_shipped_feasible_scenario(name):
+    scenario = load_scenario(scenario_path(name))
+    check_later_liftoffs(scenario, build_schedule(scenario))     # raises on a false certificate
+
+
+@pytest.mark.parametrize("seed", PLANNED_SEEDS)
+def test_no_later_liftoff_certificate_refuses_a_planned_corpus_scenario(seed):
+    scenario = load_text(random_scenario(seed), scenario_name(seed))
+    check_later_liftoffs(scenario, build_schedule(scenario))

@@ -1,22 +1,25 @@
 """The random-scenario corpus (tests/random_scenarios.py, issue 10): valid, deterministic, and planned or
 certified or honestly unknown, never a crash. bench/bench_corpus.py measures the whole corpus."""
 
+import json
 import math
+from pathlib import Path
 
 import pytest
 
 import planner.solve
+from planner.scenario import MAX_ATTEMPTS
 from planner.scenario import MAX_SWINGS as SCENARIO_MAX_SWINGS
 from planner.strategy import plan_scenario
 from planner.verify import verify_plan
-from random_scenarios import (CERTIFIED, KINDS, MAX_SWINGS, PLANNED, UNKNOWN, corpus, kind_of, load_text,
-                              plan_case, random_scenario, scenario_name)
+from random_scenarios import (CERTIFIED, KINDS, MAX_SWINGS, ORACLE_MAX_ITER, ORACLE_STARTS, PLANNED, PLANNED_SEEDS,
+                              UNKNOWN, corpus, kind_of, load_text, plan_case, random_scenario, scenario_name)
 
 SEEDS = range(50)
 # A fixed subset for the slow test, about 30 s in all: planned, certified and unknown cases of every kind.
-PLANNED_SUBSET = (0, 1, 3, 5, 7, 9, 11, 12)
-CERTIFIED_SUBSET = (2, 8)
-UNKNOWN_SUBSET = (4, 6)
+PLANNED_SUBSET = PLANNED_SEEDS
+CERTIFIED_SUBSET = (2, 8)     # before solving; tests/test_certificates.py certifies a later liftoff (seed 130)
+UNKNOWN_SUBSET = (28,)
 CRASH_SEED = 18      # the first attempt's iterate makes verify_plan raise (see its test)
 
 
@@ -84,10 +87,12 @@ def test_a_fixed_subset_ends_planned_certified_or_unknown():
             assert case.plan is not None and verify_plan(case.plan).ok, f"{case.name}; {summary}"
             assert case.attempt == case.attempts[-1] and case.iterations > 0, f"{case.name}; {summary}"
         elif case.outcome == CERTIFIED:
-            assert case.message and case.iterations == 0 and not case.attempts, f"{case.name}; {summary}"
+            assert case.message and "no plan exists" in case.message, f"{case.name}; {summary}"
+            assert (case.iterations == 0) == (not case.attempts), f"{case.name}; {summary}"   # before or after solving
             assert case.seed not in PLANNED_SUBSET, f"{case.name} was planned, its certificate is wrong; {summary}"
         else:
-            assert case.message and case.plan is None and len(case.attempts) == 4, f"{case.name}; {summary}"
+            assert case.message and case.plan is None and len(case.attempts) == MAX_ATTEMPTS, \
+                f"{case.name}; {summary}"
     assert counts[PLANNED] >= 1 and counts[CERTIFIED] >= 1, summary
 
 
@@ -107,3 +112,15 @@ def test_a_wild_failed_iterate_does_not_stop_the_attempts():
     (models.sliding.travel_extent) instead of reporting a violation; the third attempt of this seed verifies."""
     case = plan_case(scenario_name(CRASH_SEED), random_scenario(CRASH_SEED))
     assert case.outcome == PLANNED and verify_plan(case.plan).ok
+
+
+def test_the_oracle_file_describes_this_corpus_and_these_starts():
+    """tests/corpus_oracle.json (bench/bench_corpus.py, `make corpus-oracle`) must match the generator and the
+    oracle's starts, or the bench would re-check other scenarios than those it names."""
+    oracle = json.loads((Path(__file__).parent / "corpus_oracle.json").read_text())
+    assert [tuple(s) for s in oracle["starts"]] == list(ORACLE_STARTS) and oracle["max_iter"] == ORACLE_MAX_ITER
+    names = {scenario_name(seed) for seed in range(oracle["corpus"]["count"])}
+    listed = set(oracle["feasible"]) | set(oracle["searched"])
+    assert listed <= names and not set(oracle["feasible"]) & set(oracle["searched"])
+    for start in oracle["feasible"].values():
+        assert (start["foothold_fraction"], start["guess_height"]) in ORACLE_STARTS

@@ -30,8 +30,12 @@ FREE = re.compile(r"^(diagnosis|scenario\.(name|description)|solver\.return_stat
                   r"|solver\.attempts\[\d+\]\.(name|return_status))(\.|\[|$)")
 OPTIONAL = re.compile(r"(^diagnosis$|^scenario\.gait\.targets$|\.predicted_sliding$)")
 NULLABLE = re.compile(r"(\.margins\.\w+|\.kappa_G|\.internal_force|\.pad_curvature|solve_time_s|build_time_s"
-                      r"|\.predicted_sliding"
+                      r"|\.predicted_sliding|^timing\.(intervals|phases)\[\d+\]\.duration|^scenario\.timing\.\w+"
                       r"|^scenario\.gait\.targets|^diagnosis)$")
+
+
+# The trajectory has thousands of samples: the corpus mutates the first few, like every other field.
+TRIMMED = re.compile(r"^(trajectory\.samples|timing\.intervals)\[([3-9]|\d\d+)\]")
 
 
 @pytest.fixture(autouse=True)
@@ -66,11 +70,12 @@ def _locate(root, path):
 def _corpus(good):
     """(name, mutated data, path the message must name or be an ancestor of) triples, seeded."""
     rng = random.Random(SEED)
-    paths = [(p, v) for p, v in _paths(good) if not FREE.search(p) and p != "schema"]
+    paths = [(p, v) for p, v in _paths(good) if not FREE.search(p) and not TRIMMED.search(p) and p != "schema"]
     numbers = [(p, v) for p, v in paths if isinstance(v, (int, float)) and not isinstance(v, bool)]
     vectors = [(p, v) for p, v in paths if isinstance(v, list) and len(v) == 2
                and all(isinstance(x, float) for x in v)]
-    keys = [(p, v) for p, v in paths if re.search(r"\.\w+$|^\w+$", p) and not OPTIONAL.search(p)]
+    # a key whose value is null may be absent (the reader's default)
+    keys = [(p, v) for p, v in paths if re.search(r"\.\w+$|^\w+$", p) and not OPTIONAL.search(p) and v is not None]
     out = []
     while len(out) < COUNT:
         kind = rng.choice(("nan", "inf", "string", "bool", "null", "long", "short", "delete", "object"))
@@ -125,8 +130,8 @@ def test_corpus_covers_every_kind(good):
     ("{\"schema\": \"climb.plan/1\", \"status\": ", "is not valid JSON .*a truncated file"),
     (b"\x89PNG\r\n\x1a\n\x00\xff\xfe", "is not UTF-8"),
     ("[1, 2, 3]", "field '<top level>': a plan file must be a JSON object"),
-    ("{\"status\": \"optimal\"}", "field 'schema': must be 'climb.plan/1'"),
-    ("{\"schema\": \"climb.plan/0\"}", "field 'schema': must be 'climb.plan/1' .*got \"climb.plan/0\""),
+    ("{\"status\": \"optimal\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2'"),
+    ("{\"schema\": \"climb.plan/0\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2' .*got \"climb.plan/0\""),
     ("{\"schema\": \"climb.plan/1\"}", "field 'scenario': is missing"),
     ("[" * 100000, r"(is not a plan file \(JSON nested too deeply\)|is not valid JSON)"),
 ])
@@ -146,7 +151,7 @@ def test_directory(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("edit, field, message", [
-    (lambda d: d.update(schema="climb.plan/2"), "schema", "must be 'climb.plan/1'"),
+    (lambda d: d.update(schema="climb.plan/3"), "schema", "must be one of 'climb.plan/1', 'climb.plan/2'"),
     (lambda d: d["phases"][1]["knots"][2].update(com=[1.0, "x"]), "phases[1].knots[2].com",
      r"must be a list of 2 finite numbers, got \[1.0, \"x\"\]"),
     (lambda d: d["phases"][0]["knots"][0].pop("base"), "phases[0].knots[0].base", "is missing"),
@@ -189,7 +194,7 @@ def test_json_nan_literal_is_rejected(good, tmp_path, capsys):
                     reason="planner/commands/replay.py is not written yet")
 @pytest.mark.parametrize("content, message", [
     ("", "is empty"),
-    ("{\"schema\": \"climb.plan/2\"}", "schema"),
+    ("{\"schema\": \"climb.plan/3\"}", "schema"),
     ("{\"schema\": \"climb.plan/1\"}", "is missing"),
 ])
 def test_replay_says_what_is_wrong(tmp_path, capsys, monkeypatch, content, message):

@@ -20,10 +20,10 @@ def _with_solver(tmp_path, name, **options):
 
 
 def test_a_later_attempt_plans_what_the_default_cannot_in_its_iterations(tmp_path, capsys):
-    path = _with_solver(tmp_path, "rough_slope", max_iter=100)
+    path = _with_solver(tmp_path, "rough_slope", max_iter=70)
     out = tmp_path / "plan.json"
     assert cli.main(["plan", str(path), "-o", str(out)]) == 0
-    assert "attempt 2 of 4 (low COM guess) verified" in capsys.readouterr().out
+    assert "attempt 2 of 5 (low COM guess) verified" in capsys.readouterr().out
     attempts = json.loads(out.read_text())["solver"]["attempts"]
     assert [(a["name"], a["return_status"], a["verified"]) for a in attempts] == [
         ("default", "Maximum_Iterations_Exceeded", False), ("low COM guess", "Solve_Succeeded", True)]
@@ -34,7 +34,7 @@ def test_a_later_attempt_plans_what_the_default_cannot_in_its_iterations(tmp_pat
 
 
 def test_one_attempt_only_and_an_honest_message(tmp_path, capsys):
-    path = _with_solver(tmp_path, "rough_slope", max_iter=100, attempts=1)
+    path = _with_solver(tmp_path, "rough_slope", max_iter=70, attempts=1)
     out = tmp_path / "plan.json"
     assert cli.main(["plan", str(path), "-o", str(out)]) == 3
     message = capsys.readouterr().err
@@ -62,8 +62,8 @@ def test_an_iterate_ipopt_calls_infeasible_is_a_plan_when_it_verifies(tmp_path, 
 
 @pytest.mark.parametrize("options, key, allowed", [
     ({"mu_strategy": '"fast"'}, "solver.mu_strategy", "one of 'adaptive', 'monotone'"),
-    ({"attempts": 0}, "solver.attempts", "integer in [1, 4], got 0"),
-    ({"attempts": 9}, "solver.attempts", "integer in [1, 4], got 9"),
+    ({"attempts": 0}, "solver.attempts", "integer in [1, 5], got 0"),
+    ({"attempts": 9}, "solver.attempts", "integer in [1, 5], got 9"),
 ])
 def test_bad_solver_options_exit_2_naming_the_key(tmp_path, capsys, options, key, allowed):
     path = _with_solver(tmp_path, "zigzag_30", **options)

@@ -23,6 +23,7 @@ from planner.errors import EXIT_NO_PLAN
 from planner.plan_reader import plan_from_dict, read_plan
 from planner.verify import CONDITIONS, TOL, VerificationError, verify_plan
 from planner.verify_motion import MOTION_CONDITIONS
+from planner.verify_timing import TIMING_CONDITIONS
 from planning import FAST, FEASIBLE, solved
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -66,7 +67,7 @@ def test_accepts_every_shipped_scenarios_plan(tmp_path, capsys, name):
     plan.write(path)
     report = verify_plan(read_plan(path))                              # and through the file
     assert report.ok and report.knots == len(plan.knots)
-    unchecked = {"status", "schedule", "disturbance", "evaluation"}
+    unchecked = {"status", "schedule", "disturbance", "evaluation", "timing_limits"}   # no [timing] limits
     if plan.scenario["stability"]["equilibrium"] == "weak":
         unchecked.add("strong_equilibrium")
     assert set(report.worst) >= set(CONDITIONS) - unchecked
@@ -93,7 +94,8 @@ def test_rejects_a_com_moved_outside_its_robust_region(zigzag, tmp_path, capsys)
     assert not report.ok
     assert "robust_equilibrium" in conditions_at(report, 0, 1)
     # the knot conditions fail at that knot only (the motion conditions see the intervals on either side)
-    assert {(v.phase, v.knot) for v in report.violations if v.condition not in MOTION_CONDITIONS} == {(0, 1)}
+    assert {(v.phase, v.knot) for v in report.violations
+            if v.condition not in MOTION_CONDITIONS + TIMING_CONDITIONS} == {(0, 1)}
     worst = max(v.amount for v in report.violations if v.condition == "robust_equilibrium")
     assert 0.1 < worst < 1.0
     # through the CLI: exit 1, one line per violation with phase, knot, condition and amount

@@ -24,11 +24,12 @@ from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sl
                             theta_max_from_tolerance)
 from planner import cli
 from planner.body import radius_of_gyration, stance_internal_force, stance_strong_margin
-from planner.plan import plan_from_solution
+from planner.plan import _json_ready, plan_from_solution
 from planner.plan_reader import plan_from_dict, scenario_from_dict
 from planner.scenario import load_scenario
 from planner.scenario_diff import differences, format_difference
 from planner.solve import solve
+from planner.timing import time_plan
 from planner.verify import verify_plan
 from planning import scenario_path, solved
 
@@ -133,7 +134,14 @@ def weaken(data, box=False, mu=None, tolerance=None):
                 dx = abs(knot["com"][0] - liftoff["com"][0])
                 knot["margins"]["sliding"] = (knot["margins"]["sliding"] + dx) * scale - dx
     restore_force_margins(data)
+    retime(data)
     return data
+
+
+def retime(data):
+    """The timing and trajectory of ``data``'s knots under its embedded scenario, as a forger would store them."""
+    timing, trajectory = time_plan(plan_from_dict(data), scenario_from_dict(data["scenario"]))
+    data["timing"], data["trajectory"] = _json_ready(timing), _json_ready(trajectory)
 
 
 def squeeze(data, phase, knot, force=SQUEEZE):
@@ -188,6 +196,7 @@ def shift_swing_com(data, phase, index, dx):
     swinging = data["phases"][phase]["swing_leg"]
     knot["margins"]["clearance"] = min(terrain.signed_distance(knot["base"]) - robot["base_clearance"],
                                        terrain.signed_distance(knot["pads"][swinging]) - robot["pad_clearance"])
+    retime(data)
 
 
 # --- the default plan and the real file ------------------------------------------------------------------------
@@ -207,8 +216,8 @@ def test_without_scenario_the_report_says_it_trusted_the_embedded_copy(zigzag, t
     path = write(tmp_path, zigzag, "plan.json")
     code, out, _ = run(capsys, path)
     lines = out.splitlines()
-    assert code == 0 and len(lines) == 2 and "checks hold" in lines[0]
-    assert lines[1].startswith("scenario: trusted the embedded scenario") and "--scenario FILE" in lines[1]
+    assert code == 0 and len(lines) == 3 and "checks hold" in lines[0] and lines[1].startswith("timing: 19.")
+    assert lines[2].startswith("scenario: trusted the embedded scenario") and "--scenario FILE" in lines[2]
     code, out, _ = run(capsys, path, "--json")
     report = json.loads(out)
     assert report["scenario_source"] == "embedded" and report["scenario_file"] is None and report["differences"] == []

@@ -14,11 +14,13 @@ def view_ranges(bounds):
     return [bounds.xmin, bounds.xmax], [-bounds.ymax, -bounds.ymin]
 
 
-def default_blueprint(bounds, live=False, planned=True):
+def default_blueprint(bounds, live=False, planned=True, timed=False):
     """The blueprint: spatial view left; phase text and time series right; time panel expanded.
 
     ``live`` adds the Ipopt panel (objective and infeasibility per iterate); while the solve runs
     (``planned=False``) it comes first and the `ipopt_iter` timeline is active, then the `knot` one.
+    ``timed`` (a plan with a trajectory) puts the inertial p(t) and q(t) plots first and makes the
+    `time` timeline active, so pressing play runs the climb at real speed; `knot` stays one click away.
     """
     x_range, y_range = view_ranges(bounds)
     world = rrb.Spatial2DView(name="climb (gravity down)", origin="/", contents=[f"{E.WORLD}/**"],
@@ -29,6 +31,10 @@ def default_blueprint(bounds, live=False, planned=True):
              rrb.TimeSeriesView(name="predicted sliding", origin=E.SLIDING)]
     if live:
         plots.insert(1 if planned else 0, rrb.TimeSeriesView(name="Ipopt", origin=E.SOLVE))
+    if timed:
+        plots[:0] = [rrb.TimeSeriesView(name="inertial p(t) [-]", origin=E.INERTIAL_P),
+                     rrb.TimeSeriesView(name="inertial q(t) [m]", origin=E.INERTIAL_Q)]
+    timeline = E.IPOPT_TIMELINE if not planned else E.TIME_TIMELINE if timed else E.KNOT_TIMELINE
     side = rrb.Vertical(
         rrb.TextDocumentView(name="phase", origin=E.PHASE),
         rrb.Tabs(*plots, rrb.BarChartView(name="cost terms (weighted)", origin=E.COST),
@@ -36,6 +42,6 @@ def default_blueprint(bounds, live=False, planned=True):
         row_shares=[1, 1])
     return rrb.Blueprint(
         rrb.Horizontal(world, side, column_shares=[3, 2]),
-        rrb.TimePanel(state="expanded", timeline=E.KNOT_TIMELINE if planned else E.IPOPT_TIMELINE),
+        rrb.TimePanel(state="expanded", timeline=timeline),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
         collapse_panels=False)

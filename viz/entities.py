@@ -25,9 +25,20 @@ KAPPA_G = "plots/kappa_G"                     # relative curvature at liftoff kn
 SLIDING = "plots/sliding"                     # predicted sliding per knot
 COST = "plots/cost"                           # cost terms (per plan, and per Ipopt iterate when live)
 SOLVE = "plots/solve"                         # objective, primal and dual infeasibility per iterate
+INERTIAL = "plots/inertial"                   # timed plans, on `time` only: the trajectory's inertial wrench
+INERTIAL_P = "plots/inertial/p"               # p(t) [-] and q(t) [m] of the samples (child INERTIAL_VALUE), the
+INERTIAL_Q = "plots/inertial/q"               #   disturbance box as constant lines (INERTIAL_BOX children) and, when
+#                                               the box has an external part, the inertial budget, box minus
+#                                               external (INERTIAL_BUDGET children, only then)
+INERTIAL_VALUE = "value"
+INERTIAL_BOX = ("box_lo", "box_hi")
+INERTIAL_BUDGET = ("budget_lo", "budget_hi")
 
 PHASE = "info/phase"                          # text describing the phase of the current knot
 SUMMARY = "info/summary"                      # static plan summary (status, cost terms, solver)
 
 KNOT_TIMELINE = "knot"
+TIME_TIMELINE = "time"                        # [s] of a timed plan: BASE, LEGS, PADS and COM at every trajectory
+#                                               sample, the INERTIAL series, every other per-knot entity at its
+#                                               knot's instant
 IPOPT_TIMELINE = "ipopt_iter"

@@ -213,7 +213,7 @@ class LiveRecorder:
             self.log_ipopt_history(ipopt_history)
             if plan is not None:
                 bounds = plan_bounds(plan)
-                self.rec.send_blueprint(default_blueprint(bounds, live=True))
+                self.rec.send_blueprint(default_blueprint(bounds, live=True, timed=plan.trajectory is not None))
                 log_plan(self.rec, plan, bounds)
         except BaseException:
             self.sink.abort()

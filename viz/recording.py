@@ -7,10 +7,19 @@ path (liftoff foothold, air knots, touchdown foothold; cleared at the other knot
 contacts' friction cones and nominal forces, the regions of `viz.regions`, the margins, lambdas,
 kappa_G and predicted sliding, and a text on the phase. Paths are polylines through the knots: the
 plan's motion model puts every body on a straight line between consecutive knots (planner/motion.py).
+
+A timed plan (``plan.trajectory`` not None) also gets the `time` timeline [s], so playback on it runs
+at real speed: the base, legs, pads and COM at every trajectory sample (sent as columns; a leg whose
+pad is off its foothold pale, as the swinging leg at the knots), the inertial p(t) and q(t) of the
+samples with the disturbance box (and, with an external part, the inertial budget: box minus
+external) as constant lines, and every other per-knot entity at its knot's instant (the cumulative
+interval durations, `knot_times`). The robot's knot rows stay on `knot` only, so on `time` it has
+exactly one row per sample. Untimed plans have no `time` data.
 Recordings have log time and log tick disabled, so a plan always gives the same data.
 """
 
 import atexit
+import itertools
 import os
 import uuid
 from pathlib import Path
@@ -33,6 +42,9 @@ ROBUST_COLOR = (41, 128, 185)
 STRIP_COLOR = (133, 193, 233)
 STABLE_COLOR = (30, 132, 73)
 CONE_REGION_COLOR = (199, 0, 160)
+INERTIAL_COLOR = (41, 128, 185)
+BOX_COLOR = (192, 57, 43)       # the disturbance box's bounds in the inertial plots
+BUDGET_COLOR = (230, 126, 34)   # the inertial budget's (box minus external part)
 ICE, GRIP = np.array((120, 190, 235)), np.array((110, 80, 50))   # terrain colour at mu = 0 and mu >= 1
 CONE_LENGTH = 0.25        # [m] drawn length of a friction-cone edge
 FORCE_SCALE = 0.5         # [m] arrow length of a force equal to the robot's weight
@@ -77,7 +89,8 @@ def _hatch(vertices, spacing=0.08, depth=0.06):
 
 
 def log_plan(rec, plan, bounds=None):
-    """Log ``plan`` (a `planner.plan.Plan`): static summary and cost terms, then every knot."""
+    """Log ``plan`` (a `planner.plan.Plan`): static summary and cost terms, then every knot (on `knot`, and on
+    `time` at the knot's instant when timed), then a timed plan's trajectory."""
     bounds = bounds or R.plan_bounds(plan)
     view = bounds.padded(1.0)          # strips and cones reach a little past the visible box
     log_world(rec, plan.scenario)
@@ -94,16 +107,106 @@ def log_plan(rec, plan, bounds=None):
     com_path = np.array([k.com for _, _, k in knots], dtype=float)
     base_path = np.array([k.base for _, _, k in knots], dtype=float)
     swing_of = {g: (leg, along) for leg, along in swing_knots(plan) for g in along}
+    times = knot_times(plan)
     for g, (p, i, knot) in enumerate(knots):
         rec.set_time(E.KNOT_TIMELINE, sequence=g)
         phase = plan.phases[p]
         lifted = phase.swing_leg if phase.kind == "swing" else None
-        _log_robot(rec, knot, lifted, com_path[:g + 1], base_path[:g + 1])
+        if times is not None:       # on `time` the body is drawn by the samples (log_trajectory), not twice
+            rec.disable_timeline(E.TIME_TIMELINE)
+        _log_body(rec, knot, lifted)
+        if times is not None:
+            rec.set_time(E.TIME_TIMELINE, duration=_nanos([times[g]])[0])
+        _log_paths(rec, com_path[:g + 1], base_path[:g + 1])
         _log_swing_path(rec, knots, swing_of.get(g))
         _log_contacts(rec, knot, box, weight)
         _log_regions(rec, knot, box, view, liftoffs.get(g), tolerance)
         _log_series(rec, knot, liftoffs.get(g))
         rec.log(E.PHASE, rr.TextDocument(phase_markdown(plan, g, p, i), media_type=rr.MediaType.MARKDOWN))
+    rec.disable_timeline(E.TIME_TIMELINE)     # later rows of the caller (live solves) are no plan instants
+    if plan.trajectory is not None:
+        log_trajectory(rec, plan)
+
+
+def knot_times(plan):
+    """[s] of every knot of a timed plan, in plan order (as `plan.knots`), or None when untimed or when the
+    timing's intervals are not the consecutive knot pairs. Summed as the trajectory's sample times are
+    (planner/timing/trajectory.py), so a knot's time is bit-equal to its sample's."""
+    if plan.trajectory is None or plan.timing is None:
+        return None
+    order = [[p, i] for p, i, _ in plan.knots]
+    intervals = plan.timing["intervals"]
+    if [[iv["start"], iv["end"]] for iv in intervals] != [list(pair) for pair in zip(order, order[1:])]:
+        return None
+    return [0.0, *itertools.accumulate(iv["duration"] for iv in intervals)]
+
+
+def _nanos(seconds):
+    """int64 nanoseconds of ``seconds``, rounded: rerun stores durations in ns, and `rr.TimeColumn` would truncate
+    float seconds, while `set_time` rounds (a knot and its sample must land on the same instant)."""
+    return np.round(np.asarray(seconds, dtype=float) * 1e9).astype("int64").astype("timedelta64[ns]")
+
+
+def log_trajectory(rec, plan):
+    """On `time`, as columns (one row per sample, ~1900 for the default plan, so no `log` call per sample): the
+    body at every trajectory sample, and the inertial p, q with their bounds."""
+    samples = plan.trajectory["samples"]
+    index = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([s["t"] for s in samples]))]
+    _log_sampled_body(rec, samples, index)
+    _log_inertial(rec, plan, index)
+
+
+def _each_row(archetype, n, **style):
+    """Columns of ``n`` rows all holding the same ``style`` values (those `_log_body` logs at the knots)."""
+    return archetype.columns(**{name: [value] * n for name, value in style.items()})
+
+
+def _log_sampled_body(rec, samples, index):
+    """Base, legs, pads and COM per sample; a leg whose pad is off its foothold (not ``loaded``) is pale."""
+    n = len(samples)
+    base = np.array([s["base"] for s in samples], dtype=float)
+    pads = np.array([s["pads"] for s in samples], dtype=float).reshape(n, -1, 2)
+    legs = pads.shape[1]
+    per_row = [legs] * n                            # pads and legs: one instance per leg in every row
+    leg_of = [leg for _ in range(n) for leg in range(legs)]
+    lifted = [leg not in s["loaded"] for s in samples for leg in range(legs)]
+    colors = np.array([_pale(LEG_COLORS[leg % 3]) if up else LEG_COLORS[leg % 3] for leg, up in zip(leg_of, lifted)],
+                      dtype=np.uint8)
+    labels = [f"leg {leg}" + (" (swinging)" if up else "") for leg, up in zip(leg_of, lifted)]
+    strips = np.stack([np.repeat(base, legs, axis=0), pads.reshape(-1, 2)], axis=1)      # base -> pad, per leg
+    rec.send_columns(E.BASE, index, [*rr.Points2D.columns(positions=base),
+                                     *_each_row(rr.Points2D, n, radii=0.06, colors=BASE_COLOR, draw_order=40.0)])
+    rec.send_columns(E.LEGS, index, [*rr.LineStrips2D.columns(strips=strips, colors=colors).partition(per_row),
+                                     *_each_row(rr.LineStrips2D, n, radii=0.012, draw_order=30.0)])
+    rec.send_columns(E.PADS, index, [
+        *rr.Points2D.columns(positions=pads.reshape(-1, 2), colors=colors, labels=labels).partition(per_row),
+        *_each_row(rr.Points2D, n, radii=0.04, draw_order=35.0)])
+    rec.send_columns(E.COM, index, [*rr.Points2D.columns(positions=[s["com"] for s in samples]),
+                                    *_each_row(rr.Points2D, n, radii=0.05, colors=COM_COLOR, labels="COM",
+                                               draw_order=50.0)])
+
+
+def _log_inertial(rec, plan, index):
+    """p(t), q(t) of the samples; the box's bounds and, when the box has an external part, the inertial budget's
+    (box minus external: the inertial wrench plus any external one stays in the box) as constant lines over the
+    whole climb (two rows each, which the plot joins)."""
+    samples = plan.trajectory["samples"]
+    external = plan.scenario.get("external") or {"p": [0.0, 0.0], "q": [0.0, 0.0]}   # absent before timing
+    span = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([samples[0]["t"], samples[-1]["t"]]))]
+    for column, (axis, path, unit) in enumerate((("p", E.INERTIAL_P, "[-]"), ("q", E.INERTIAL_Q, "[m]"))):
+        value = f"{path}/{E.INERTIAL_VALUE}"
+        rec.log(value, rr.SeriesLines(colors=INERTIAL_COLOR, widths=1.5, names=f"{axis} inertial {unit}"),
+                static=True)
+        rec.send_columns(value, index, rr.Scalars.columns(scalars=[s["inertial"][column] for s in samples]))
+        (lo, hi), (e_lo, e_hi) = plan.disturbance[axis], external[axis]
+        lines = [(E.INERTIAL_BOX, (lo, hi), "box", BOX_COLOR)]
+        if (e_lo, e_hi) != (0.0, 0.0):
+            lines.append((E.INERTIAL_BUDGET, (lo - e_lo, hi - e_hi), "box - external", BUDGET_COLOR))
+        for children, bounds, what, color in lines:
+            for child, side, bound in zip(children, ("lo", "hi"), bounds):
+                rec.log(f"{path}/{child}", rr.SeriesLines(colors=color, widths=1.0, names=f"{axis}_{side} {what}"),
+                        static=True)
+                rec.send_columns(f"{path}/{child}", span, rr.Scalars.columns(scalars=[bound, bound]))
 
 
 def swing_knots(plan):
@@ -128,17 +231,24 @@ def _log_swing_path(rec, knots, swing):
                                           labels=[f"swing path, leg {leg}"], show_labels=False, draw_order=32.0))
 
 
-def _log_robot(rec, knot, lifted, com_path, base_path):
+def _pale(color):
+    """The colour of a swinging leg: halfway to white."""
+    return tuple(int(0.5 * c + 127) for c in color)
+
+
+def _log_body(rec, knot, lifted):
     base, pads = np.asarray(knot.base, dtype=float), np.asarray(knot.pads, dtype=float)
     legs = range(len(pads))
-    pale = [tuple(int(0.5 * c + 127) for c in LEG_COLORS[leg % 3]) for leg in legs]
-    colors = [pale[leg] if leg == lifted else LEG_COLORS[leg % 3] for leg in legs]
+    colors = [_pale(LEG_COLORS[leg % 3]) if leg == lifted else LEG_COLORS[leg % 3] for leg in legs]
     rec.log(E.BASE, rr.Points2D([base], radii=0.06, colors=[BASE_COLOR], draw_order=40.0))
-    rec.log(E.BASE_PATH, rr.LineStrips2D([base_path], radii=0.005, colors=[BASE_COLOR], draw_order=38.0))
     rec.log(E.LEGS, rr.LineStrips2D([[base, pad] for pad in pads], radii=0.012, colors=colors, draw_order=30.0))
     rec.log(E.PADS, rr.Points2D(pads, radii=0.04, colors=colors, labels=[
         f"leg {leg}" + (" (swinging)" if leg == lifted else "") for leg in legs], draw_order=35.0))
     rec.log(E.COM, rr.Points2D([knot.com], radii=0.05, colors=[COM_COLOR], labels=["COM"], draw_order=50.0))
+
+
+def _log_paths(rec, com_path, base_path):
+    rec.log(E.BASE_PATH, rr.LineStrips2D([base_path], radii=0.005, colors=[BASE_COLOR], draw_order=38.0))
     rec.log(E.COM_PATH, rr.LineStrips2D([com_path], radii=0.008, colors=[COM_COLOR], draw_order=45.0))
 
 
@@ -272,7 +382,7 @@ def send_plan(rec, plan, sink):
     """Log ``plan`` with the default blueprint into ``rec``; on any failure abort ``sink`` (nothing is left)."""
     try:
         bounds = R.plan_bounds(plan)
-        rec.send_blueprint(default_blueprint(bounds))
+        rec.send_blueprint(default_blueprint(bounds, timed=plan.trajectory is not None))
         log_plan(rec, plan, bounds)
     except BaseException:
         sink.abort()

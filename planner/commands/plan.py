@@ -134,4 +134,22 @@ def summary(plan):
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",
         f"  smallest margins (>= 0 holds; see planner.plan.MARGINS): {margins}",
+        timing_line(plan),
     ])
+
+
+def _phase_name(phase):
+    return phase["kind"] if phase["swing_leg"] is None else f"swing (leg {phase['swing_leg']})"
+
+
+def timing_line(plan):
+    """The summary line of the plan's timing: total and per-phase durations, or why it is untimed."""
+    timing = plan.timing
+    if timing is None:
+        return "  untimed"
+    if timing["total"] is None:
+        return f"  untimed: {timing['untimed']}"
+    phases = ", ".join(f"{_phase_name(ph)} {ph['duration']:.3g}" for ph in timing["phases"])
+    samples = len(plan.trajectory["samples"])
+    return (f"  climb time {timing['total']:.4g} s (minimum for the inertial budget and limits, minimum-jerk "
+            f"intervals): {phases} s; {samples} trajectory samples at >= {plan.trajectory['rate']:g} Hz")

@@ -1,0 +1,93 @@
+"""Timed plans (planner/timing): our minimum-jerk durations against the time-optimal ones, and toppra's cost.
+
+Per moving knot interval of the default plan (zigzag_30), the time-optimal rest-to-rest duration under the
+same inertial-wrench box comes two ways: toppra (TOPP-RA) on the straight path of the stacked mass positions,
+the box written from the physics as a ``SecondOrderConstraint`` (the model of tests/test_timing_toppra.py,
+shared with this module), and the bang-bang closed form ``sqrt(2 (a + d) / (a d))`` on
+`models.inertial.acceleration_interval`'s [-d, a]. The quintic is slower by design: its ratio to the optimum
+is ``sqrt(P max(a, d) / (2 (a + d)))``, sqrt(10 / sqrt(3)) / 2 = 1.2014 for a = d.
+
+What timing adds to ``climb plan`` on the default scenario: timing the plan (`planner.timing.time_plan`),
+checking its trajectory in the verification (`planner.verify_timing`: a verification with and without the
+trajectory) and writing the samples
+into the plan file, each a median of several runs, against the median wall time of the whole process
+(`bench.bench_planner`); the issue's budget is 20 %.
+"""
+
+import dataclasses
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from bench.bench_planner import _process
+from bench.harness import Result, at_least, at_most, median_seconds
+from planner.motion import intervals
+from planner.plan import plan_from_solution
+from planner.scenario import load_scenario
+from planner.solve import solve
+from planner.timing import time_plan
+from planner.timing.durations import STILL, displacement
+from planner.verify import verify_plan
+from planner.timing.profile import PEAK_ACCELERATION
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT = ROOT / "scenarios" / "zigzag_30.toml"
+sys.path.insert(0, str(ROOT / "tests"))      # tests/test_timing_toppra.py: the toppra model, shared with the test
+
+from test_timing_toppra import GRIDPOINTS, box_constraint, compare, straight_path, time_optimal  # noqa: E402
+
+
+def _spread(values):
+    return f"min {min(values):.4f}, max {max(values):.4f}"
+
+
+def _timing_share(plan, scenario):
+    """(seconds timing adds to `climb plan`, the process's median wall time, note)."""
+    timed = median_seconds(lambda: time_plan(plan, scenario), repeat=5)
+    untimed = dataclasses.replace(plan, timing=None, trajectory=None)
+    checked = (median_seconds(lambda: verify_plan(plan), repeat=5)
+               - median_seconds(lambda: verify_plan(untimed), repeat=5))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "plan.json"
+        extra = (median_seconds(lambda: plan.write(path), repeat=5)
+                 - median_seconds(lambda: untimed.write(path), repeat=5))
+    (process, _), _ = _process(repeat=3)
+    note = (f"time_plan {timed * 1e3:.0f} ms + trajectory check {checked * 1e3:.0f} ms + writing the samples "
+            f"{extra * 1e3:.0f} ms, of the {process:.2f} s process (median of 3)")
+    return timed + checked + extra, process, note
+
+
+def run():
+    scenario = load_scenario(DEFAULT)
+    plan = plan_from_solution(solve(scenario))
+    added, process, share_note = _timing_share(plan, scenario)
+    comparisons = compare(plan, scenario)
+    n = len(comparisons)
+    toppra_ratio = [c.quintic / c.toppra for c in comparisons]
+    closed_ratio = [c.quintic / c.closed_form for c in comparisons]
+    toppra_over_closed = [c.toppra / c.closed_form for c in comparisons]
+    symmetric = np.sqrt(PEAK_ACCELERATION) / 2
+
+    constraint = box_constraint(scenario)
+    paths = [straight_path(m) for m in intervals(plan) if np.abs(displacement(m)[1]).max() >= STILL]
+    one = median_seconds(lambda: time_optimal(paths[0], constraint), repeat=7, number=3)
+    whole = median_seconds(lambda: [time_optimal(p, constraint) for p in paths], repeat=3, number=1)
+    note = f"{n} moving intervals of zigzag_30, all limited by the inertial budget" if all(
+        c.limited_by.startswith("inertial budget") for c in comparisons) else f"{n} moving intervals of zigzag_30"
+    return [
+        at_least("quintic / time-optimal (toppra), median", statistics.median(toppra_ratio), "x", 1.0,
+                 note=f"{note}; {_spread(toppra_ratio)}; {symmetric:.4f} when a = d"),
+        at_least("quintic / time-optimal (closed-form bang-bang), median", statistics.median(closed_ratio), "x", 1.0,
+                 note=f"{_spread(closed_ratio)}; expected sqrt(P max(a, d) / (2 (a + d))) on every interval"),
+        at_most("toppra / closed form, max", max(toppra_over_closed), "x", 1.001,
+                note=f"{GRIDPOINTS} gridpoints; min {min(toppra_over_closed):.7f}, max {max(toppra_over_closed):.7f}"),
+        Result("toppra time-optimal parameterisation, one interval", one * 1e3, "ms",
+               note=f"{GRIDPOINTS} gridpoints, Seidel LP, dof {paths[0].dof}, box as a SecondOrderConstraint"),
+        Result(f"toppra, all {len(paths)} moving intervals of the plan", whole, "s",
+               note="about 2/3 of it toppra evaluating the Python inverse dynamics at the gridpoints, 1/4 its LPs"),
+        at_most("timing's share of the default `climb plan` process", 100.0 * added / process, "%", 20.0,
+                note=share_note),
+    ]

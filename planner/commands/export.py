@@ -1,0 +1,71 @@
+"""`climb export PLAN --csv FILE`: the plan's dense trajectory as CSV, for a robot controller.
+
+One row per trajectory sample (`planner.timing.trajectory`), in time order, at the rate the plan states
+(at least ``timing.rate`` samples per second). The header names every column with its unit::
+
+    t [s], phase, base_x [m], base_y [m], com_x [m], com_y [m], pad0_x [m], pad0_y [m], ...,
+    loaded0, loaded1, loaded2, inertial_p [-], inertial_q [m]
+
+``loadedN`` is 1 while leg N's pad rests on its foothold and carries load, 0 while it swings;
+``inertial_p, inertial_q`` are gravity plus the inertial wrench of the moving masses in the box's
+homogeneous coordinates (`models.inertial`), without the external part. The plan is verified first
+(`climb verify`: a controller must not run a plan that fails it) and the file is written atomically.
+
+Exit 0 when written, 1 when the plan fails verification (nothing written), 2 when the plan file is
+unreadable, has no trajectory (untimed, or a climb.plan/1 file) or the CSV cannot be written.
+"""
+
+import csv
+import io
+
+from ..atomic import write_atomically
+from ..errors import PlanFileError
+from ..plan_reader import read_plan
+from ..verify import verify_plan
+from .verify import EXIT_VIOLATIONS
+
+
+def register(subparsers):
+    parser = subparsers.add_parser("export", help="write a plan's timed trajectory as CSV for a controller",
+                                   description=__doc__)
+    parser.add_argument("plan", help="plan file written by `climb plan` (.json)")
+    parser.add_argument("--csv", required=True, metavar="FILE", help="CSV file to write")
+    parser.set_defaults(run=run)
+
+
+def run(args):
+    plan = read_plan(args.plan)
+    if plan.trajectory is None:
+        why = (f"it is a {plan.schema} plan, from before timing" if plan.timing is None
+               else f"it is untimed: {plan.timing['untimed']}")
+        raise PlanFileError(f"{args.plan}: has no trajectory to export ({why}); plan the scenario again with "
+                            f"`climb plan`")
+    report = verify_plan(plan)
+    if not report.ok:
+        print(report.format(f"{args.plan} ({report.name})"))
+        print(f"nothing written: {args.plan} fails verification")
+        return EXIT_VIOLATIONS
+    write_atomically(args.csv, trajectory_csv(plan))
+    samples = plan.trajectory["samples"]
+    print(f"{len(samples)} samples, {samples[-1]['t']:.4g} s, written to {args.csv}")
+    return 0
+
+
+def header(legs):
+    """The CSV column names, units in brackets."""
+    pads = [f"pad{leg}_{axis} [m]" for leg in range(legs) for axis in "xy"]
+    return (["t [s]", "phase", "base_x [m]", "base_y [m]", "com_x [m]", "com_y [m]", *pads,
+             *(f"loaded{leg}" for leg in range(legs)), "inertial_p [-]", "inertial_q [m]"])
+
+
+def trajectory_csv(plan):
+    """The CSV text of ``plan``'s trajectory (module docstring)."""
+    legs = len(plan.phases[0].knots[0].pads)
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(header(legs))
+    for s in plan.trajectory["samples"]:
+        writer.writerow([repr(s["t"]), s["phase"], *map(repr, s["base"]), *map(repr, s["com"]),
+                         *(repr(v) for pad in s["pads"] for v in pad),
+                         *(int(leg in s["loaded"]) for leg in range(legs)), *map(repr, s["inertial"])])
+    return out.getvalue()

@@ -1,0 +1,247 @@
+"""Verification of a timed plan's trajectory (part of `climb verify`): the samples, the inertial budget, the limits.
+
+Nothing stored is trusted: not the durations, not the samples' inertial (p, q). Velocities and
+accelerations are recomputed from the samples' times and positions by finite differences (three-point
+formulas on the possibly uneven grid), and the effective wrench of every sample from them
+(`models.inertial.homogeneous_coordinates`).
+
+=================  ==============================================================  =====================
+condition          test                                                            where
+=================  ==============================================================  =====================
+timing_samples     times increase from 0; every sample lies on the straight        every sample
+                   motion of its interval (`planner.motion`), the intervals in
+                   plan order, each starting at its knot, the last sample at the
+                   last knot; its COM, loaded legs and phase are the interval's;
+                   the durations and total match the sample times
+inertial_budget    gravity plus the inertial wrench of the masses plus every       every sample between
+                   vertex of the external box, in homogeneous coordinates, lies    the first and the last
+                   in the box (Or & Rimon Sec. III-A)
+timing_limits      base and swinging-pad speeds and accelerations within           every sample between
+                   ``[timing]``'s limits                                           the first and the last
+=================  ==============================================================  =====================
+
+Why the samples suffice for the conditions of the whole motion: each sample is checked to lie on its
+interval's straight motion, every point of which `planner.verify_motion` and the knot checks already
+verify exactly; the samples are where the robot is at their times.
+
+Resolution. A central difference of a minimum-jerk motion is exact up to h^2 x'''' / 12, which at
+the profile's acceleration peaks points inwards (the difference is slightly smaller than the true
+peak, with the 8 or more steps of every interval), so a plan timed at its minimum is not rejected; a
+plan played faster by a factor k has k^2 the accelerations and leaves the box by far.
+
+The stated profile. The samples must also follow ``timing.profile``: each sample's path parameter
+along its interval is the profile's at its time, to `PROFILE_TOL`; the inertial (p, q) a sample
+stores must then equal the one of the profile's exact accelerations at that time (to 1e-6).
+"""
+
+import math
+
+import numpy as np
+
+from models.inertial import homogeneous_coordinates
+
+from .motion import intervals
+from .timing import profile
+from .timing.durations import displacement, external_vertices, masses_of
+
+TIMING_CONDITIONS = ("timing_samples", "inertial_budget", "timing_limits")
+ON_MOTION = 1e-6      # [m] a sample this far from its interval's straight motion is off it
+PROFILE_TOL = 1e-6    # [-] a sample's path parameter against the profile's at its time
+TIME_TOL = 1e-9       # [s] (relative past 1 s) a knot's sample time against the sum of the durations before it
+
+
+def check_timing(plan, scenario, check):
+    """Record the `TIMING_CONDITIONS` of ``plan``'s trajectory on ``check``; untimed plans have none.
+
+    Each condition is recorded once per phase, at its worst sample there.
+    """
+    if plan.trajectory is None:
+        return
+    samples = plan.trajectory["samples"]
+    masses = masses_of(scenario.robot)
+    times = np.array([s["t"] for s in samples], dtype=float)
+    positions = np.array([[s["base"], *s["pads"]] for s in samples], dtype=float)
+    walk = _check_samples(plan, samples, times, positions, masses, check)
+    if walk is None:
+        return
+    exact = _profile_accelerations(plan, times, walk, check)
+    velocity, acceleration = (d[1:-1] for d in _differences(times, positions))
+    inner, at = positions[1:-1], times[1:-1]
+    phases = np.array([s["phase"] for s in samples[1:-1]])
+    box, gravity = scenario.disturbance, scenario.gravity
+    try:
+        recomputed = None if exact is None else np.column_stack(
+            homogeneous_coordinates(masses, inner, exact[1:-1], gravity))
+    except ValueError as error:
+        check.at(None, None, None)
+        check.fail("inertial_budget", None, str(error))
+        return
+    budget, external = np.full(len(at), np.inf), np.zeros((len(at), 2))
+    for vertex in external_vertices(scenario):
+        p, q = homogeneous_coordinates(masses, inner, acceleration, gravity, vertex)
+        slack = np.min([p - box.p[0], box.p[1] - p, q - box.q[0], box.q[1] - q], axis=0)
+        worse = slack < budget
+        budget[worse], external[worse] = slack[worse], vertex
+    stored = np.array([s["inertial"] for s in samples[1:-1]], dtype=float)
+    limits = _limit_slacks(scenario.timing, velocity, acceleration)
+    for phase in sorted(set(phases.tolist())):
+        mine = np.flatnonzero(phases == phase)
+        check.at(phase, plan.phases[phase].kind, None)
+        i = mine[np.argmin(budget[mine])]
+        p, q = homogeneous_coordinates(masses, inner[i], acceleration[i], gravity, tuple(external[i]))
+        check.slack("inertial_budget", budget[i], lambda i=i, p=p, q=q: (
+            f"t = {at[i]:.4g} s: gravity plus the inertial wrench (recomputed from the samples) plus the external "
+            f"({external[i][0]:g}, {external[i][1]:g}) is (p, q) = ({p:.4g}, {q:.4g} m), outside the box p "
+            f"[{box.p[0]:g}, {box.p[1]:g}], q [{box.q[0]:g}, {box.q[1]:g}] m: the plan moves faster here than its "
+            f"inertial budget allows"))
+        if recomputed is not None:
+            error = np.abs(stored[mine] - recomputed[mine]).max(axis=1)
+            i = mine[np.argmax(error)]
+            check.match("timing_samples", float(error.max()), lambda i=i: (
+                f"t = {at[i]:.4g} s: the stored inertial (p, q) = ({stored[i][0]:.4g}, {stored[i][1]:.4g}) is not "
+                f"the ({recomputed[i][0]:.4g}, {recomputed[i][1]:.4g}) of the profile at that time"))
+        for key, (slack, values, limit, unit) in limits.items():
+            i = mine[np.argmin(slack[mine])]
+            check.slack("timing_limits", slack[i], lambda i=i, key=key, values=values, limit=limit, unit=unit: (
+                f"t = {at[i]:.4g} s: {values[i]:.4g} {unit} (recomputed from the samples) is above "
+                f"timing.{key} = {limit:g} {unit}"))
+
+
+def _check_samples(plan, samples, times, positions, masses, check):
+    """The samples follow the plan's motion (module docstring): ``(moving intervals, interval index and path
+    parameter per sample, start time of every moving interval and the end)``, or None when the rest cannot be
+    checked."""
+    check.at(None, None, None)
+    steps = np.diff(times)
+    if times[0] != 0.0 or not np.all(steps > 0):
+        bad = 0 if times[0] != 0.0 else int(np.argmax(steps <= 0)) + 1
+        check.fail("timing_samples", None, f"sample {bad} at t = {times[bad]:.6g} s: sample times must start at 0 "
+                                           f"and increase")
+        return None
+    moving = [m for m in intervals(plan) if np.abs(displacement(m)[1]).max() > 0.0]
+    if not moving:
+        check.fail("timing_samples", None, "the plan has no motion to time")
+        return None
+    starts = _interval_starts(plan, times)
+    if starts is None or len(starts) != len(moving):
+        check.fail("timing_samples", None, f"the sample times do not start a sample at every knot the stored "
+                                           f"durations give ({len(moving)} moving intervals)")
+        return None
+    if np.abs(positions[-1] - _end(moving[-1])).max() > ON_MOTION:
+        check.fail("timing_samples", None, f"the last sample (t = {times[-1]:.6g} s) is not at the last knot")
+        return None
+    bounds = list(starts) + [len(samples)]
+    which, along, ok = np.zeros(len(samples), dtype=int), np.zeros(len(samples)), True
+    for j, interval in enumerate(moving):
+        block = slice(bounds[j], bounds[j + 1])
+        s, off = _on(interval, positions[block])
+        off[0] = max(off[0], float(np.abs(positions[bounds[j]] - displacement(interval)[0]).max()))   # at its knot
+        bad = np.flatnonzero((off > ON_MOTION) | (s < -ON_MOTION) | (s > 1 + ON_MOTION))
+        if len(bad):
+            i = bounds[j] + int(bad[0])
+            check.fail("timing_samples", float(off[bad[0]]), (
+                f"sample {i} at t = {times[i]:.6g} s is not on the plan's motion: {off[bad[0]]:.3g} m off the "
+                f"straight motion from phase {interval.start[0]} knot {interval.start[1]} at path parameter "
+                f"{s[bad[0]]:.6g}"))
+            return None
+        which[block], along[block] = j, s
+        for i in range(bounds[j], bounds[j + 1]):
+            sample = samples[i]
+            if list(sample["loaded"]) != list(interval.loaded) or sample["phase"] != interval.end[0]:
+                check.fail("timing_samples", None, (
+                    f"sample {i} at t = {times[i]:.6g} s: loaded legs {list(sample['loaded'])} in phase "
+                    f"{sample['phase']}, but its interval loads {list(interval.loaded)} and ends in phase "
+                    f"{interval.end[0]}"))
+                ok = False
+                break
+    com = np.einsum("j,njk->nk", masses, positions) / masses.sum()
+    error = np.abs(np.array([sample["com"] for sample in samples], dtype=float) - com).max(axis=1)
+    i = int(np.argmax(error))
+    check.match("timing_samples", float(error[i]), lambda: (
+        f"sample {i} at t = {times[i]:.6g} s: the stored COM {tuple(samples[i]['com'])} is not the recomputed "
+        f"{tuple(com[i])}"))
+    knot_times = [float(times[b]) for b in starts]
+    knot_times.append(times[-1])
+    stored = [d["duration"] for d in plan.timing["intervals"] if d["duration"] > 0]
+    measured = np.diff(knot_times)
+    residual = (math.inf if len(stored) != len(measured)
+                else float(np.abs(np.array(stored) - measured).max(initial=0.0)))
+    residual = max(residual, abs(plan.timing["total"] - times[-1]))
+    check.match("timing_samples", residual, lambda: (
+        f"the stored durations {len(stored)} intervals, total {plan.timing['total']:.6g} s do not match the sample "
+        f"times ({len(measured)} moving intervals, last sample at {times[-1]:.6g} s)"))
+    return (moving, which, along, np.array(knot_times)) if ok else None
+
+
+def _profile_accelerations(plan, times, walk, check):
+    """The accelerations (samples, bodies, 2) of the stated profile at the samples' times, once the samples are
+    checked to follow it (their path parameters are the profile's at their times); None when they do not."""
+    moving, which, along, knot_times = walk
+    if plan.timing["profile"] != profile.PROFILE:
+        check.fail("timing_samples", None, f"the profile {plan.timing['profile']!r} is not {profile.PROFILE!r}")
+        return None
+    durations = np.diff(knot_times)[which]
+    tau = np.clip((times - knot_times[which]) / durations, 0.0, 1.0)
+    tau[-1] = 1.0                                # the last sample closes the last interval
+    error = np.abs(along - profile.position(tau))
+    i = int(np.argmax(error))
+    check.match("timing_samples", float(error[i]), lambda: (
+        f"sample {i} at t = {times[i]:.6g} s is at path parameter {along[i]:.6g} of its interval, but the profile "
+        f"puts it at {float(profile.position(tau[i])):.6g}"), limit=PROFILE_TOL)
+    if error[i] > PROFILE_TOL:
+        return None
+    deltas = np.array([displacement(m)[1] for m in moving])[which]
+    return (profile.acceleration(tau) / durations ** 2)[:, None, None] * deltas
+
+
+def _on(interval, positions):
+    """(path parameters s, distances [m]) of ``positions`` (samples, bodies, 2) from ``interval``'s straight motion."""
+    start, delta = displacement(interval)
+    s = np.einsum("nbk,bk->n", positions - start, delta) / np.sum(delta * delta)
+    off = np.abs(positions - start - np.clip(s, 0.0, 1.0)[:, None, None] * delta).max(axis=(1, 2))
+    return s, off
+
+
+def _interval_starts(plan, times):
+    """The index of the sample at the start of every moving interval: where the sample time is the sum of the
+    stored durations before it (the samples must then be at that knot: checked by the caller), or None."""
+    t0, starts = 0.0, []
+    for interval in plan.timing["intervals"]:
+        if interval["duration"] > 0:
+            i = int(np.argmin(np.abs(times - t0)))
+            if abs(times[i] - t0) > TIME_TOL * max(1.0, t0):
+                return None
+            starts.append(i)
+            t0 += interval["duration"]
+    return starts
+
+
+def _end(interval):
+    start, delta = displacement(interval)
+    return start + delta
+
+
+def _differences(times, positions):
+    """(velocity, acceleration) per sample and body, three-point differences on the uneven grid (0 at the ends)."""
+    velocity, acceleration = np.zeros_like(positions), np.zeros_like(positions)
+    h1 = (times[1:-1] - times[:-2])[:, None, None]
+    h2 = (times[2:] - times[1:-1])[:, None, None]
+    back = (positions[1:-1] - positions[:-2]) / h1
+    ahead = (positions[2:] - positions[1:-1]) / h2
+    velocity[1:-1] = (h2 * back + h1 * ahead) / (h1 + h2)
+    acceleration[1:-1] = 2.0 * (ahead - back) / (h1 + h2)
+    return velocity, acceleration
+
+
+def _limit_slacks(timing, velocity, acceleration):
+    """``{timing key: (slack per sample, value per sample, limit, unit)}`` of the finite ``[timing]`` limits."""
+    speed, accel = np.hypot(velocity[..., 0], velocity[..., 1]), np.hypot(acceleration[..., 0], acceleration[..., 1])
+    values = {"max_base_speed": (speed[:, 0], "m/s"), "max_base_acceleration": (accel[:, 0], "m/s^2"),
+              "max_pad_speed": (speed[:, 1:].max(axis=1), "m/s"),
+              "max_pad_acceleration": (accel[:, 1:].max(axis=1), "m/s^2")}
+    out = {}
+    for key, (value, unit) in values.items():
+        limit = getattr(timing, key)
+        if math.isfinite(limit):
+            out[key] = (limit - value, value, limit, unit)
+    return out
