@@ -9,7 +9,6 @@ the whole ``solve()`` time beside Ipopt's includes the strong-mode selection
 (`planner.strong_selection`) and the exact checks between knots.
 """
 
-import resource
 import statistics
 import subprocess
 import sys
@@ -89,18 +88,29 @@ def _strong_vs_weak(label, scenario, repeat):
     ]
 
 
+# The child reports its own peak from /proc: ru_maxrss of a child also counts the parent's pages it was forked
+# from (Linux keeps the pre-exec high-water mark), which after the corpus bench is gigabytes of solver caches.
+_CHILD = ("import runpy, sys\n"
+          "sys.argv = ['climb'] + sys.argv[1:]\n"
+          "try:\n    runpy.run_module('planner.cli', run_name='__main__')\n"
+          "except SystemExit as done:\n    code = done.code\n"
+          "peak = next(l for l in open('/proc/self/status') if l.startswith('VmHWM:'))\n"
+          "print(int(peak.split()[1]), file=sys.stderr)\n"
+          "sys.exit(code)\n")
+
+
 def _process(repeat=3):
-    """Median wall time and peak RSS of `python -m planner.cli plan` on the default scenario."""
+    """Median wall time and peak RSS [MB] of a `climb plan` process on the default scenario."""
     times, peak = [], 0
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(repeat):
             start = time.perf_counter()
-            done = subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(DEFAULT), "-o",
+            done = subprocess.run([sys.executable, "-c", _CHILD, "plan", str(DEFAULT), "-o",
                                    str(Path(tmp) / "plan.json")], cwd=ROOT, capture_output=True, text=True)
             times.append(time.perf_counter() - start)
             if done.returncode != 0:
                 return None, done.stderr.strip().splitlines()[-1] if done.stderr else f"exit {done.returncode}"
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+            peak = max(peak, int(done.stderr.strip().splitlines()[-1]))      # [kB] VmHWM
     return (statistics.median(times), peak / 1024), ""
 
 
@@ -127,7 +137,7 @@ def run() -> list[Result]:
         rows.append(Result("whole `climb plan` process (default)", float("nan"), "s", "<= 3 s", False, extra))
     else:
         rows.append(at_most("whole `climb plan` process (default)", process[0], "s", 3.0, "median of 3"))
-        rows.append(Result("peak RSS of `climb plan` (default)", process[1], "MB", note="ru_maxrss of the child"))
+        rows.append(Result("peak RSS of `climb plan` (default)", process[1], "MB", note="VmHWM of the child process (/proc)"))
     scenario = load_scenario(DEFAULT)
     rows.append(Result("peak Python heap of a default solve", peak_memory_bytes(lambda: solve(scenario)) / 2**20,
                        "MB", note="tracemalloc, cached solver; CasADi/Ipopt C++ memory not included"))

@@ -18,6 +18,7 @@ import dataclasses
 import statistics
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -44,16 +45,27 @@ def _spread(values):
     return f"min {min(values):.4f}, max {max(values):.4f}"
 
 
+def _paired_difference(with_timing, without, rounds=9):
+    """[s] median over alternating rounds of the time of ``with_timing`` minus that of ``without`` (a shared,
+    noisy machine drifts less within a pair than between two series)."""
+    differences = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        with_timing()
+        middle = time.perf_counter()
+        without()
+        differences.append((middle - start) - (time.perf_counter() - middle))
+    return statistics.median(differences)
+
+
 def _timing_share(plan, scenario):
     """(seconds timing adds to `climb plan`, the process's median wall time, note)."""
     timed = median_seconds(lambda: time_plan(plan, scenario), repeat=5)
     untimed = dataclasses.replace(plan, timing=None, trajectory=None)
-    checked = (median_seconds(lambda: verify_plan(plan), repeat=5)
-               - median_seconds(lambda: verify_plan(untimed), repeat=5))
+    checked = _paired_difference(lambda: verify_plan(plan), lambda: verify_plan(untimed))
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "plan.json"
-        extra = (median_seconds(lambda: plan.write(path), repeat=5)
-                 - median_seconds(lambda: untimed.write(path), repeat=5))
+        extra = _paired_difference(lambda: plan.write(path), lambda: untimed.write(path))
     (process, _), _ = _process(repeat=3)
     note = (f"time_plan {timed * 1e3:.0f} ms + trajectory check {checked * 1e3:.0f} ms + writing the samples "
             f"{extra * 1e3:.0f} ms, of the {process:.2f} s process (median of 3)")

@@ -26,9 +26,11 @@ partly on footholds the plan chooses, each anywhere on its segment within the fo
 margin: the same bounds (without the strong-equilibrium scan) are evaluated on a grid of
 those arc parameters, `SCAN_POINTS` per free foothold. The scan certifies only when every
 placement fails and the smallest violation exceeds twice the largest change between
-neighbouring placements, so that, the bounds being continuous between grid points, no
-placement in between can pass; a jump (a terrain vertex entering a leg's span) makes the
-change large and the scan says nothing.
+neighbouring placements: the bounds are continuous in the arc parameters, and that margin
+keeps a placement between grid points from passing unless a bound bends faster between two
+grid points than its differences show (a scan with a safety factor, not an interval-arithmetic
+proof). A jump (a terrain vertex entering a leg's span, another bound becoming the first to
+fail) makes the change large and the scan says nothing.
 """
 
 import itertools
