@@ -30,7 +30,7 @@ from planner.plan import plan_from_solution
 from planner.scenario import load_scenario
 from planner.solve import solve
 from planner.timing import time_plan
-from planner.timing.durations import STILL, displacement
+from planner.timing.durations import moves
 from planner.verify import verify_plan
 from planner.timing.profile import PEAK_ACCELERATION
 
@@ -84,7 +84,7 @@ def run():
     symmetric = np.sqrt(PEAK_ACCELERATION) / 2
 
     constraint = box_constraint(scenario)
-    paths = [straight_path(m) for m in intervals(plan) if np.abs(displacement(m)[1]).max() >= STILL]
+    paths = [straight_path(m) for m in intervals(plan) if moves(m)]
     one = median_seconds(lambda: time_optimal(paths[0], constraint), repeat=7, number=3)
     whole = median_seconds(lambda: [time_optimal(p, constraint) for p in paths], repeat=3, number=1)
     note = f"{n} moving intervals of zigzag_30, all limited by the inertial budget" if all(

@@ -6,8 +6,9 @@ status, cost and cost terms, the disturbance box, solver statistics, the
 validated scenario, the footholds, the motion model between knots (``"motion"``,
 `planner.motion`), and every phase with its knots (COM, base, pads, supporting
 contacts, forces per box vertex, the two-leg forces at touchdown instants,
-frictionless multipliers, margins, the internal force and predicted sliding), the timing and the dense trajectory (`planner.timing`). Files are written atomically (temporary file,
-then rename), so a reader never sees half a plan.
+frictionless multipliers, margins, the internal force and predicted sliding), and
+the timing with the dense trajectory (`planner.timing`). Files are written atomically
+(temporary file, then rename), so a reader never sees half a plan.
 
 Units: metres, newtons, radians; ``lambdas`` are weight-relative (M g = 1).
 Reading a plan file back, trusting nothing in it, is `planner.plan_reader.read_plan`.

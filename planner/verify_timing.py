@@ -42,7 +42,7 @@ from models.inertial import homogeneous_coordinates
 
 from .motion import intervals
 from .timing import profile
-from .timing.durations import displacement, external_vertices, masses_of
+from .timing.durations import displacement, external_vertices, masses_of, moves
 
 TIMING_CONDITIONS = ("timing_samples", "inertial_budget", "timing_limits")
 ON_MOTION = 1e-6      # [m] a sample this far from its interval's straight motion is off it
@@ -118,7 +118,7 @@ def _check_samples(plan, samples, times, positions, masses, check):
         check.fail("timing_samples", None, f"sample {bad} at t = {times[bad]:.6g} s: sample times must start at 0 "
                                            f"and increase")
         return None
-    moving = [m for m in intervals(plan) if np.abs(displacement(m)[1]).max() > 0.0]
+    moving = [m for m in intervals(plan) if moves(m)]   # the planner's rule: the others take no time, no sample
     if not moving:
         check.fail("timing_samples", None, "the plan has no motion to time")
         return None

@@ -61,7 +61,7 @@ from toppra.constraint import DiscretizationType
 
 from models.inertial import acceleration_interval, homogeneous_coordinates
 from planner.motion import intervals
-from planner.timing.durations import STILL, displacement, masses_of
+from planner.timing.durations import displacement, masses_of, moves
 from planner.timing.profile import PEAK_ACCELERATION
 
 GRIDPOINTS = 201          # toppra's discretisation of s in [0, 1]
@@ -188,7 +188,7 @@ def compare(plan, scenario, gridpoints=GRIDPOINTS):
     out = []
     constraint = box_constraint(scenario)
     for index, (interval, timed) in enumerate(zip(intervals(plan), plan.timing["intervals"])):
-        if np.abs(displacement(interval)[1]).max() < STILL:
+        if not moves(interval):
             continue
         path = straight_path(interval)
         trajectory, path_accelerations = time_optimal(path, constraint, gridpoints)

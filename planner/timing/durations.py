@@ -49,6 +49,11 @@ def displacement(interval):
     return start, np.vstack([interval.base[1], interval.pads[1]]) - start
 
 
+def moves(interval):
+    """Whether any body moves over ``interval`` by STILL or more (an interval that does not takes no time)."""
+    return np.abs(displacement(interval)[1]).max() >= STILL
+
+
 def interval_timings(motions, scenario):
     """The `IntervalTiming` of every `planner.motion.Interval` of ``motions``."""
     masses = masses_of(scenario.robot)
@@ -57,9 +62,9 @@ def interval_timings(motions, scenario):
 
 
 def _timing(interval, masses, vertices, scenario):
-    start, delta = displacement(interval)
-    if np.abs(delta).max() < STILL:
+    if not moves(interval):
         return IntervalTiming(0.0, "no motion", None)
+    start, delta = displacement(interval)
     total = masses.sum()
     com = masses @ start / total
     arms = start - com
