@@ -16,31 +16,51 @@ Every term is a deterministic function of the decision variables, so the
 optimal cost of a scenario is reproducible (tests/golden_costs.json).
 """
 
+from collections import defaultdict
+
 import casadi as ca
+
+from .assembly import Body, Template
+from .constraints.sliding import sliding_cone, sliding_views
 
 TERMS = ("robustness", "sliding", "smoothness")   # order of the ``weights`` parameter
 
 
-def cost_terms(problem):
-    """``[(name, weight, value)]`` of every term, as SX expressions."""
-    weights = problem.params["weights"]
-    values = {"robustness": _robustness(problem), "sliding": _sliding(problem), "smoothness": _smoothness(problem)}
-    return [(name, weights[i], values[name]) for i, name in enumerate(TERMS)]
+def cost_bodies(problem):
+    """``[(term name, Body)]``: each term is the sum of its bodies' outputs over their calls."""
+    return [("robustness", _robustness(problem)), *[("sliding", b) for b in _sliding(problem)],
+            *[("smoothness", b) for b in _smoothness(problem)]]
 
 
 def _robustness(problem):
-    sigma = problem.vars["sigma"]
-    return -ca.sum2(sigma) / sigma.shape[1]
+    count = len(problem.knots)
+    template = Template(count, problem.indices.nx)
+    sigma = template.field("sigma", problem.indices.sigma[None, :])
+    return Body("cost_robustness", template, -sigma / count)
 
 
 def _sliding(problem):
-    return sum(ca.sumsqr(delta) for _, delta in problem.report["delta_theta"])
+    views = sliding_views(problem)
+    if views is None:
+        return []
+    delta_theta, _, _ = sliding_cone(problem, *views)
+    return [Body("cost_sliding", views[0]._t, delta_theta ** 2)]
 
 
 def _smoothness(problem):
-    knots = problem.knot_symbols
-    total = 0
-    for before, after in zip(knots, knots[1:]):
-        total += ca.sumsqr(after.base - before.base)
-        total += ca.sumsqr(after.pads - before.pads)   # only the swinging pad moves
-    return total
+    """One body per number of moving pads (a pad that stays on its foothold adds nothing)."""
+    pads = problem.indices.pads
+    by_count = defaultdict(list)
+    for k in range(len(problem.knots) - 1):
+        moving = [leg for leg in range(pads.shape[1]) if (pads[k, leg] != pads[k + 1, leg]).any()]
+        by_count[len(moving)].append((k, moving))
+    bodies = []
+    for count, calls in sorted(by_count.items()):
+        first = problem.view([k for k, _ in calls])
+        second = problem.view([k + 1 for k, _ in calls], first._t, "next_")
+        total = ca.sumsqr(second.base - first.base)
+        for j in range(count):
+            legs = [moving[j] for _, moving in calls]
+            total += ca.sumsqr(second.pad(legs) - first.pad(legs))
+        bodies.append(Body(f"cost_smoothness_{count}", first._t, total))
+    return bodies

@@ -13,6 +13,7 @@ foothold ``legs + j`` is where swing ``j`` puts its leg down.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 STANCE, LIFTOFF, SWING = "stance", "liftoff", "swing"
 
@@ -81,7 +82,11 @@ class Schedule:
 
     def liftoff_knot(self, swing):
         """Global index of the liftoff knot of swing ``swing``."""
-        return next(i for i, k in enumerate(self.knots) if k.kind == LIFTOFF and k.swing == swing)
+        return self._liftoff_knots[swing]
+
+    @cached_property
+    def _liftoff_knots(self):
+        return {k.swing: i for i, k in enumerate(self.knots) if k.kind == LIFTOFF}
 
 
 def build_schedule(scenario):

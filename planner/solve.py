@@ -1,6 +1,6 @@
 """Solve a scenario: schedule -> initial guess -> transcription (cached) -> Ipopt -> `Solution`.
 
-Ipopt runs with exact Hessians (CasADi's SX derivatives), the adaptive barrier update and ``print_level 0``;
+Ipopt runs with exact Hessians (assembled from every body's SX derivatives, `planner.assembly`), the adaptive barrier update and ``print_level 0``;
 progress goes through an iteration hook (`IterationHook`, a CasADi Callback)
 that hands every iterate to a listener as plain numpy arrays (`Iterate`): the
 CLI's progress line and the live rerun stream both read it. Solvers are built
@@ -27,7 +27,8 @@ from .errors import InfeasibleError
 from .initial_guess import NOMINAL_HEIGHT, contacts_of, foothold_points, initial_guess, new_footholds
 from .schedule import LIFTOFF, build_schedule
 from .strong_selection import SELECT, mode_margins, select_modes
-from .transcription import Structure, transcription_for
+from .recent import Recent
+from .transcription import CACHED, Structure, transcription_for
 
 
 class PositionMap:
@@ -177,27 +178,30 @@ class Solution:
                 for name, w, v in zip(TERMS, weights, values)}
 
 
-_SOLVERS = {}
+_SOLVERS = Recent(CACHED)
 
 
 def _solver(transcription, options, mu_strategy):
     key = (transcription.structure, options.max_iter, options.tol, mu_strategy)
-    if key not in _SOLVERS:
-        hook = IterationHook(transcription)
-        nlp = {"x": transcription.x_layout.vector(), "p": transcription.p_layout.vector(),
-               "f": transcription.objective, "g": transcription.g}
-        solver = ca.nlpsol("climb", "ipopt", nlp, {
-            "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
-            "ipopt.hessian_approximation": "exact", "ipopt.linear_solver": "mumps",
-            # the adaptive barrier update by default (measured when introduced: 33 instead of 90 iterations on
-            # the default scenario, 90 instead of 198 on 16 swings, with the checks between knots)
-            "ipopt.mu_strategy": mu_strategy,
-            # MUMPS with AMD ordering: 12 instead of 17 ms per iteration on 16 swings, same optima
-            "ipopt.mumps_pivot_order": 0,
-            "ipopt.max_iter": options.max_iter, "ipopt.tol": options.tol,
-            "iteration_callback": hook, "error_on_fail": False})
-        _SOLVERS[key] = (solver, hook)
-    return _SOLVERS[key]
+    return _SOLVERS.get_or_build(key, lambda: _build_solver(transcription, options, mu_strategy))
+
+
+def _build_solver(transcription, options, mu_strategy):
+    hook = IterationHook(transcription)
+    nlp, grad_f, jac_g, hess_lag = transcription.nlp_functions
+    solver = ca.nlpsol("climb", "ipopt", nlp, {
+        # derivatives assembled from the bodies of the constraint families (`planner.assembly`)
+        "grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag,
+        "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
+        "ipopt.hessian_approximation": "exact", "ipopt.linear_solver": "mumps",
+        # the adaptive barrier update by default (measured when introduced: 33 instead of 90 iterations on
+        # the default scenario, 90 instead of 198 on 16 swings, with the checks between knots)
+        "ipopt.mu_strategy": mu_strategy,
+        # MUMPS with AMD ordering: 12 instead of 17 ms per iteration on 16 swings, same optima
+        "ipopt.mumps_pivot_order": 0,
+        "ipopt.max_iter": options.max_iter, "ipopt.tol": options.tol,
+        "iteration_callback": hook, "error_on_fail": False})
+    return solver, hook
 
 
 def structure_of(scenario, schedule, base, air, points, strong_threshold=SELECT):

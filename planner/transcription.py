@@ -1,9 +1,11 @@
 """The 3-2-3 gait as one NLP: decision variables, parameters, constraint families, cost (DESIGN.md).
 
-`Transcription(structure)` builds, once per `Structure`, the SX expressions of
-every knot from the `models` twins (each constraint family maps its twin over
-the knots where it applies, `planner/constraints/`) and the cost
-(`planner.cost`). Everything numeric (terrain geometry, masses, margins,
+`Transcription(structure)` builds, once per `Structure`, the bodies of every
+constraint family (`planner/constraints/`), cost term (`planner.cost`) and
+reported quantity: one SX expression of one call, built from the `models` twins
+on a `KnotView` of local symbols, and the index of each of its inputs in every
+call (`planner.assembly`). The NLP's functions and derivatives are assembled from
+them, so the symbolic work does not grow with the plan. Everything numeric (terrain geometry, masses, margins,
 disturbance box, cost weights) is an NLP parameter, so a new scenario with the
 same structure re-uses the transcription and the Ipopt solver built from it
 (`transcription_for` and `planner.solve` cache both by structure).
@@ -31,12 +33,16 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from .assembly import Assembly, Body, Template
 from .body import squared_radius_of_gyration
 from .constraints import FAMILIES
-from .cost import TERMS, cost_terms
+from .cost import TERMS, cost_bodies
 from .layout import Layout
+from .recent import Recent
 
 VERTICES = 4   # corners of the disturbance box (Or & Rimon Thm. 2)
+PAD = 5        # v-entries of a pad: arc parameter, segment origin (2), direction (2)
+CONTACT = 9    # v-entries of a loaded contact: PAD's, normal (2), mu, segment length
 
 
 @dataclass(frozen=True)
@@ -53,29 +59,153 @@ class Structure:
     strong_modes: tuple = ()  # (knot, instant, box vertex, mode): strong-equilibrium rows (`planner.strong_selection`)
 
 
-class KnotSymbols:
-    """The symbolic state of one knot, as the constraint families see it."""
+class Indices:
+    """Where every quantity of the NLP sits in the value vector ``v = [x; p; 0]``, per knot and foothold."""
 
-    def __init__(self, id, knot, base, pads, com, rho2, support, forces, sigma, carried=None):
-        self.id, self.knot = id, knot
-        self.base, self.pads, self.com = base, pads, com
-        self.rho2 = rho2            # squared radius of gyration of the locked body (`planner.body`)
-        self.points, self.normals, self.mu = support.points, support.normals, support.mu
-        self.support_s, self.support_length = support.s, support.length
-        self.forces, self.sigma = forces, sigma
-        self.carried = carried      # touchdown knots: the `Support` of the legs that carried the swing
+    def __init__(self, transcription):
+        self._x, self._p = transcription.x_layout, transcription.p_layout
+        self.nx, self.np = self._x.size, self._p.size
+        self.zero = self.nx + self.np
+        schedule = transcription.schedule
+        start = schedule.start_count
+        footholds = len(schedule.segments)
+        s = [self.p("start_s")[f, 0] if f < start else self.x("foothold_s")[f - start, 0] for f in range(footholds)]
+        origin, direction, normal = self.p("origin"), self.p("direction"), self.p("normal")
+        self.pad_of_foothold = np.array([[s[f], *origin[:, f], *direction[:, f]] for f in range(footholds)])
+        self.contact = np.array([[*self.pad_of_foothold[f], *normal[:, f], self.p("mu")[0, f], self.p("length")[0, f]]
+                                 for f in range(footholds)])
+        air = self.x("air")
+        base, sigma = self.x("base"), self.x("sigma")
+        knots = transcription.knots
+        self.base = base.T                                           # (knots, 2)
+        self.sigma = sigma[0]                                        # (knots,)
+        self.pads = np.array([[self.pad_of_foothold[f] if f is not None else [self.zero, *air[:, k.air], self.zero,
+                                                                               self.zero]
+                               for f in k.footholds] for k in knots])  # (knots, legs, PAD)
+        self.forces = {}
+        for i, k in enumerate(knots):
+            block, column = transcription.force_column[i]
+            self.forces[i] = self.x(block)[:, column]
+        self.touchdown_forces = {k: self.x("forces_td")[:, j] for k, j in transcription.touchdown_column.items()}
+
+    def x(self, name):
+        """v-indices of the decision block ``name`` as its (rows, cols) matrix."""
+        offset, rows, cols = self._x._blocks[name]
+        return np.arange(offset, offset + rows * cols).reshape((rows, cols), order="F")
+
+    def p(self, name):
+        """v-indices of the parameter block ``name`` as its (rows, cols) matrix."""
+        offset, rows, cols = self._p._blocks[name]
+        return self.nx + np.arange(offset, offset + rows * cols).reshape((rows, cols), order="F")
 
 
-@dataclass
-class Support:
-    """Symbolic loaded contacts: points, normals, mu (2 x k, 1 x k), arc parameters and segment lengths."""
+class SupportView:
+    """Loaded contacts of a call: points, normals, mu (2 x k, 1 x k), arc parameters and segment lengths."""
 
-    points: object
-    normals: object
-    mu: object
-    s: list
-    length: list
-    forces: object = None
+    def __init__(self, fields, forces=None):
+        k = fields.shape[0] // CONTACT
+        columns = ca.reshape(fields, CONTACT, k)
+        self.s = [columns[0, j] for j in range(k)]
+        self.length = [columns[8, j] for j in range(k)]
+        self.points = columns[1:3, :] + ca.repmat(columns[0, :], 2, 1) * columns[3:5, :]
+        self.normals = columns[5:7, :]
+        self.mu = columns[7, :]
+        self.forces = forces
+
+
+class KnotView:
+    """One knot of every call of a body, as local symbols of its `Template` (created when first used).
+
+    ``knots``: the knot of each call. The attributes are those the constraint families read:
+    base, pads (2 x legs), com, rho2, points/normals/mu/support_s/support_length of the loaded
+    contacts, forces (2 k x VERTICES multipliers), sigma, and ``carried`` (a `SupportView`) at
+    touchdown knots.
+    """
+
+    def __init__(self, problem, template, knots, prefix=""):
+        self._problem, self._t, self._prefix = problem, template, prefix
+        self.knots = np.asarray(knots, dtype=np.int64)
+        self._index = problem.indices
+
+    def _field(self, name, index):
+        return self._t.field(self._prefix + name, index)
+
+    def param(self, name):
+        return self._t.param(self._index, name)
+
+    @cached_property
+    def base(self):
+        return self._field("base", self._index.base[self.knots].T)
+
+    @cached_property
+    def pads(self):
+        legs = self._index.pads.shape[1]
+        fields = self._field("pads", self._index.pads[self.knots].reshape(len(self.knots), legs * PAD).T)
+        columns = ca.reshape(fields, PAD, legs)
+        return columns[1:3, :] + ca.repmat(columns[0, :], 2, 1) * columns[3:5, :]
+
+    def pad(self, legs):
+        """The position (2 x 1) of leg ``legs[c]``'s pad in every call c."""
+        fields = self._field("pad", self._index.pads[self.knots, np.asarray(legs, dtype=np.int64)].T)
+        return fields[1:3] + fields[0] * fields[3:5]
+
+    @cached_property
+    def com(self):
+        masses = self.param("masses")
+        legs = self.pads.shape[1]
+        return (masses[0] * self.base + masses[1] * ca.sum2(self.pads)) / (masses[0] + legs * masses[1])
+
+    @cached_property
+    def rho2(self):
+        masses = self.param("masses")
+        return squared_radius_of_gyration(self.com, self.base, [self.pads[:, leg] for leg in range(self.pads.shape[1])],
+                                          masses[0], masses[1], self.param("base_inertia"))
+
+    def contacts(self, footholds, name="support"):
+        """A `SupportView` of the contacts on ``footholds[c]`` (equally many in every call c)."""
+        index = self._index.contact[np.array(footholds, dtype=np.int64)].reshape(len(self.knots), -1).T
+        return SupportView(self._field(name, index))
+
+    @cached_property
+    def _support(self):
+        return self.contacts([self._problem.loaded_footholds(k) for k in self.knots])
+
+    @property
+    def points(self):
+        return self._support.points
+
+    @property
+    def normals(self):
+        return self._support.normals
+
+    @property
+    def mu(self):
+        return self._support.mu
+
+    @property
+    def support_s(self):
+        return self._support.s
+
+    @property
+    def support_length(self):
+        return self._support.length
+
+    @cached_property
+    def sigma(self):
+        return self._field("sigma", self._index.sigma[self.knots][None, :])
+
+    @cached_property
+    def forces(self):
+        index = np.array([self._index.forces[k] for k in self.knots]).T
+        return ca.reshape(self._field("forces", index), index.shape[0] // VERTICES, VERTICES) + self.sigma
+
+    @cached_property
+    def carried(self):
+        """The legs that carried the swing, at a touchdown knot's touchdown instant."""
+        support = self.contacts([self._problem.carried_footholds(k) for k in self.knots], "carried")
+        index = np.array([self._index.touchdown_forces[k] for k in self.knots]).T
+        support.forces = ca.reshape(self._field("carried_forces", index), 4, VERTICES) + self.sigma
+        return support
 
 
 class Transcription:
@@ -96,104 +226,96 @@ class Transcription:
         touchdowns = [i for i, k in enumerate(self.knots) if k.touchdown]
 
         # parameters: the numbers of a scenario (planner.solve.parameters fills them)
-        self.params = {
-            "origin": p.add("origin", 2, footholds),        # first vertex of each foothold's segment [m]
-            "direction": p.add("direction", 2, footholds),  # unit direction of that segment
-            "length": p.add("length", 1, footholds),        # its length [m]
-            "normal": p.add("normal", 2, footholds),        # its unit normal, into the body
-            "mu": p.add("mu", 1, footholds),                # its friction coefficient
-            "start_s": p.add("start_s", schedule.start_count),
-            "masses": p.add("masses", 2),                   # base, one pad [kg]
-            "base_inertia": p.add("base_inertia"),          # [kg m^2]
-            "pad_curvature": p.add("pad_curvature"),        # kappa_B [1/m], inf for a point pad
-            "box": p.add("box", 3, VERTICES),               # (p, -1, q) of each box vertex
-            "lambda_margin": p.add("lambda_margin"),
-            "kappa_margin": p.add("kappa_margin"),
-            "strong_margin": p.add("strong_margin"),
-            "sliding_tolerance": p.add("sliding_tolerance"),
-            "reach": p.add("reach", 2),
-            "clearance": p.add("clearance", 2),             # base, swinging pad [m]
-            "base_planes": p.add("base_planes", 4, max(1, sum(map(len, structure.base_planes)))),
-            "pad_planes": p.add("pad_planes", 4, max(1, sum(map(len, structure.pad_planes)))),
-            "base_discs": p.add("base_discs", 4, max(1, len(structure.base_discs))),   # vertex, c0, c1
-            "pad_discs": p.add("pad_discs", 4, max(1, len(structure.pad_discs))),
-            "leg_vertex": p.add("leg_vertex", 2, max(1, len(structure.leg_ends) + len(structure.leg_middles))),
-            "weights": p.add("weights", len(TERMS)),        # in planner.cost.TERMS order
-        }
-        self.vars = {
-            "foothold_s": x.add("foothold_s", new),
-            "base": x.add("base", 2, knot_count),
-            "air": x.add("air", 2, schedule.air_count),
-            "forces3": x.add("forces3", 6 * VERTICES, len(three)),
-            "forces2": x.add("forces2", 4 * VERTICES, len(two)),
-            "forces_td": x.add("forces_td", 4 * VERTICES, len(touchdowns)),
-            "sigma": x.add("sigma", 1, knot_count),
-        }
+        for name, rows, cols in (
+                ("origin", 2, footholds),        # first vertex of each foothold's segment [m]
+                ("direction", 2, footholds),     # unit direction of that segment
+                ("length", 1, footholds),        # its length [m]
+                ("normal", 2, footholds),        # its unit normal, into the body
+                ("mu", 1, footholds),            # its friction coefficient
+                ("start_s", schedule.start_count, 1),
+                ("masses", 2, 1),                # base, one pad [kg]
+                ("base_inertia", 1, 1),          # [kg m^2]
+                ("pad_curvature", 1, 1),         # kappa_B [1/m], inf for a point pad
+                ("box", 3, VERTICES),            # (p, -1, q) of each box vertex
+                ("lambda_margin", 1, 1),
+                ("kappa_margin", 1, 1),
+                ("strong_margin", 1, 1),
+                ("sliding_tolerance", 1, 1),
+                ("reach", 2, 1),
+                ("clearance", 2, 1),             # base, swinging pad [m]
+                ("base_planes", 4, max(1, sum(map(len, structure.base_planes)))),
+                ("pad_planes", 4, max(1, sum(map(len, structure.pad_planes)))),
+                ("base_discs", 4, max(1, len(structure.base_discs))),   # vertex, c0, c1
+                ("pad_discs", 4, max(1, len(structure.pad_discs))),
+                ("leg_vertex", 2, max(1, len(structure.leg_ends) + len(structure.leg_middles))),
+                ("weights", len(TERMS), 1)):     # in planner.cost.TERMS order
+            p.add(name, rows, cols)
+        for name, rows, cols in (("foothold_s", new, 1), ("base", 2, knot_count), ("air", 2, schedule.air_count),
+                                 ("forces3", 6 * VERTICES, len(three)), ("forces2", 4 * VERTICES, len(two)),
+                                 ("forces_td", 4 * VERTICES, len(touchdowns)), ("sigma", 1, knot_count)):
+            x.add(name, rows, cols)
         self.force_column = {k: ("forces3", j) for j, k in enumerate(three)}
         self.force_column.update({k: ("forces2", j) for j, k in enumerate(two)})
         self.touchdown_column = {k: j for j, k in enumerate(touchdowns)}
-        self.knot_symbols = self._knot_symbols()
-        self.report = defaultdict(list)     # name -> [(knot ids, SX columns)], filled by the families
+        self.indices = Indices(self)
+        self.report = defaultdict(list)     # name -> [(knot ids, Body)], filled by the families
         self.rows = [rows for family in FAMILIES for rows in family.constrain(self)]
-        self.g = ca.vertcat(*[r.g for r in self.rows])
         self.lbg = np.concatenate([r.lb for r in self.rows])
         self.ubg = np.concatenate([r.ub for r in self.rows])
         self.row_block = np.concatenate([[b] * len(r.lb) for b, r in enumerate(self.rows)]).astype(int)
         self.row_knot = np.concatenate([r.knots for r in self.rows])
-        self.terms = cost_terms(self)
-        self.objective = sum(weight * value for _, weight, value in self.terms)
+        self.costs = cost_bodies(self)      # [(term name, Body)]
+        self.assembly = Assembly(self.indices.nx, self.indices.np, [r.body for r in self.rows],
+                                 [(body, self.indices.p("weights")[TERMS.index(name), 0]) for name, body in self.costs])
 
-    # --- symbolic state -------------------------------------------------------------------------
+    # --- templates for the families ---------------------------------------------------------------
 
-    def foothold_s(self, foothold):
-        """Symbolic arc parameter of ``foothold`` along its segment (a parameter for start footholds)."""
-        start = self.structure.schedule.start_count
-        return self.params["start_s"][foothold] if foothold < start else self.vars["foothold_s"][foothold - start]
+    def loaded_footholds(self, k):
+        """The footholds of knot ``k``'s loaded contacts, in leg order."""
+        knot = self.knots[k]
+        return [knot.footholds[leg] for leg in knot.support]
 
-    def foothold_point(self, foothold):
-        """Symbolic contact point of ``foothold``: its segment's origin + s * direction."""
-        return self.params["origin"][:, foothold] + self.foothold_s(foothold) * self.params["direction"][:, foothold]
+    def carried_footholds(self, k):
+        """At touchdown knot ``k``: the footholds of the two legs that carried the swing it ends."""
+        knot = self.knots[k]
+        swing_leg = self.schedule.swings[knot.swing][0]
+        return [knot.footholds[leg] for leg in knot.support if leg != swing_leg]
 
-    def support(self, footholds):
-        """The `Support` of the contacts on ``footholds``."""
-        return Support(points=ca.horzcat(*[self.foothold_point(f) for f in footholds]),
-                       normals=ca.horzcat(*[self.params["normal"][:, f] for f in footholds]),
-                       mu=ca.horzcat(*[self.params["mu"][:, f] for f in footholds]),
-                       s=[self.foothold_s(f) for f in footholds],
-                       length=[self.params["length"][:, f] for f in footholds])
+    def view(self, knots, template=None, prefix=""):
+        """A `KnotView` of ``knots`` (one per call), on ``template`` or a new one."""
+        template = Template(len(knots), self.indices.nx) if template is None else template
+        return KnotView(self, template, knots, prefix)
 
-    def _knot_symbols(self):
-        masses = self.params["masses"]
-        legs = len(self.knots[0].footholds)
-        total = masses[0] + legs * masses[1]
-        symbols = []
-        for i, knot in enumerate(self.knots):
-            base = self.vars["base"][:, i]
-            pads = ca.horzcat(*[self.vars["air"][:, knot.air] if foothold is None else self.foothold_point(foothold)
-                                for foothold in knot.footholds])
-            com = (masses[0] * base + masses[1] * ca.sum2(pads)) / total   # legs are massless (Sec. VI-C)
-            rho2 = squared_radius_of_gyration(com, base, [pads[:, leg] for leg in range(legs)], masses[0],
-                                              masses[1], self.params["base_inertia"])
-            block, column = self.force_column[i]
-            sigma = self.vars["sigma"][i]
-            carried = None
-            if knot.touchdown:
-                swing_leg = self.schedule.swings[knot.swing][0]
-                carried = self.support([knot.footholds[leg] for leg in knot.support if leg != swing_leg])
-                carried.forces = (ca.reshape(self.vars["forces_td"][:, self.touchdown_column[i]], 4, VERTICES)
-                                  + sigma)
-            symbols.append(KnotSymbols(
-                i, knot, base, pads, com, rho2, self.support([knot.footholds[leg] for leg in knot.support]),
-                ca.reshape(self.vars[block][:, column], 2 * len(knot.support), VERTICES) + sigma, sigma, carried))
-        return symbols
+    def foothold_points(self):
+        """(template, points 2 x 1): every foothold's contact point, one call per foothold."""
+        template = Template(len(self.schedule.segments), self.indices.nx)
+        fields = template.field("foothold", self.indices.pad_of_foothold.T)
+        return template, fields[1:3] + fields[0] * fields[3:5]
 
     # --- numeric interface ----------------------------------------------------------------------
 
+    def _function(self, name, outputs):
+        """(x, p) -> named outputs, each ``(Body)`` evaluated over its calls (rows x calls)."""
+        a = self.assembly
+        return ca.Function(name, [a.x, a.p], [body.values(a.v) for body in outputs.values()], ["x", "p"], list(outputs))
+
     @cached_property
     def terms_function(self):
-        """(x, p) -> the unweighted value of every cost term, in `terms` order."""
-        return ca.Function("climb_cost_terms", [self.x_layout.vector(), self.p_layout.vector()],
-                           [ca.vertcat(*[value for _, _, value in self.terms])], ["x", "p"], ["terms"])
+        """(x, p) -> the unweighted value of every cost term, in `TERMS` order."""
+        a = self.assembly
+        values = {name: 0 for name in TERMS}
+        for name, body in self.costs:
+            values[name] = values[name] + ca.sum2(ca.sum1(body.values(a.v)))
+        return ca.Function("climb_cost_terms", [a.x, a.p], [ca.vertcat(*[values[n] for n in TERMS])],
+                           ["x", "p"], ["terms"])
+
+    @cached_property
+    def _positions(self):
+        """``{name: Body}`` of the com, base and pads (2 legs) at every knot."""
+        view = self.view(range(len(self.knots)))
+        com, base, pads = view.com, view.base, ca.vec(view.pads)
+        return {"com": Body("climb_com", view._t, com), "base": Body("climb_base", view._t, base),
+                "pads": Body("climb_pads", view._t, pads)}
 
     @cached_property
     def report_function(self):
@@ -202,16 +324,13 @@ class Transcription:
         Outputs are named; a family's report ``name`` with several blocks gives ``name_0``, ``name_1``, ...
         (their knot ids are in `report_knots`).
         """
-        outputs = {
-            "com": ca.horzcat(*[s.com for s in self.knot_symbols]),
-            "pads": ca.horzcat(*[ca.vec(s.pads) for s in self.knot_symbols]),
-            "footholds": ca.horzcat(*[self.foothold_point(f) for f in range(len(self.schedule.segments))]),
-        }
+        template, points = self.foothold_points()
+        outputs = {"com": self._positions["com"], "pads": self._positions["pads"],
+                   "footholds": Body("climb_footholds", template, points)}
         for name, blocks in self.report.items():
-            for b, (_, expr) in enumerate(blocks):
-                outputs[f"{name}_{b}"] = expr
-        return ca.Function("climb_report", [self.x_layout.vector(), self.p_layout.vector()], list(outputs.values()),
-                           ["x", "p"], list(outputs))
+            for b, (_, body) in enumerate(blocks):
+                outputs[f"{name}_{b}"] = body
+        return self._function("climb_report", outputs)
 
     @cached_property
     def report_knots(self):
@@ -221,10 +340,7 @@ class Transcription:
     @cached_property
     def positions_function(self):
         """(x, p) -> com (2 x knots), base (2 x knots), pads (2 legs x knots): what the iteration hook streams."""
-        return ca.Function("climb_positions", [self.x_layout.vector(), self.p_layout.vector()],
-                           [ca.horzcat(*[s.com for s in self.knot_symbols]), self.vars["base"],
-                            ca.horzcat(*[ca.vec(s.pads) for s in self.knot_symbols])],
-                           ["x", "p"], ["com", "base", "pads"])
+        return self._function("climb_positions", self._positions)
 
     @cached_property
     def positions_linearization(self):
@@ -233,17 +349,22 @@ class Transcription:
         Positions are affine in x for fixed p (COM and pads are linear in base, foothold arc
         parameters and air-pad variables), so one evaluation per solve gives an exact map.
         """
-        x, p = self.x_layout.vector(), self.p_layout.vector()
-        stacked = ca.vertcat(*[ca.vec(out) for out in self.positions_function(x, p)])
-        return ca.Function("climb_positions_linearization", [x, p], [ca.jacobian(stacked, x), stacked],
+        a, bodies = self.assembly, list(self._positions.values())
+        size = sum(b.size * b.count for b in bodies)
+        stacked, jacobian = a.jacobian(bodies, size)
+        return ca.Function("climb_positions_linearization", [a.x, a.p], [jacobian, stacked],
                            ["x", "p"], ["jacobian", "positions"])
 
+    @cached_property
+    def nlp_functions(self):
+        """``(nlp, grad_f, jac_g, hess_lag)`` for Ipopt (`planner.assembly.Assembly.nlp_functions`)."""
+        return self.assembly.nlp_functions()
 
-_CACHE = {}
+
+CACHED = 8    # structures whose transcription is kept (`planner.recent`)
+_CACHE = Recent(CACHED)
 
 
 def transcription_for(structure):
     """The cached `Transcription` of ``structure`` (built on first request)."""
-    if structure not in _CACHE:
-        _CACHE[structure] = Transcription(structure)
-    return _CACHE[structure]
+    return _CACHE.get_or_build(structure, lambda: Transcription(structure))

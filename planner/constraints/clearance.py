@@ -28,7 +28,7 @@ every interval.
 import casadi as ca
 import numpy as np
 
-from .rows import Rows, mapped
+from .rows import Rows
 
 FAMILY = "clearance"
 
@@ -98,45 +98,39 @@ def _disc_function():
 
 def constrain(problem):
     rows = _plane_rows(problem)
-    knots, params = problem.knot_symbols, problem.params
-    for name, discs, what in (("base_discs", problem.structure.base_discs, "base"),
-                              ("pad_discs", problem.structure.pad_discs, "swinging pad")):
+    structure, index = problem.structure, problem.indices
+    for name, discs, what in (("base_discs", structure.base_discs, "base"),
+                              ("pad_discs", structure.pad_discs, "swinging pad")):
         if not discs:
             continue
+        first = problem.view([k for k, _ in discs])
+        second = problem.view([k + 1 for k, _ in discs], first._t, "next_")
         if what == "base":
-            ends = [(knots[k].base, knots[k + 1].base) for k, _ in discs]
+            ends = first.base, second.base
         else:
             legs = [problem.schedule.swinging_leg(k) for k, _ in discs]
-            ends = [(knots[k].pads[:, leg], knots[k + 1].pads[:, leg]) for (k, _), leg in zip(discs, legs)]
-        slack = mapped(_disc_function(), len(discs), ca.horzcat(*[a for a, _ in ends]),
-                       ca.horzcat(*[b for _, b in ends]), params[name][:2, :len(discs)],
-                       params[name][2:, :len(discs)])
-        rows.append(Rows(FAMILY, f"{what} clears a terrain peak between the knots", slack,
-                         [k for k, _ in discs], 0.0, float("inf")))
+            ends = first.pad(legs), second.pad(legs)
+        disc = first._t.field(name, index.p(name)[:, :len(discs)])
+        rows.append(Rows(FAMILY, f"{what} clears a terrain peak between the knots", first._t,
+                         _disc_function()(*ends, disc[:2], disc[2:]), [k for k, _ in discs], 0.0, float("inf")))
     return rows
 
 
 def _plane_rows(problem):
     above = _above_function()
     rows = []
+    air = sorted((knot.air, k) for k, knot in enumerate(problem.knots) if knot.air is not None)
+    base = [(k, None, segments) for k, segments in enumerate(problem.structure.base_planes)]
+    pad = [(k, problem.knots[k].lifted_leg, problem.structure.pad_planes[a]) for a, k in air]
     for name, detail, clearance, assignments in (
-            ("base_planes", "base above the terrain by robot.base_clearance", 0, _base_points(problem)),
-            ("pad_planes", "swinging pad above the terrain by robot.pad_clearance", 1, _pad_points(problem))):
-        points = [point for point, _, segments in assignments for _ in segments]
-        knots = [knot for _, knot, segments in assignments for _ in segments]
-        if points:
-            slack = mapped(above, len(points), ca.horzcat(*points), problem.params[name][:, :len(points)],
-                           problem.params["clearance"][clearance])
-            rows.append(Rows(FAMILY, detail, slack, knots, 0.0, float("inf")))
+            ("base_planes", "base above the terrain by robot.base_clearance", 0, base),
+            ("pad_planes", "swinging pad above the terrain by robot.pad_clearance", 1, pad)):
+        calls = [(k, leg) for k, leg, segments in assignments for _ in segments]
+        if not calls:
+            continue
+        view = problem.view([k for k, _ in calls])
+        point = view.base if clearance == 0 else view.pad([leg for _, leg in calls])
+        plane = view._t.field(name, problem.indices.p(name)[:, :len(calls)])
+        rows.append(Rows(FAMILY, detail, view._t, above(point, plane, view.param("clearance")[clearance]),
+                         [k for k, _ in calls], 0.0, float("inf")))
     return rows
-
-
-def _base_points(problem):
-    """(base, knot, segments) at every knot, in the order of ``structure.base_planes``."""
-    return [(s.base, s.id, problem.structure.base_planes[s.id]) for s in problem.knot_symbols]
-
-
-def _pad_points(problem):
-    """(swinging pad, knot, segments) at every air knot, in the order of ``structure.pad_planes``."""
-    air = sorted((s.knot.air, s) for s in problem.knot_symbols if s.knot.air is not None)
-    return [(s.pads[:, s.knot.lifted_leg], s.id, problem.structure.pad_planes[a]) for a, s in air]

@@ -21,23 +21,27 @@ import casadi as ca
 
 from models.equilibrium import equilibrium_residual_function
 
-from .rows import Rows, knot_ids, mapped, stack
+from .rows import Rows, knot_ids
 
 FAMILY = "robust_equilibrium"
 
 
+def residuals(support, com, box, vertices):
+    """The eq. (1) residuals (3 x vertices) of ``support``'s multipliers for every box vertex."""
+    k = support.points.shape[1]
+    return equilibrium_residual_function(k).map(vertices)(
+        ca.repmat(support.points, 1, vertices), ca.repmat(support.normals, 1, vertices),
+        ca.repmat(support.mu, 1, vertices), ca.repmat(com, 1, vertices), support.forces, box)
+
+
 def constrain(problem):
-    vertices = problem.vertices
     rows = []
     for k in (3, 2):
-        knots = [s for s in problem.knot_symbols if len(s.knot.support) == k]
+        knots = [i for i, knot in enumerate(problem.knots) if len(knot.support) == k]
         if not knots:
             continue
-        # one call per (knot, box vertex): the knot's contacts and COM repeated for its four vertices
-        out = mapped(equilibrium_residual_function(k), len(knots) * vertices,
-                     stack(knots, "points", vertices), stack(knots, "normals", vertices),
-                     stack(knots, "mu", vertices), stack(knots, "com", vertices), stack(knots, "forces"),
-                     ca.repmat(problem.params["box"], 1, len(knots)))
-        rows.append(Rows(FAMILY, f"eq. (1) residual, {k} loaded contacts, 4 box vertices",
-                         ca.reshape(out, 3 * vertices, len(knots)), knot_ids(knots), 0.0, 0.0))
+        view = problem.view(knots)
+        out = residuals(view, view.com, view.param("box"), problem.vertices)
+        rows.append(Rows(FAMILY, f"eq. (1) residual, {k} loaded contacts, 4 box vertices", view._t, out,
+                         knot_ids(view), 0.0, 0.0))
     return rows

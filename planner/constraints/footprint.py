@@ -19,24 +19,24 @@ import casadi as ca
 
 from models.sliding import footprint_excursion_function
 
-from .rows import Rows, knot_ids, mapped, stack
-from .sliding import sliding_knots
+from ..assembly import Body
+from .rows import Rows, knot_ids
+from .sliding import sliding_views
 
 FAMILY = "footprint_on_segment"
 
 
 def constrain(problem):
-    knots = sliding_knots(problem)
-    if not knots:
+    views = sliding_views(problem)
+    if views is None:
         return []
-    liftoffs = [problem.knot_symbols[problem.schedule.liftoff_knot(s.knot.swing)] for s in knots]
-    curvature = ca.repmat(problem.params["pad_curvature"], 1, 2 * len(knots))
-    travel, _ = mapped(footprint_excursion_function(), len(knots), stack(liftoffs, "points"),
-                       stack(liftoffs, "normals"), curvature, stack(knots, "com"))
-    s = ca.horzcat(*[ca.vertcat(*liftoff.support_s) for liftoff in liftoffs])
-    length = ca.horzcat(*[ca.vertcat(*liftoff.support_length) for liftoff in liftoffs])
-    far = s + travel
-    problem.report["excursion"].append((knot_ids(knots), travel))
-    problem.report["footprint_room"].append((knot_ids(knots), ca.vertcat(far, length - far)))
-    return [Rows(FAMILY, "footprint at the far end of the excursion in [0, segment length]",
-                 ca.vertcat(far, length - far), knot_ids(knots), 0.0, float("inf"))]
+    view, liftoff = views
+    curvature = ca.repmat(liftoff.param("pad_curvature"), 1, 2)
+    travel, _ = footprint_excursion_function()(liftoff.points, liftoff.normals, curvature, view.com)
+    far = ca.vertcat(*liftoff.support_s) + travel
+    room = ca.vertcat(far, ca.vertcat(*liftoff.support_length) - far)
+    ids = knot_ids(view)
+    problem.report["excursion"].append((ids, Body("footprint_excursion", view._t, travel)))
+    problem.report["footprint_room"].append((ids, Body("footprint_room", view._t, room)))
+    return [Rows(FAMILY, "footprint at the far end of the excursion in [0, segment length]", view._t, room, ids,
+                 0.0, float("inf"))]

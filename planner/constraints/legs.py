@@ -23,7 +23,7 @@ leg against the whole terrain exactly.
 
 import casadi as ca
 
-from .rows import Rows, mapped
+from .rows import Rows
 
 FAMILY = "leg_terrain"
 
@@ -51,20 +51,22 @@ def _middle_function():
 
 
 def constrain(problem):
-    structure, knots, params = problem.structure, problem.knot_symbols, problem.params
+    structure, index = problem.structure, problem.indices
     rows = []
     ends, middles = structure.leg_ends, structure.leg_middles
+    vertices = index.p("leg_vertex")
     if ends:
-        g = mapped(_end_function(), len(ends), ca.horzcat(*[knots[k].base for k, _, _ in ends]),
-                   ca.horzcat(*[knots[k].pads[:, leg] for k, leg, _ in ends]), params["leg_vertex"][:, :len(ends)])
-        rows.append(Rows(FAMILY, "terrain peak below the leg at the knot", g, [k for k, _, _ in ends],
-                         0.0, float("inf")))
+        view = problem.view([k for k, _, _ in ends])
+        vertex = view._t.field("leg_vertex", vertices[:, :len(ends)])
+        rows.append(Rows(FAMILY, "terrain peak below the leg at the knot", view._t,
+                         _end_function()(view.base, view.pad([leg for _, leg, _ in ends]), vertex),
+                         [k for k, _, _ in ends], 0.0, float("inf")))
     if middles:
-        vertex = params["leg_vertex"][:, len(ends):len(ends) + len(middles)]
-        g = mapped(_middle_function(), len(middles), ca.horzcat(*[knots[k].base for k, _, _ in middles]),
-                   ca.horzcat(*[knots[k].pads[:, leg] for k, leg, _ in middles]),
-                   ca.horzcat(*[knots[k + 1].base for k, _, _ in middles]),
-                   ca.horzcat(*[knots[k + 1].pads[:, leg] for k, leg, _ in middles]), vertex)
-        rows.append(Rows(FAMILY, "terrain peak below the leg between the knots (Bernstein coefficients)", g,
+        legs = [leg for _, leg, _ in middles]
+        first = problem.view([k for k, _, _ in middles])
+        second = problem.view([k + 1 for k, _, _ in middles], first._t, "next_")
+        vertex = first._t.field("leg_vertex", vertices[:, len(ends):len(ends) + len(middles)])
+        rows.append(Rows(FAMILY, "terrain peak below the leg between the knots (Bernstein coefficients)", first._t,
+                         _middle_function()(first.base, first.pad(legs), second.base, second.pad(legs), vertex),
                          [k for k, _, _ in middles], 0.0, float("inf")))
     return rows

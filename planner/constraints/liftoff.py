@@ -14,30 +14,33 @@ import casadi as ca
 
 from models.stability import kappa_G_function, multipliers_function
 
+from ..assembly import Body
 from ..schedule import LIFTOFF, SWING
-from .rows import Rows, knot_ids, mapped, stack
+from .rows import Rows, knot_ids
 
 FAMILY = "liftoff"
 
 
-def constrain(problem):
-    two_leg = [s for s in problem.knot_symbols if s.knot.kind in (LIFTOFF, SWING)]
-    lam, line_x = mapped(multipliers_function(2), len(two_leg), stack(two_leg, "points"),
-                         stack(two_leg, "normals"), stack(two_leg, "com"))
-    problem.report["lambda"].append((knot_ids(two_leg), lam))
+def two_leg_p(view):
+    """``(kappa_G, p, y_max)`` of ``view``'s two loaded contacts (eq. 20, the lifted pad's curvature)."""
+    curvature = ca.repmat(view.param("pad_curvature"), 1, 2)
+    kappa_g, p, _, y_max = kappa_G_function()(view.points, view.normals, curvature, ca.DM.zeros(1, 2), view.com)
+    return kappa_g, p, y_max
 
-    knots = [s for s in problem.knot_symbols if s.knot.kind == LIFTOFF]
-    at_liftoff = [i for i, s in enumerate(two_leg) if s.knot.kind == LIFTOFF]
-    com = stack(knots, "com")
-    curvature = ca.repmat(problem.params["pad_curvature"], 1, 2 * len(knots))
-    kappa_g, p, _, y_max = mapped(kappa_G_function(), len(knots), stack(knots, "points"), stack(knots, "normals"),
-                                  curvature, ca.DM.zeros(1, 2 * len(knots)), com)
-    problem.report["kappa_G"].append((knot_ids(knots), kappa_g))
-    problem.report["p"].append((knot_ids(knots), p))
-    problem.report["y_max"].append((knot_ids(knots), y_max))
+
+def constrain(problem):
+    two_leg = problem.view([i for i, knot in enumerate(problem.knots) if knot.kind in (LIFTOFF, SWING)])
+    lam, _ = multipliers_function(2)(two_leg.points, two_leg.normals, two_leg.com)
+    problem.report["lambda"].append((knot_ids(two_leg), Body("two_leg_lambda", two_leg._t, lam)))
+
+    view = problem.view([i for i, knot in enumerate(problem.knots) if knot.kind == LIFTOFF])
+    _, line_x = multipliers_function(2)(view.points, view.normals, view.com)
+    kappa_g, p, y_max = two_leg_p(view)
+    for name, value in (("kappa_G", kappa_g), ("p", p), ("y_max", y_max)):
+        problem.report[name].append((knot_ids(view), Body(f"liftoff_{name}", view._t, value)))
     return [
-        Rows(FAMILY, "COM on the two-leg equilibrium line (com_x = p_x)",
-             com[0, :] - line_x[:, at_liftoff], knot_ids(knots), 0.0, 0.0),
-        Rows(FAMILY, "kappa_G <= -kappa_margin (eq. 20)",
-             kappa_g + problem.params["kappa_margin"], knot_ids(knots), -float("inf"), 0.0),
+        Rows(FAMILY, "COM on the two-leg equilibrium line (com_x = p_x)", view._t, view.com[0] - line_x,
+             knot_ids(view), 0.0, 0.0),
+        Rows(FAMILY, "kappa_G <= -kappa_margin (eq. 20)", view._t, kappa_g + view.param("kappa_margin"),
+             knot_ids(view), -float("inf"), 0.0),
     ]

@@ -19,7 +19,7 @@ where ``u`` is undefined (a pad passing through the base); the third row,
 
 import casadi as ca
 
-from .rows import Rows, knot_ids, mapped, stack
+from .rows import Rows, knot_ids
 
 FAMILY = "reach"
 
@@ -45,15 +45,15 @@ def _inner_function(legs):
 
 
 def constrain(problem):
-    knots = problem.knot_symbols
-    legs = knots[0].pads.shape[1]
-    outer = mapped(_outer_function(legs), len(knots), stack(knots, "base"), stack(knots, "pads"),
-                   problem.params["reach"])
-    rows = [Rows(FAMILY, "|pad - base| <= reach[1] at the knots", outer, knot_ids(knots), 0.0, float("inf"))]
-    if len(knots) > 1:
-        first, second = knots[:-1], knots[1:]
-        inner = mapped(_inner_function(legs), len(first), stack(first, "base"), stack(first, "pads"),
-                       stack(second, "base"), stack(second, "pads"), problem.params["reach"])
+    count = len(problem.knots)
+    view = problem.view(range(count))
+    legs = view.pads.shape[1]
+    rows = [Rows(FAMILY, "|pad - base| <= reach[1] at the knots", view._t,
+                 _outer_function(legs)(view.base, view.pads, view.param("reach")), knot_ids(view), 0.0, float("inf"))]
+    if count > 1:
+        first = problem.view(range(count - 1))
+        second = problem.view(range(1, count), first._t, "next_")
+        inner = _inner_function(legs)(first.base, first.pads, second.base, second.pads, first.param("reach"))
         rows.append(Rows(FAMILY, "|pad - base| >= reach[0] between the knots (supporting line at the middle)",
-                         inner, knot_ids(first), 0.0, float("inf")))
+                         first._t, inner, knot_ids(first), 0.0, float("inf")))
     return rows

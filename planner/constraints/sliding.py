@@ -16,42 +16,49 @@ Caveat: the terrain is straight at every contact (kappa_A = 0).
 
 import casadi as ca
 
-from models.stability import kappa_G_function
 from models.sliding import sliding_margin_function
 
+from ..assembly import Body
 from ..schedule import STANCE, SWING
-from .rows import Rows, knot_ids, mapped, stack
+from .liftoff import two_leg_p
+from .rows import Rows, knot_ids
 
 FAMILY = "bounded_sliding"
 
 
-def sliding_knots(problem):
-    """Swing knots after liftoff and touchdown knots: where the two-leg stance may swing (Lemma 6.2)."""
-    return [s for s in problem.knot_symbols if s.knot.kind == SWING or (s.knot.kind == STANCE and s.knot.touchdown)]
+def sliding_views(problem):
+    """``(knots, liftoffs)``: `KnotView` of the swing knots after liftoff and the touchdown knots, where the
+    two-leg stance may swing (Lemma 6.2), and of their swings' liftoff knots, on one template; None if none."""
+    knots = [i for i, k in enumerate(problem.knots) if k.kind == SWING or (k.kind == STANCE and k.touchdown)]
+    if not knots:
+        return None
+    view = problem.view(knots)
+    liftoff = problem.view([problem.schedule.liftoff_knot(problem.knots[i].swing) for i in knots], view._t, "liftoff_")
+    return view, liftoff
+
+
+def sliding_cone(problem, view, liftoff):
+    """``(delta_theta, sides (4 x 1), arms (1 x 2))`` of one call: eq. (25) and the Lemma 6.2 cone per contact."""
+    curvature = ca.repmat(liftoff.param("pad_curvature"), 1, 2)
+    _, p, _ = two_leg_p(liftoff)
+    rho = ca.sum1((ca.repmat(p, 1, 2) - liftoff.points) * liftoff.normals)   # p = x_i + rho_i n_i
+    arms = ca.fabs(rho - 1.0 / liftoff.param("pad_curvature"))
+    theta_max = liftoff.param("sliding_tolerance") / arms
+    cone = [sliding_margin_function()(liftoff.points, liftoff.normals, curvature, ca.DM.zeros(1, 2), liftoff.com,
+                                      view.com, theta_max[j]) for j in range(2)]
+    return cone[0][1], ca.vertcat(cone[0][2], cone[1][2]), arms
 
 
 def constrain(problem):
-    knots = sliding_knots(problem)
+    views = sliding_views(problem)
     # the cone of each knot is the one of its swing's liftoff: that stance's contacts and COM
-    if not knots:
+    if views is None:
         return []
-    liftoffs = [problem.knot_symbols[problem.schedule.liftoff_knot(s.knot.swing)] for s in knots]
-    count = len(knots)
-    points, normals = stack(liftoffs, "points"), stack(liftoffs, "normals")
-    curvature = ca.repmat(problem.params["pad_curvature"], 1, 2 * count)
-    _, p, _, _ = mapped(kappa_G_function(), count, points, normals, curvature, ca.DM.zeros(1, 2 * count),
-                        stack(liftoffs, "com"))
-    twice = [j // 2 for j in range(2 * count)]          # each knot once per loaded contact
-    rho = ca.sum1((p[:, twice] - points) * normals)     # p = x_i + rho_i n_i
-    arms = ca.fabs(rho - 1.0 / problem.params["pad_curvature"])
-    theta_max = problem.params["sliding_tolerance"] / arms
-    _, delta_theta, sides, _ = mapped(
-        sliding_margin_function(), 2 * count, stack(liftoffs, "points", 2), stack(liftoffs, "normals", 2),
-        ca.repmat(curvature, 1, 2), ca.DM.zeros(1, 4 * count), stack(liftoffs, "com", 2), stack(knots, "com", 2),
-        theta_max)
-    problem.report["delta_theta"].append((knot_ids(knots), delta_theta[:, ::2]))
-    problem.report["footprint"].append((knot_ids(knots), ca.reshape(ca.fabs(delta_theta) * arms, 2, count)))
-    sides = ca.reshape(sides, 4, count)
-    problem.report["sliding_side"].append((knot_ids(knots), sides))
-    return [Rows(FAMILY, "COM shift inside the Lemma 6.2 cone of each loaded contact",
-                 sides, knot_ids(knots), 0.0, float("inf"))]
+    view, liftoff = views
+    delta_theta, sides, arms = sliding_cone(problem, view, liftoff)
+    ids = knot_ids(view)
+    problem.report["delta_theta"].append((ids, Body("sliding_delta_theta", view._t, delta_theta)))
+    problem.report["footprint"].append((ids, Body("sliding_footprint", view._t, (ca.fabs(delta_theta) * arms).T)))
+    problem.report["sliding_side"].append((ids, Body("sliding_side", view._t, sides)))
+    return [Rows(FAMILY, "COM shift inside the Lemma 6.2 cone of each loaded contact", view._t, sides, ids,
+                 0.0, float("inf"))]

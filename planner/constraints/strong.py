@@ -23,13 +23,12 @@ not rows; `climb verify` decides strong equilibrium exactly.
 
 from collections import defaultdict
 
-import casadi as ca
 import numpy as np
 
 from models.contact_modes import mode_candidates, strong_mode_function
 
 from ..strong_selection import LOADED
-from .rows import Rows, mapped
+from .rows import Rows
 
 FAMILY = "strong_equilibrium"
 
@@ -37,26 +36,24 @@ FAMILY = "strong_equilibrium"
 def constrain(problem):
     groups = defaultdict(list)
     for k, instant, vertex, mode in problem.structure.strong_modes:
-        symbols = problem.knot_symbols[k]
-        support = symbols if instant == LOADED else symbols.carried
-        groups[(support.points.shape[1], mode)].append((symbols, support, vertex, instant))
-    rows = []
-    for (k, mode), group in sorted(groups.items()):
-        bound = mapped(strong_mode_function(k, mode), len(group),
-                       ca.horzcat(*[support.points for _, support, _, _ in group]),
-                       ca.horzcat(*[support.normals for _, support, _, _ in group]),
-                       ca.horzcat(*[support.mu for _, support, _, _ in group]),
-                       ca.horzcat(*[symbols.com for symbols, _, _, _ in group]),
-                       ca.horzcat(*[symbols.rho2 for symbols, _, _, _ in group]),
-                       ca.horzcat(*[problem.params["box"][:, vertex] for _, _, vertex, _ in group]))
-        name = ", ".join(_mode_names(k)[mode])
-        rows.append(Rows(FAMILY, f"the contact mode ({name}) of {k} contacts in leg order cannot start from rest",
-                         bound + problem.params["strong_margin"], [symbols.id for symbols, _, _, _ in group],
-                         -np.inf, 0.0,
-                         labels=[f"box vertex {vertex}, " + ("the loaded contacts" if instant == LOADED else
-                                                             "the legs that carried the swing, touchdown instant")
-                                 for _, _, vertex, instant in group]))
-    return rows
+        contacts = len(problem.knots[k].support) if instant == LOADED else 2
+        groups[(contacts, mode)].append((k, instant, vertex))
+    return [_rows(problem, contacts, mode, calls) for (contacts, mode), calls in sorted(groups.items())]
+
+
+def _rows(problem, contacts, mode, calls):
+    view = problem.view([k for k, _, _ in calls])
+    support = view.contacts([problem.loaded_footholds(k) if instant == LOADED else problem.carried_footholds(k)
+                             for k, instant, _ in calls])
+    box = view._t.field("box_vertex", problem.indices.p("box")[:, [vertex for _, _, vertex in calls]])
+    bound = strong_mode_function(contacts, mode)(support.points, support.normals, support.mu, view.com, view.rho2,
+                                                 box)
+    name = ", ".join(_mode_names(contacts)[mode])
+    return Rows(FAMILY, f"the contact mode ({name}) of {contacts} contacts in leg order cannot start from rest",
+                view._t, bound + view.param("strong_margin"), [k for k, _, _ in calls], -np.inf, 0.0,
+                labels=[f"box vertex {vertex}, " + ("the loaded contacts" if instant == LOADED else
+                                                    "the legs that carried the swing, touchdown instant")
+                        for _, instant, vertex in calls])
 
 
 def _mode_names(k):

@@ -10,16 +10,16 @@ lifted leg's lambda is zero (`liftoff`). Touchdown knots are stance knots.
 
 from models.stability import multipliers_function
 
+from ..assembly import Body
 from ..schedule import STANCE
-from .rows import Rows, knot_ids, mapped, stack
+from .rows import Rows, knot_ids
 
 FAMILY = "three_leg_lambda"
 
 
 def constrain(problem):
-    knots = [s for s in problem.knot_symbols if s.knot.kind == STANCE]
-    lam = mapped(multipliers_function(3), len(knots), stack(knots, "points"), stack(knots, "normals"),
-                 stack(knots, "com"))
-    problem.report["lambda"].append((knot_ids(knots), lam))
-    return [Rows(FAMILY, "lambda_i >= lambda_margin", lam - problem.params["lambda_margin"],
-                 knot_ids(knots), 0.0, float("inf"))]
+    view = problem.view([i for i, knot in enumerate(problem.knots) if knot.kind == STANCE])
+    lam = multipliers_function(3)(view.points, view.normals, view.com)
+    problem.report["lambda"].append((knot_ids(view), Body("three_leg_lambda", view._t, lam)))
+    return [Rows(FAMILY, "lambda_i >= lambda_margin", view._t, lam - view.param("lambda_margin"),
+                 knot_ids(view), 0.0, float("inf"))]

@@ -11,26 +11,17 @@ touchdown: the robust region is convex and the COM moves on a straight line ther
 (`planner.motion`).
 """
 
-import casadi as ca
-
-from models.equilibrium import equilibrium_residual_function
-
-from .rows import Rows, knot_ids, mapped
+from .equilibrium import residuals
+from .rows import Rows, knot_ids
 
 FAMILY = "touchdown_equilibrium"
 
 
 def constrain(problem):
-    knots = [s for s in problem.knot_symbols if s.knot.touchdown]
+    knots = [i for i, knot in enumerate(problem.knots) if knot.touchdown]
     if not knots:
         return []
-    vertices = problem.vertices
-
-    def repeated(attribute):
-        return ca.horzcat(*[getattr(s.carried, attribute) for s in knots for _ in range(vertices)])
-
-    out = mapped(equilibrium_residual_function(2), len(knots) * vertices, repeated("points"), repeated("normals"),
-                 repeated("mu"), ca.horzcat(*[s.com for s in knots for _ in range(vertices)]),
-                 ca.horzcat(*[s.carried.forces for s in knots]), ca.repmat(problem.params["box"], 1, len(knots)))
+    view = problem.view(knots)
+    out = residuals(view.carried, view.com, view.param("box"), problem.vertices)
     return [Rows(FAMILY, "eq. (1) residual at the touchdown instant, the two legs that carried the swing, "
-                         "4 box vertices", ca.reshape(out, 3 * vertices, len(knots)), knot_ids(knots), 0.0, 0.0)]
+                         "4 box vertices", view._t, out, knot_ids(view), 0.0, 0.0)]
