@@ -10,14 +10,12 @@ the whole ``solve()`` time beside Ipopt's includes the strong-mode selection
 """
 
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
 
-from bench.harness import Result, at_most, peak_memory_bytes
+from bench.harness import Result, at_most, climb_process, peak_memory_bytes
 from planner.scenario import load_scenario
 from planner.solve import solve
 
@@ -88,30 +86,17 @@ def _strong_vs_weak(label, scenario, repeat):
     ]
 
 
-# The child reports its own peak from /proc: ru_maxrss of a child also counts the parent's pages it was forked
-# from (Linux keeps the pre-exec high-water mark), which after the corpus bench is gigabytes of solver caches.
-_CHILD = ("import runpy, sys\n"
-          "sys.argv = ['climb'] + sys.argv[1:]\n"
-          "try:\n    runpy.run_module('planner.cli', run_name='__main__')\n"
-          "except SystemExit as done:\n    code = done.code\n"
-          "peak = next(l for l in open('/proc/self/status') if l.startswith('VmHWM:'))\n"
-          "print(int(peak.split()[1]), file=sys.stderr)\n"
-          "sys.exit(code)\n")
-
-
 def _process(repeat=3):
     """Median wall time and peak RSS [MB] of a `climb plan` process on the default scenario."""
-    times, peak = [], 0
+    times, peak = [], 0.0
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(repeat):
-            start = time.perf_counter()
-            done = subprocess.run([sys.executable, "-c", _CHILD, "plan", str(DEFAULT), "-o",
-                                   str(Path(tmp) / "plan.json")], cwd=ROOT, capture_output=True, text=True)
-            times.append(time.perf_counter() - start)
+            done = climb_process(["plan", DEFAULT, "-o", Path(tmp) / "plan.json"], cwd=ROOT)
             if done.returncode != 0:
-                return None, done.stderr.strip().splitlines()[-1] if done.stderr else f"exit {done.returncode}"
-            peak = max(peak, int(done.stderr.strip().splitlines()[-1]))      # [kB] VmHWM
-    return (statistics.median(times), peak / 1024), ""
+                return None, done.failure
+            times.append(done.seconds)
+            peak = max(peak, done.peak_mb)
+    return (statistics.median(times), peak), ""
 
 
 def run() -> list[Result]:

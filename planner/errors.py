@@ -4,6 +4,7 @@ ClimbError (models.errors)
  +-- ScenarioError    a scenario or stance file is wrong          -> exit 2
  +-- PlanFileError    a plan file is wrong                        -> exit 2
  +-- OutputError      an output file cannot be written            -> exit 2
+ +-- UsageError       arguments that cannot be used together      -> exit 2
  +-- InfeasibleError  the NLP has no solution (with a diagnosis)  -> exit 3
  +-- SolverError      Ipopt failed for another reason             -> exit 3
 """
@@ -28,6 +29,13 @@ class PlanFileError(ClimbError):
 
 class OutputError(ClimbError, OSError):
     """An output file (plan, recording, figure) cannot be written where the user asked; still an OSError."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class UsageError(ClimbError, ValueError):
+    """Arguments that cannot be used together (e.g. a per-plan viewer option with several scenarios); still a
+    ValueError for API callers."""
 
     exit_code = EXIT_BAD_INPUT
 

@@ -17,6 +17,7 @@ attempt failed, for the later liftoffs (`check_later_liftoffs`).
 from dataclasses import dataclass, replace
 
 from .certificates import check_later_liftoffs
+from .diagnosis import diagnose
 from .errors import InfeasibleError
 from .initial_guess import NOMINAL_HEIGHT
 from .plan import plan_from_solution
@@ -55,6 +56,23 @@ class Outcome:
     solution: object          # its `Solution`; without a plan, the first attempt's (the diagnosis reads it)
     report: object            # the verification report of ``solution``'s plan
     attempts: list            # per attempt tried: {"name", "return_status", "iterations", "verified"}
+
+    def failure(self):
+        """``(diagnosis, error)`` of an outcome without a plan: the `Diagnosis` of the first attempt (None when
+        Ipopt converged and only the verification failed) and the error to report, which names that diagnosis
+        (or the failed verification), lists every attempt and says that failed solves prove nothing."""
+        diagnosis = diagnose(self.solution) if not self.solution.success else None
+        error = self.report.error() if diagnosis is None else diagnosis.error()
+        tried = "; ".join(f"{a['name']}: {a['return_status']} after {a['iterations']} iterations"
+                          for a in self.attempts)
+        error.args = (f"{error.args[0]}. Attempts ({len(self.attempts)}): {tried}. No infeasibility certificate "
+                      f"applies, so the problem may still have a plan: try other solver options or a finer "
+                      f"scenario",) + error.args[1:]
+        return diagnosis, error
+
+    def failed_plan(self, diagnosis):
+        """The plan file of an outcome without a plan (``--keep-failed``): the first attempt, marked "failed"."""
+        return plan_from_solution(self.solution, None if diagnosis is None else diagnosis.to_dict(), status="failed")
 
 
 def plan_scenario(scenario, listener=None):

@@ -1,9 +1,9 @@
-"""`climb plan SCENARIO [-o plan.json] [--steps N] [--keep-failed] [--rrd FILE | --spawn | --serve] [--figure PNG]`.
+"""`climb plan SCENARIO... [-o FILE|DIR] [--steps N] [--keep-failed] [--rrd FILE | --spawn | --serve] [--figure PNG]`.
 
 Plans a climb with the 3-2-3 gait.
 
-Prints a live progress line (iteration, objective, infeasibility) on stderr
-and a summary (status, cost and its terms, iterations, times) on stdout, then
+One scenario: prints a live progress line (iteration, objective, infeasibility) on
+stderr and a summary (status, cost and its terms, iterations, times) on stdout, then
 writes the plan file, once `planner.verify` (what `climb verify` runs) has
 re-checked it independently of the NLP. Solve attempts run in a fixed order until
 one verifies (`planner.strategy`); a verified iterate is a plan whatever Ipopt's
@@ -11,6 +11,17 @@ status (marked "feasible" when Ipopt did not converge). When no attempt verifies
 exit 3 with a diagnosis of the first attempt (the phase, knot and constraint
 family with the largest violation, or the failed verification) and the list of
 attempts, and no plan file unless --keep-failed writes it marked "failed".
+
+Several scenarios (batch mode; also one scenario when -o names an existing directory
+or ends with "/"): plans them one after the other in this one process, reusing the
+solver of scenarios with the same problem structure, each into its own file
+DIR/<scenario file stem>.plan.json (DIR is created if missing; two scenarios with one
+stem are refused). A failing scenario never stops the others. --steps and
+--keep-failed apply to every scenario; --rrd, --spawn, --serve and --figure are
+refused: show a plan of the batch afterwards with `climb replay`. At the end, a
+summary table on stdout: per scenario its status (planned, infeasible, not solved,
+bad input, not written, error), cost, Ipopt iterations over all attempts and wall
+time, and a total line (`planner.commands.plan_batch`).
 """
 
 import argparse
@@ -18,17 +29,29 @@ import sys
 
 from viz.options import add_viewer_arguments, wants_viewer
 
-from ..diagnosis import diagnose
-from ..plan import plan_from_solution
 from ..scenario import load_scenario
 from ..strategy import plan_scenario
+from .plan_batch import is_batch, run_batch
+from .progress import ProgressLine
+
+DEFAULT_OUTPUT = "plan.json"   # the plan file of a single scenario without -o
+EXIT_STATUS = """exit status, one scenario: 0 planned; 2 bad input (a scenario file, the options, an output file that
+cannot be written); 3 no plan (certified infeasible, or no attempt found one); 130 interrupted.
+exit status, batch mode: 0 every scenario planned; 2 some scenario file was bad input (or, before any
+planning: options refused in batch mode, two scenarios with one stem, DIR not a writable directory);
+1 otherwise (some scenario infeasible, not solved, not written or an error); 130 interrupted."""
 
 
 def register(subparsers):
-    parser = subparsers.add_parser("plan", help="plan a climb from a scenario file", description=__doc__)
-    parser.add_argument("scenario", help="scenario file (.toml), e.g. scenarios/zigzag_30.toml")
-    parser.add_argument("-o", "--output", default="plan.json", help="plan file to write (default: plan.json)")
-    parser.add_argument("--steps", type=_positive, metavar="N", help="number of swings (overrides gait.swings)")
+    parser = subparsers.add_parser("plan", help="plan a climb from one or more scenario files", description=__doc__,
+                                   epilog=EXIT_STATUS, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("scenario", nargs="+", metavar="SCENARIO",
+                        help="scenario file (.toml), e.g. scenarios/zigzag_30.toml; several: batch mode")
+    parser.add_argument("-o", "--output", metavar="FILE|DIR",
+                        help=f"plan file to write (default: {DEFAULT_OUTPUT}); in batch mode the directory of the "
+                             f"plan files DIR/<stem>.plan.json (required)")
+    parser.add_argument("--steps", type=_positive, metavar="N",
+                        help="number of swings (overrides gait.swings; of every scenario in batch mode)")
     parser.add_argument("--keep-failed", action="store_true", help="write the plan file, marked failed, "
                                                                    "even when no plan was found")
     add_viewer_arguments(parser)
@@ -45,31 +68,11 @@ def _positive(text):
     return value
 
 
-class ProgressLine:
-    """The live progress line: overwritten in place on a terminal, every 10th iterate otherwise."""
-
-    def __init__(self, stream=None):
-        self.stream = sys.stderr if stream is None else stream
-        self.tty, self.last = self.stream.isatty(), None
-
-    def __call__(self, iterate):
-        self.last = (f"  iteration {iterate.iteration:4d}   objective {iterate.objective: .6e}   "
-                     f"infeasibility {iterate.infeasibility:.2e}")
-        if self.tty:
-            self.stream.write("\r" + self.last)
-            self.stream.flush()
-        elif iterate.iteration % 10 == 0:
-            print(self.last, file=self.stream, flush=True)
-
-    def close(self):
-        if self.tty and self.last is not None:
-            self.stream.write("\n")
-        elif self.last is not None:
-            print(self.last, file=self.stream, flush=True)
-
-
 def run(args):
-    scenario = load_scenario(args.scenario, swings=args.steps)
+    if is_batch(args):
+        return run_batch(args)
+    output = args.output or DEFAULT_OUTPUT
+    scenario = load_scenario(args.scenario[0], swings=args.steps)
     recorder = None
     if wants_viewer(args):
         from viz.live import LiveRecorder  # rerun only when a recording is asked for
@@ -83,19 +86,18 @@ def run(args):
             progress.close()
         solution, plan = outcome.solution, outcome.plan
         if plan is None:
-            diagnosis = diagnose(solution) if not solution.success else None
+            diagnosis, error = outcome.failure()
             if args.keep_failed:
-                plan_from_solution(solution, None if diagnosis is None else diagnosis.to_dict(),
-                                   status="failed").write(args.output)
-                print(f"failed plan written to {args.output}", file=sys.stderr)
+                outcome.failed_plan(diagnosis).write(output)
+                print(f"failed plan written to {output}", file=sys.stderr)
             if recorder is not None:
                 # the iterates of a failed solve show why it failed; --serve keeps the viewer up until Ctrl-C
                 live, recorder = recorder, None
                 live.finish(None, ipopt_history=solution.ipopt_history)
-            raise no_plan_error(diagnosis, outcome)
-        plan.write(args.output)
+            raise error
+        plan.write(output)
         print(summary(plan))
-        print(f"plan written to {args.output}")
+        print(f"plan written to {output}")
         if args.figure:
             from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
 
@@ -107,18 +109,6 @@ def run(args):
         if recorder is not None:
             recorder.abort()   # no half-written recording after an error or Ctrl-C
     return 0
-
-
-def no_plan_error(diagnosis, outcome):
-    """The error of a scenario no attempt could plan: the first attempt's diagnosis (or its failed
-    verification), every attempt, and the reminder that failed solves prove nothing."""
-    error = outcome.report.error() if diagnosis is None else diagnosis.error()
-    tried = "; ".join(f"{a['name']}: {a['return_status']} after {a['iterations']} iterations"
-                      for a in outcome.attempts)
-    error.args = (f"{error.args[0]}. Attempts ({len(outcome.attempts)}): {tried}. No infeasibility certificate "
-                  f"applies, so the problem may still have a plan: try other solver options or a finer "
-                  f"scenario",) + error.args[1:]
-    return error
 
 
 def summary(plan):
