@@ -28,7 +28,7 @@ from .initial_guess import NOMINAL_HEIGHT, contacts_of, foothold_points, initial
 from .schedule import LIFTOFF, build_schedule
 from .strong_selection import SELECT, mode_margins, select_modes
 from .recent import Recent
-from .transcription import CACHED, Structure, transcription_for
+from .transcription import CACHED, Structure, transcription_cache, transcription_for
 
 
 class PositionMap:
@@ -396,6 +396,14 @@ def guess_vector(transcription, guess):
     return transcription.x_layout.join(blocks)
 
 
+def report_stage(listener, text):
+    """Tell ``listener`` what runs before Ipopt's first iterate, if it listens to stages (a ``stage(text)``
+    method, as the CLI's progress line has): a long plan spends seconds in selection and the build."""
+    stage = getattr(listener, "stage", None)
+    if stage is not None:
+        stage(text)
+
+
 SELECTION_ROUNDS = 4   # solves at most: the first, then re-selections of planes and leg pairs at the solution
 UNSAFE = 1e-6          # [m] an interval whose exact clearance or leg check fails by more is re-selected
 
@@ -421,6 +429,7 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
     mu_strategy = scenario.solver.mu_strategy if mu_strategy is None else mu_strategy
     guess = initial_guess(scenario, schedule, guess_height, foothold_fraction)
     configuration = (guess.base, guess.air, foothold_points(scenario, schedule, guess.foothold_s))
+    report_stage(listener, f"choosing the clearance planes, leg pairs and contact modes of {len(schedule.knots)} knots")
     structure = structure_of(scenario, schedule, *configuration)
     start, totals, history = None, {"iterations": 0, "solve": 0.0, "build": 0.0}, {}
     for round_ in range(SELECTION_ROUNDS):
@@ -434,6 +443,7 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
         if not solution.success:
             break
         configuration = _configuration(solution)
+        report_stage(listener, "checking the motion between the knots")
         unsafe = unsafe_intervals(scenario, schedule, *configuration)
         refined = _refine(scenario, schedule, structure, configuration, unsafe)
         if refined == structure:
@@ -499,6 +509,8 @@ def _solve_structure(scenario, structure, guess, start, listener, mu_strategy, i
     """One Ipopt solve of ``structure``, from ``guess`` or from the decision vector ``start``; the hook numbers
     its iterates on from ``iterates`` (those of earlier rounds)."""
     started = time.perf_counter()
+    if structure not in transcription_cache():
+        report_stage(listener, f"building the NLP of {len(structure.schedule.knots)} knots")
     transcription = transcription_for(structure)
     solver, hook = _solver(transcription, scenario.solver, mu_strategy)
     build_time = time.perf_counter() - started

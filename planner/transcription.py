@@ -365,6 +365,11 @@ CACHED = 8    # structures whose transcription is kept (`planner.recent`)
 _CACHE = Recent(CACHED)
 
 
+def transcription_cache():
+    """The structures whose transcription is built (a read-only view of the cache)."""
+    return _CACHE.keys()
+
+
 def transcription_for(structure):
     """The cached `Transcription` of ``structure`` (built on first request)."""
     return _CACHE.get_or_build(structure, lambda: Transcription(structure))

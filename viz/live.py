@@ -166,6 +166,13 @@ class LiveRecorder:
             self(iterate)
             for other in others:
                 other(iterate)
+
+        def stage(text):
+            for other in others:
+                report = getattr(other, "stage", None)
+                if report is not None:
+                    report(text)
+        hook.stage = stage
         return hook
 
     def flush(self):
