@@ -21,6 +21,8 @@ same variable add both their cross terms.
 import casadi as ca
 import numpy as np
 
+from . import derivative_cache
+
 
 class Template:
     """The local inputs of a body: named SX fields, each with its ``v``-index in every call."""
@@ -62,25 +64,37 @@ class Template:
 
 
 class Derivatives:
-    """The SX functions of one body expression: values, values with Jacobian nonzeros, Hessian nonzeros.
+    """The SX functions of one body expression: values, values with Jacobian nonzeros, Hessian nonzeros,
+    and the local (row, column) of each nonzero.
 
     Built once per distinct expression (`derivatives_of`); the bodies of every structure share them.
     """
 
-    def __init__(self, name, z, out, variable):
-        self.size = out.numel()
+    PATTERNS = ("jacobian_rows", "jacobian_cols", "hessian_rows", "hessian_cols")
+
+    def __init__(self, entries, variable):
         self.variable = variable
+        self.function, self.jacobian, self.hessian = entries["function"], entries["jacobian"], entries["hessian"]
+        for name in self.PATTERNS:
+            setattr(self, name, np.asarray(entries[name], dtype=np.int64))
+        self._maps = {}
+
+    @staticmethod
+    def build(name, z, out, variable):
+        """The entries of `Derivatives` for ``out``: one differentiation, in the rows ``variable`` of z."""
         zv = z[variable.tolist()] if len(variable) else ca.SX(0, 1)
         options = {"cse": True}     # fewer instructions where a twin repeats a subexpression
-        self.function = ca.Function(name, [z], [out], options)
         jacobian = ca.jacobian(out, zv)
-        self.jacobian_rows, self.jacobian_cols = (np.array(a, dtype=np.int64) for a in jacobian.sparsity().get_triplet())
-        self.jacobian = ca.Function(name + "_jac", [z], [ca.vertcat(out, *jacobian.nonzeros())], options)
-        seed = ca.SX.sym("seed", self.size)
+        seed = ca.SX.sym("seed", out.numel())
         hessian = ca.hessian(ca.dot(seed, out), zv)[0] if len(variable) else ca.SX(0, 0)
-        self.hessian_rows, self.hessian_cols = (np.array(a, dtype=np.int64) for a in hessian.sparsity().get_triplet())
-        self.hessian = ca.Function(name + "_hess", [z, seed], [ca.vertcat(ca.SX(0, 1), *hessian.nonzeros())], options)
-        self._maps = {}
+        entries = {"function": ca.Function(name, [z], [out], options),
+                   "jacobian": ca.Function(name + "_jac", [z], [ca.vertcat(out, *jacobian.nonzeros())], options),
+                   "hessian": ca.Function(name + "_hess", [z, seed], [ca.vertcat(ca.SX(0, 1), *hessian.nonzeros())],
+                                          options)}
+        for prefix, matrix in (("jacobian", jacobian), ("hessian", hessian)):
+            rows, cols = matrix.sparsity().get_triplet()
+            entries[f"{prefix}_rows"], entries[f"{prefix}_cols"] = list(rows), list(cols)
+        return entries
 
     def mapped(self, function, count):
         """``function.map(count)``, built once per count."""
@@ -94,11 +108,18 @@ _DERIVATIVES = {}
 
 
 def derivatives_of(name, z, out, variable):
-    """The `Derivatives` of ``out`` (SX of the symbols ``z``), differentiated in the rows ``variable`` of z;
-    cached by the expression itself, so that a body repeated in another structure is not differentiated again."""
-    key = (ca.Function(name, [z], [out]).serialize(), tuple(variable.tolist()))
+    """The `Derivatives` of ``out`` (SX of the symbols ``z``), differentiated in the rows ``variable`` of z.
+
+    Cached by the expression itself, in memory and on disk (`planner.derivative_cache`): a body repeated
+    in another structure, or in another process, is not differentiated again.
+    """
+    key = ca.Function(name, [z], [out]).serialize() + "\nvariable " + " ".join(map(str, variable.tolist()))
     if key not in _DERIVATIVES:
-        _DERIVATIVES[key] = Derivatives(name, z, out, variable)
+        entries = derivative_cache.load(key)
+        if entries is None:
+            entries = Derivatives.build(name, z, out, variable)
+            derivative_cache.store(key, entries)
+        _DERIVATIVES[key] = Derivatives(entries, variable)
     return _DERIVATIVES[key]
 
 

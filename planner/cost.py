@@ -44,7 +44,7 @@ def _sliding(problem):
     if views is None:
         return []
     delta_theta, _, _ = sliding_cone(problem, *views)
-    return [Body("cost_sliding", views[0]._t, delta_theta ** 2)]
+    return [Body("cost_sliding", views[0].template, delta_theta ** 2)]
 
 
 def _smoothness(problem):
@@ -57,10 +57,10 @@ def _smoothness(problem):
     bodies = []
     for count, calls in sorted(by_count.items()):
         first = problem.view([k for k, _ in calls])
-        second = problem.view([k + 1 for k, _ in calls], first._t, "next_")
+        second = problem.view([k + 1 for k, _ in calls], first.template, "next_")
         total = ca.sumsqr(second.base - first.base)
         for j in range(count):
             legs = [moving[j] for _, moving in calls]
             total += ca.sumsqr(second.pad(legs) - first.pad(legs))
-        bodies.append(Body(f"cost_smoothness_{count}", first._t, total))
+        bodies.append(Body(f"cost_smoothness_{count}", first.template, total))
     return bodies

@@ -1,33 +1,29 @@
-"""Named blocks of one flat CasADi vector (the NLP's decision variables or parameters).
+"""Named blocks of one flat vector (the NLP's decision variables or parameters).
 
 Each block is a dense matrix stored column-major at a fixed offset, so numeric
-vectors can be split back into named numpy arrays without any symbol.
+vectors can be split back into named numpy arrays, and every entry has an index
+(`indices`) that the bodies of the NLP gather (`planner.assembly`).
 """
 
-import casadi as ca
 import numpy as np
 
 
 class Layout:
-    """An ordered set of named SX blocks that concatenate into one column vector."""
+    """An ordered set of named blocks that concatenate into one column vector."""
 
-    def __init__(self, prefix):
-        self._prefix = prefix
+    def __init__(self):
         self._blocks = {}        # name -> (offset, rows, cols)
-        self._symbols = []
         self.size = 0
 
     def add(self, name, rows=1, cols=1):
-        """A new ``rows x cols`` SX block called ``name``."""
-        symbol = ca.SX.sym(f"{self._prefix}_{name}", rows, cols)
+        """A new ``rows x cols`` block called ``name``, after the others."""
         self._blocks[name] = (self.size, rows, cols)
-        self._symbols.append(symbol)
         self.size += rows * cols
-        return symbol
 
-    def vector(self):
-        """All blocks, vectorised and stacked (the order of `add`)."""
-        return ca.vertcat(*[ca.vec(s) for s in self._symbols]) if self._symbols else ca.SX(0, 1)
+    def indices(self, name):
+        """The index of every entry of block ``name`` in the vector, as its (rows, cols) matrix."""
+        offset, rows, cols = self._blocks[name]
+        return np.arange(offset, offset + rows * cols).reshape((rows, cols), order="F")
 
     def split(self, values):
         """``{name: ndarray (rows, cols)}`` from a numeric vector of this layout."""

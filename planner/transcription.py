@@ -5,10 +5,11 @@ constraint family (`planner/constraints/`), cost term (`planner.cost`) and
 reported quantity: one SX expression of one call, built from the `models` twins
 on a `KnotView` of local symbols, and the index of each of its inputs in every
 call (`planner.assembly`). The NLP's functions and derivatives are assembled from
-them, so the symbolic work does not grow with the plan. Everything numeric (terrain geometry, masses, margins,
-disturbance box, cost weights) is an NLP parameter, so a new scenario with the
-same structure re-uses the transcription and the Ipopt solver built from it
-(`transcription_for` and `planner.solve` cache both by structure).
+them, so the symbolic work does not grow with the plan. Everything numeric
+(terrain geometry, masses, margins, disturbance box, cost weights) is an NLP
+parameter, so a new scenario with the same structure re-uses the transcription
+and the Ipopt solver built from it (`transcription_for` and `planner.solve` cache
+both by structure, the most recent `CACHED` of them).
 
 Decision variables
     foothold_s      arc parameter of every new foothold along its segment [m]
@@ -90,13 +91,11 @@ class Indices:
 
     def x(self, name):
         """v-indices of the decision block ``name`` as its (rows, cols) matrix."""
-        offset, rows, cols = self._x._blocks[name]
-        return np.arange(offset, offset + rows * cols).reshape((rows, cols), order="F")
+        return self._x.indices(name)
 
     def p(self, name):
         """v-indices of the parameter block ``name`` as its (rows, cols) matrix."""
-        offset, rows, cols = self._p._blocks[name]
-        return self.nx + np.arange(offset, offset + rows * cols).reshape((rows, cols), order="F")
+        return self.nx + self._p.indices(name)
 
 
 class SupportView:
@@ -123,15 +122,15 @@ class KnotView:
     """
 
     def __init__(self, problem, template, knots, prefix=""):
-        self._problem, self._t, self._prefix = problem, template, prefix
+        self._problem, self.template, self._prefix = problem, template, prefix
         self.knots = np.asarray(knots, dtype=np.int64)
         self._index = problem.indices
 
     def _field(self, name, index):
-        return self._t.field(self._prefix + name, index)
+        return self.template.field(self._prefix + name, index)
 
     def param(self, name):
-        return self._t.param(self._index, name)
+        return self.template.param(self._index, name)
 
     @cached_property
     def base(self):
@@ -216,7 +215,7 @@ class Transcription:
         self.schedule = schedule = structure.schedule
         self.knots = schedule.knots
         self.vertices = VERTICES
-        x, p = Layout("x"), Layout("p")
+        x, p = Layout(), Layout()
         self.x_layout, self.p_layout = x, p
         footholds = len(schedule.segments)
         new = footholds - schedule.start_count
@@ -314,8 +313,8 @@ class Transcription:
         """``{name: Body}`` of the com, base and pads (2 legs) at every knot."""
         view = self.view(range(len(self.knots)))
         com, base, pads = view.com, view.base, ca.vec(view.pads)
-        return {"com": Body("climb_com", view._t, com), "base": Body("climb_base", view._t, base),
-                "pads": Body("climb_pads", view._t, pads)}
+        return {"com": Body("climb_com", view.template, com), "base": Body("climb_base", view.template, base),
+                "pads": Body("climb_pads", view.template, pads)}
 
     @cached_property
     def report_function(self):

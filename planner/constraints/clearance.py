@@ -104,14 +104,14 @@ def constrain(problem):
         if not discs:
             continue
         first = problem.view([k for k, _ in discs])
-        second = problem.view([k + 1 for k, _ in discs], first._t, "next_")
+        second = problem.view([k + 1 for k, _ in discs], first.template, "next_")
         if what == "base":
             ends = first.base, second.base
         else:
             legs = [problem.schedule.swinging_leg(k) for k, _ in discs]
             ends = first.pad(legs), second.pad(legs)
-        disc = first._t.field(name, index.p(name)[:, :len(discs)])
-        rows.append(Rows(FAMILY, f"{what} clears a terrain peak between the knots", first._t,
+        disc = first.template.field(name, index.p(name)[:, :len(discs)])
+        rows.append(Rows(FAMILY, f"{what} clears a terrain peak between the knots", first.template,
                          _disc_function()(*ends, disc[:2], disc[2:]), [k for k, _ in discs], 0.0, float("inf")))
     return rows
 
@@ -130,7 +130,7 @@ def _plane_rows(problem):
             continue
         view = problem.view([k for k, _ in calls])
         point = view.base if clearance == 0 else view.pad([leg for _, leg in calls])
-        plane = view._t.field(name, problem.indices.p(name)[:, :len(calls)])
-        rows.append(Rows(FAMILY, detail, view._t, above(point, plane, view.param("clearance")[clearance]),
+        plane = view.template.field(name, problem.indices.p(name)[:, :len(calls)])
+        rows.append(Rows(FAMILY, detail, view.template, above(point, plane, view.param("clearance")[clearance]),
                          [k for k, _ in calls], 0.0, float("inf")))
     return rows

@@ -42,6 +42,6 @@ def constrain(problem):
             continue
         view = problem.view(knots)
         out = residuals(view, view.com, view.param("box"), problem.vertices)
-        rows.append(Rows(FAMILY, f"eq. (1) residual, {k} loaded contacts, 4 box vertices", view._t, out,
+        rows.append(Rows(FAMILY, f"eq. (1) residual, {k} loaded contacts, 4 box vertices", view.template, out,
                          knot_ids(view), 0.0, 0.0))
     return rows

@@ -36,7 +36,7 @@ def constrain(problem):
     far = ca.vertcat(*liftoff.support_s) + travel
     room = ca.vertcat(far, ca.vertcat(*liftoff.support_length) - far)
     ids = knot_ids(view)
-    problem.report["excursion"].append((ids, Body("footprint_excursion", view._t, travel)))
-    problem.report["footprint_room"].append((ids, Body("footprint_room", view._t, room)))
-    return [Rows(FAMILY, "footprint at the far end of the excursion in [0, segment length]", view._t, room, ids,
+    problem.report["excursion"].append((ids, Body("footprint_excursion", view.template, travel)))
+    problem.report["footprint_room"].append((ids, Body("footprint_room", view.template, room)))
+    return [Rows(FAMILY, "footprint at the far end of the excursion in [0, segment length]", view.template, room, ids,
                  0.0, float("inf"))]

@@ -57,16 +57,16 @@ def constrain(problem):
     vertices = index.p("leg_vertex")
     if ends:
         view = problem.view([k for k, _, _ in ends])
-        vertex = view._t.field("leg_vertex", vertices[:, :len(ends)])
-        rows.append(Rows(FAMILY, "terrain peak below the leg at the knot", view._t,
+        vertex = view.template.field("leg_vertex", vertices[:, :len(ends)])
+        rows.append(Rows(FAMILY, "terrain peak below the leg at the knot", view.template,
                          _end_function()(view.base, view.pad([leg for _, leg, _ in ends]), vertex),
                          [k for k, _, _ in ends], 0.0, float("inf")))
     if middles:
         legs = [leg for _, leg, _ in middles]
         first = problem.view([k for k, _, _ in middles])
-        second = problem.view([k + 1 for k, _, _ in middles], first._t, "next_")
-        vertex = first._t.field("leg_vertex", vertices[:, len(ends):len(ends) + len(middles)])
-        rows.append(Rows(FAMILY, "terrain peak below the leg between the knots (Bernstein coefficients)", first._t,
+        second = problem.view([k + 1 for k, _, _ in middles], first.template, "next_")
+        vertex = first.template.field("leg_vertex", vertices[:, len(ends):len(ends) + len(middles)])
+        rows.append(Rows(FAMILY, "terrain peak below the leg between the knots (Bernstein coefficients)", first.template,
                          _middle_function()(first.base, first.pad(legs), second.base, second.pad(legs), vertex),
                          [k for k, _, _ in middles], 0.0, float("inf")))
     return rows

@@ -31,16 +31,16 @@ def two_leg_p(view):
 def constrain(problem):
     two_leg = problem.view([i for i, knot in enumerate(problem.knots) if knot.kind in (LIFTOFF, SWING)])
     lam, _ = multipliers_function(2)(two_leg.points, two_leg.normals, two_leg.com)
-    problem.report["lambda"].append((knot_ids(two_leg), Body("two_leg_lambda", two_leg._t, lam)))
+    problem.report["lambda"].append((knot_ids(two_leg), Body("two_leg_lambda", two_leg.template, lam)))
 
     view = problem.view([i for i, knot in enumerate(problem.knots) if knot.kind == LIFTOFF])
     _, line_x = multipliers_function(2)(view.points, view.normals, view.com)
     kappa_g, p, y_max = two_leg_p(view)
     for name, value in (("kappa_G", kappa_g), ("p", p), ("y_max", y_max)):
-        problem.report[name].append((knot_ids(view), Body(f"liftoff_{name}", view._t, value)))
+        problem.report[name].append((knot_ids(view), Body(f"liftoff_{name}", view.template, value)))
     return [
-        Rows(FAMILY, "COM on the two-leg equilibrium line (com_x = p_x)", view._t, view.com[0] - line_x,
+        Rows(FAMILY, "COM on the two-leg equilibrium line (com_x = p_x)", view.template, view.com[0] - line_x,
              knot_ids(view), 0.0, 0.0),
-        Rows(FAMILY, "kappa_G <= -kappa_margin (eq. 20)", view._t, kappa_g + view.param("kappa_margin"),
+        Rows(FAMILY, "kappa_G <= -kappa_margin (eq. 20)", view.template, kappa_g + view.param("kappa_margin"),
              knot_ids(view), -float("inf"), 0.0),
     ]

@@ -48,12 +48,12 @@ def constrain(problem):
     count = len(problem.knots)
     view = problem.view(range(count))
     legs = view.pads.shape[1]
-    rows = [Rows(FAMILY, "|pad - base| <= reach[1] at the knots", view._t,
+    rows = [Rows(FAMILY, "|pad - base| <= reach[1] at the knots", view.template,
                  _outer_function(legs)(view.base, view.pads, view.param("reach")), knot_ids(view), 0.0, float("inf"))]
     if count > 1:
         first = problem.view(range(count - 1))
-        second = problem.view(range(1, count), first._t, "next_")
+        second = problem.view(range(1, count), first.template, "next_")
         inner = _inner_function(legs)(first.base, first.pads, second.base, second.pads, first.param("reach"))
         rows.append(Rows(FAMILY, "|pad - base| >= reach[0] between the knots (supporting line at the middle)",
-                         first._t, inner, knot_ids(first), 0.0, float("inf")))
+                         first.template, inner, knot_ids(first), 0.0, float("inf")))
     return rows

@@ -33,7 +33,7 @@ def sliding_views(problem):
     if not knots:
         return None
     view = problem.view(knots)
-    liftoff = problem.view([problem.schedule.liftoff_knot(problem.knots[i].swing) for i in knots], view._t, "liftoff_")
+    liftoff = problem.view([problem.schedule.liftoff_knot(problem.knots[i].swing) for i in knots], view.template, "liftoff_")
     return view, liftoff
 
 
@@ -57,8 +57,8 @@ def constrain(problem):
     view, liftoff = views
     delta_theta, sides, arms = sliding_cone(problem, view, liftoff)
     ids = knot_ids(view)
-    problem.report["delta_theta"].append((ids, Body("sliding_delta_theta", view._t, delta_theta)))
-    problem.report["footprint"].append((ids, Body("sliding_footprint", view._t, (ca.fabs(delta_theta) * arms).T)))
-    problem.report["sliding_side"].append((ids, Body("sliding_side", view._t, sides)))
-    return [Rows(FAMILY, "COM shift inside the Lemma 6.2 cone of each loaded contact", view._t, sides, ids,
+    problem.report["delta_theta"].append((ids, Body("sliding_delta_theta", view.template, delta_theta)))
+    problem.report["footprint"].append((ids, Body("sliding_footprint", view.template, (ca.fabs(delta_theta) * arms).T)))
+    problem.report["sliding_side"].append((ids, Body("sliding_side", view.template, sides)))
+    return [Rows(FAMILY, "COM shift inside the Lemma 6.2 cone of each loaded contact", view.template, sides, ids,
                  0.0, float("inf"))]

@@ -45,12 +45,12 @@ def _rows(problem, contacts, mode, calls):
     view = problem.view([k for k, _, _ in calls])
     support = view.contacts([problem.loaded_footholds(k) if instant == LOADED else problem.carried_footholds(k)
                              for k, instant, _ in calls])
-    box = view._t.field("box_vertex", problem.indices.p("box")[:, [vertex for _, _, vertex in calls]])
+    box = view.template.field("box_vertex", problem.indices.p("box")[:, [vertex for _, _, vertex in calls]])
     bound = strong_mode_function(contacts, mode)(support.points, support.normals, support.mu, view.com, view.rho2,
                                                  box)
     name = ", ".join(_mode_names(contacts)[mode])
     return Rows(FAMILY, f"the contact mode ({name}) of {contacts} contacts in leg order cannot start from rest",
-                view._t, bound + view.param("strong_margin"), [k for k, _, _ in calls], -np.inf, 0.0,
+                view.template, bound + view.param("strong_margin"), [k for k, _, _ in calls], -np.inf, 0.0,
                 labels=[f"box vertex {vertex}, " + ("the loaded contacts" if instant == LOADED else
                                                     "the legs that carried the swing, touchdown instant")
                         for _, instant, vertex in calls])

@@ -20,6 +20,6 @@ FAMILY = "three_leg_lambda"
 def constrain(problem):
     view = problem.view([i for i, knot in enumerate(problem.knots) if knot.kind == STANCE])
     lam = multipliers_function(3)(view.points, view.normals, view.com)
-    problem.report["lambda"].append((knot_ids(view), Body("three_leg_lambda", view._t, lam)))
-    return [Rows(FAMILY, "lambda_i >= lambda_margin", view._t, lam - view.param("lambda_margin"),
+    problem.report["lambda"].append((knot_ids(view), Body("three_leg_lambda", view.template, lam)))
+    return [Rows(FAMILY, "lambda_i >= lambda_margin", view.template, lam - view.param("lambda_margin"),
                  knot_ids(view), 0.0, float("inf"))]

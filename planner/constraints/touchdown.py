@@ -24,4 +24,4 @@ def constrain(problem):
     view = problem.view(knots)
     out = residuals(view.carried, view.com, view.param("box"), problem.vertices)
     return [Rows(FAMILY, "eq. (1) residual at the touchdown instant, the two legs that carried the swing, "
-                         "4 box vertices", view._t, out, knot_ids(view), 0.0, 0.0)]
+                         "4 box vertices", view.template, out, knot_ids(view), 0.0, 0.0)]
