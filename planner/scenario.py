@@ -29,13 +29,15 @@ LEGS = 3  # the 3-2-3 gait of Rimon et al. Sec. VI-C is for a three-legged robot
 # Size limits: far above every shipped scenario, low enough that a typo cannot build an NLP
 # that exhausts memory or runs for hours (a 10**8 `repeat` used to be killed by the OOM killer).
 MAX_SEGMENTS = 10_000     # terrain segments (after `repeat`)
-MAX_SWINGS = 100          # gait.swings, also through `climb plan --steps`
+# Measured (issue 12): 256 swings of bench/long_climb.toml (2308 knots) plan in one process with a peak
+# RSS of 1.7 GB, about 0.75 MB per knot; these caps keep a plan within about 2.5 GB.
+MAX_SWINGS = 300          # gait.swings, also through `climb plan --steps`
 MAX_KNOTS = 50            # knots.stance and knots.swing
 EQUILIBRIA = ("strong", "weak")   # stability.equilibrium
 MU_STRATEGIES = ("adaptive", "monotone")   # solver.mu_strategy: Ipopt's barrier parameter update
 MAX_ATTEMPTS = 5          # solver.attempts: the length of `planner.strategy.ATTEMPTS`
 MAX_RATE = 1000.0         # [Hz] timing.rate (a 100 s climb at 1 kHz is 10^5 samples)
-MAX_PLAN_KNOTS = 1000     # knots of the whole plan (long_zigzag has 148: 2.3 s to build, 120 MB)
+MAX_PLAN_KNOTS = 3000     # knots of the whole plan (the default knots give 9 per swing)
 
 
 class FieldError(ScenarioError):

@@ -80,7 +80,7 @@ def test_steps_override_and_its_errors(tmp_path):
     (r"^repeat = 4", "repeat = 100000000", r"key 'terrain.repeat': must be an integer in \[1, 10000\], got 100000000"),
     (r"^repeat = 4", "repeat = 6000", r"key 'terrain.repeat': 2 segments repeated 6000 times make 12000; at most 10000"),
     (r"^stance = 4", "stance = 100000", r"key 'knots.stance': must be an integer in \[2, 50\], got 100000"),
-    (r"^swings = 2", "swings = 101", r"key 'gait.swings': must be an integer in \[1, 100\], got 101"),
+    (r"^swings = 2", "swings = 301", r"key 'gait.swings': must be an integer in \[1, 300\], got 301"),
     (r"^foothold_margin = 0.2", "foothold_margin = 0.6",
      r"key 'robot.foothold_margin': must be < half the length of segment 0 \(1 m\)"),
     (r"^\[cost\]", "[costs]", r"key 'costs': is not a known key; did you mean 'cost'"),
@@ -100,10 +100,10 @@ def test_plan_size_is_capped(tmp_path):
     path = tmp_path / "huge.toml"
     path.write_text(text)
     assert load_scenario(path).gait.swings == 2
-    with pytest.raises(ScenarioError, match=re.escape(str(path)) + r": key 'gait.swings': 60 swings with "
-                       r"knots.stance = 20 and knots.swing = 5 make 1520 knots; at most 1000 are allowed "
-                       r"\(with --steps 60\)"):
-        load_scenario(path, swings=60)
+    with pytest.raises(ScenarioError, match=re.escape(str(path)) + r": key 'gait.swings': 120 swings with "
+                       r"knots.stance = 20 and knots.swing = 5 make 3020 knots; at most 3000 are allowed "
+                       r"\(with --steps 120\)"):
+        load_scenario(path, swings=120)
 
 
 def test_missing_section_and_missing_key(variant):

@@ -132,6 +132,9 @@ def _phase_name(phase):
     return phase["kind"] if phase["swing_leg"] is None else f"swing (leg {phase['swing_leg']})"
 
 
+SUMMARY_PHASES = 9   # phases listed by the timing line; the rest are in the plan file
+
+
 def timing_line(plan):
     """The summary line of the plan's timing: total and per-phase durations, or why it is untimed."""
     timing = plan.timing
@@ -139,7 +142,11 @@ def timing_line(plan):
         return "  untimed"
     if timing["total"] is None:
         return f"  untimed: {timing['untimed']}"
-    phases = ", ".join(f"{_phase_name(ph)} {ph['duration']:.3g}" for ph in timing["phases"])
+    listed = timing["phases"]
+    if len(listed) > SUMMARY_PHASES:     # a long climb: the first phases and the last, not a screenful
+        listed = [*listed[:SUMMARY_PHASES - 2], None, listed[-1]]
+    phases = ", ".join(f"... ({len(timing['phases']) - SUMMARY_PHASES + 1} more phases)" if ph is None
+                       else f"{_phase_name(ph)} {ph['duration']:.3g}" for ph in listed)
     samples = len(plan.trajectory["samples"])
     return (f"  climb time {timing['total']:.4g} s (minimum for the inertial budget and limits, minimum-jerk "
             f"intervals): {phases} s; {samples} trajectory samples at >= {plan.trajectory['rate']:g} Hz")
