@@ -53,3 +53,19 @@ def assert_drawn_robust_region(polygon, knot, disturbance, bounds, grid=(24, 12)
             assert robust == wide, f"({x:.4f}, {y:.4f}): drawn {'inside' if wide else 'outside'}, LP says {robust}"
             inside += robust
     assert inside > 0, "no grid point inside the drawn robust region"
+
+
+def guess_transcription(name):
+    """(scenario, Transcription, guess vector) of a shipped scenario, freshly built at its initial guess."""
+    from planner.initial_guess import foothold_points, initial_guess
+    from planner.schedule import build_schedule
+    from planner.solve import guess_vector, structure_of
+    from planner.transcription import Transcription
+
+    scenario = load_scenario(scenario_path(name))
+    schedule = build_schedule(scenario)
+    guess = initial_guess(scenario, schedule, 0.6, 0.5)
+    structure = structure_of(scenario, schedule, guess.base, guess.air,
+                             foothold_points(scenario, schedule, guess.foothold_s))
+    transcription = Transcription(structure)
+    return scenario, transcription, guess_vector(transcription, guess)

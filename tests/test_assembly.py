@@ -12,23 +12,9 @@ import pytest
 
 from planner.assembly import Template, _scatter
 from planner.cost import TERMS
-from planner.initial_guess import foothold_points, initial_guess
-from planner.scenario import load_scenario
-from planner.schedule import build_schedule
-from planner.solve import bounds, guess_vector, parameters, structure_of
-from planner.transcription import Transcription
+from planner.solve import bounds, parameters
 
-from planning import scenario_path
-
-
-def _transcription(name):
-    scenario = load_scenario(scenario_path(name))
-    schedule = build_schedule(scenario)
-    guess = initial_guess(scenario, schedule, 0.6, 0.5)
-    structure = structure_of(scenario, schedule, guess.base, guess.air,
-                             foothold_points(scenario, schedule, guess.foothold_s))
-    transcription = Transcription(structure)
-    return scenario, transcription, guess_vector(transcription, guess)
+from planning import guess_transcription
 
 
 def _whole_graph(transcription):
@@ -48,7 +34,7 @@ def _whole_graph(transcription):
 
 @pytest.mark.parametrize("name", ["zigzag_30", "stairs"])
 def test_assembled_derivatives_equal_whole_graph_ad(name):
-    scenario, transcription, x0 = _transcription(name)
+    scenario, transcription, x0 = guess_transcription(name)
     x, p, f, g = _whole_graph(transcription)
     lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.numel())
     reference = ca.Function("reference", [x, p, lam_f, lam_g],

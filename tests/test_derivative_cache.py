@@ -7,13 +7,9 @@ import pytest
 
 import planner.assembly as assembly
 from planner import derivative_cache
-from planner.initial_guess import foothold_points, initial_guess
-from planner.scenario import load_scenario
-from planner.schedule import build_schedule
-from planner.solve import guess_vector, parameters, structure_of
-from planner.transcription import Transcription
+from planner.solve import parameters
 
-from planning import scenario_path
+from planning import guess_transcription
 
 
 @pytest.fixture
@@ -25,14 +21,9 @@ def cache(tmp_path, monkeypatch):
 
 
 def _evaluate(name="zigzag_30"):
-    """A fresh transcription of ``name`` at its guess: (files in the cache, every NLP output as numbers)."""
-    scenario = load_scenario(scenario_path(name))
-    schedule = build_schedule(scenario)
-    guess = initial_guess(scenario, schedule, 0.6, 0.5)
-    structure = structure_of(scenario, schedule, guess.base, guess.air,
-                             foothold_points(scenario, schedule, guess.foothold_s))
-    transcription = Transcription(structure)
-    x, p = guess_vector(transcription, guess), parameters(scenario, transcription)
+    """Every NLP output, as numbers, of a fresh transcription of ``name`` at its guess."""
+    scenario, transcription, x = guess_transcription(name)
+    p = parameters(scenario, transcription)
     nlp, grad_f, jac_g, hess_lag = transcription.nlp_functions
     lam = np.linspace(-1.0, 1.0, len(transcription.lbg))
     outputs = [*nlp(x, p), *grad_f(x, p), *jac_g(x, p), hess_lag(x, p, 1.0, lam)]
