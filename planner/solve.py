@@ -1,7 +1,7 @@
 """Solve a scenario: schedule -> initial guess -> transcription (cached) -> Ipopt -> `Solution`.
 
-Ipopt runs with exact Hessians (assembled from every body's SX derivatives, `planner.assembly`), the adaptive barrier update and ``print_level 0``;
-progress goes through an iteration hook (`IterationHook`, a CasADi Callback)
+Ipopt runs with exact Hessians (assembled from every body's SX derivatives,
+`planner.assembly`), the adaptive barrier update and ``print_level 0``; progress goes through an iteration hook (`IterationHook`, a CasADi Callback)
 that hands every iterate to a listener as plain numpy arrays (`Iterate`): the
 CLI's progress line and the live rerun stream both read it. Solvers are built
 once per (structure, Ipopt options) and cached, so a re-solve of the same
