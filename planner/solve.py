@@ -28,7 +28,7 @@ from .initial_guess import NOMINAL_HEIGHT, contacts_of, foothold_points, initial
 from .schedule import LIFTOFF, build_schedule
 from .strong_selection import SELECT, mode_margins, select_modes
 from .recent import Recent
-from .transcription import CACHED, Structure, transcription_cache, transcription_for
+from .transcription import CACHED_KNOTS, Structure, transcription_cache, transcription_for
 
 
 class PositionMap:
@@ -178,7 +178,7 @@ class Solution:
                 for name, w, v in zip(TERMS, weights, values)}
 
 
-_SOLVERS = Recent(CACHED)
+_SOLVERS = Recent(CACHED_KNOTS, lambda key: len(key[0].schedule.knots))   # key: (structure, options)
 
 
 def _solver(transcription, options, mu_strategy):

@@ -9,7 +9,7 @@ them, so the symbolic work does not grow with the plan. Everything numeric
 (terrain geometry, masses, margins, disturbance box, cost weights) is an NLP
 parameter, so a new scenario with the same structure re-uses the transcription
 and the Ipopt solver built from it (`transcription_for` and `planner.solve` cache
-both by structure, the most recent `CACHED` of them).
+both by structure, the most recent within `CACHED_KNOTS`).
 
 Decision variables
     foothold_s      arc parameter of every new foothold along its segment [m]
@@ -360,8 +360,8 @@ class Transcription:
         return self.assembly.nlp_functions()
 
 
-CACHED = 8    # structures whose transcription is kept (`planner.recent`)
-_CACHE = Recent(CACHED)
+CACHED_KNOTS = 1000   # knots of the structures whose transcription and solvers stay built (`planner.recent`)
+_CACHE = Recent(CACHED_KNOTS, lambda structure: len(structure.schedule.knots))
 
 
 def transcription_cache():
