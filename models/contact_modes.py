@@ -41,8 +41,10 @@ that margin. The test is exact when the geometry is non-degenerate and the
 sliding denominators ``d_i``, ``det G`` are non-zero; `strongly_balanced` falls back
 to the LP enumeration otherwise, and when the margin is within its tolerance of 0.
 
-The same arithmetic builds floats and CasADi SX (`strong_mode_function`), so
-the NLP constrains exactly what the verifier checks.
+The same arithmetic builds floats, CasADi SX (`strong_mode_function`) and numpy
+arrays (`strong_margins`, `mode_exclusions_of`: many stances and wrenches in one
+evaluation, bit for bit the floats of one call each), so the NLP constrains exactly
+what the verifier checks.
 """
 
 import itertools
@@ -51,15 +53,16 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import casadi as ca
+import numpy as np
 
 from .contact import Wrench, check_contacts
-from .equilibrium import equilibrium_multipliers
+from .equilibrium import in_equilibrium, pairwise_region
 from .errors import ModelInputError
 from .geometry import finite_scalar, finite_vector
 from .strong_equilibrium import strong_equilibrium
 
-__all__ = ["ModeCandidate", "StrongMargin", "mode_candidates", "mode_exclusions", "strong_margin", "strongly_balanced",
-           "strong_mode_function", "mode_count"]
+__all__ = ["ModeCandidate", "StrongMargin", "mode_candidates", "mode_exclusions", "mode_exclusions_of", "strong_margin",
+           "strong_margins", "strongly_balanced", "strong_decisions", "strong_mode_function", "mode_count"]
 
 SOFTMIN_SHARPNESS = 10.0   # beta of the soft-min weights, per unit of (dimensionless) condition
 
@@ -98,8 +101,8 @@ def mode_candidates(normals, arms, mus, wrench):
     """The modes that can move from rest and the sign conditions of their unique solutions.
 
     Pang & Trinkle's acceleration-level contact problem from rest, solved per mode in
-    closed form (module docstring). Plain arithmetic only: the inputs may be floats or
-    CasADi SX scalars.
+    closed form (module docstring). Plain arithmetic only: the inputs may be floats,
+    CasADi SX scalars or numpy arrays (one element per stance, broadcast together).
 
     The conditions are scaled so that their values compare across modes and stay
     smooth where a sliding denominator ``d`` (``det G``) crosses 0: each is the
@@ -162,7 +165,7 @@ def mode_candidates(normals, arms, mus, wrench):
             scale = d / (1 + d * d)
             conditions = (force, s * _dot(jt, a), *[_dot(g, a) for g in others((i,))])
             candidates.append(ModeCandidate(name(**{str(i): label}), tuple(scale * c for c in conditions),
-                                            tuple(c / d for c in a) if _nonzero(d) else (math.nan,) * 3, d))
+                                            _quotient(a, d), d))
     for i, l in itertools.combinations(range(k), 2):
         for (si, li), (sl, ll) in itertools.product(((1, "slide+"), (-1, "slide-")), repeat=2):
             Ei, El = sliding_edge(i, si), sliding_edge(l, sl)
@@ -173,13 +176,30 @@ def mode_candidates(normals, arms, mus, wrench):
             scale = det / (1 + det * det)
             candidates.append(ModeCandidate(
                 name(**{str(i): li, str(l): ll}), (scale * fi, scale * fl, *one_freedom(factors, amplitude, scale)),
-                tuple(amplitude * c / det for c in v) if _nonzero(det) else (math.nan,) * 3, det))
+                _quotient([amplitude * c for c in v], det), det))
     return candidates
 
 
-def _nonzero(value):
-    """True for a non-zero float; symbolic values (SX) count as non-zero (the acceleration is not used there)."""
-    return not isinstance(value, (int, float)) or value != 0
+def _quotient(values, d):
+    """``values / d``: NaNs where ``d`` is 0 (no unique solution); a symbolic ``d`` (SX) divides (the acceleration
+    is not used there)."""
+    if isinstance(d, np.ndarray):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return tuple(np.where(d != 0, c / d, math.nan) for c in values)
+    if isinstance(d, (int, float)) and d == 0:
+        return (math.nan,) * 3
+    return tuple(c / d for c in values)
+
+
+def _minimum(values):
+    """``min(values)``, elementwise when some are numpy arrays, choosing as the builtin does: the first
+    smallest, where a NaN met first stays (so a batch gives the floats of one call each)."""
+    if not any(isinstance(v, np.ndarray) for v in values):
+        return min(values)
+    smallest = np.asarray(values[0])
+    for value in values[1:]:
+        smallest = np.where(value < smallest, value, smallest)
+    return smallest
 
 
 def _cross3(u, v):
@@ -219,24 +239,34 @@ class StrongMargin:
     degenerate: float
 
 
-def _scaled(contacts, com, wrench, radius_of_gyration):
+def _scaled_body(contacts, com, radius_of_gyration):
+    """(contacts, normals, arms, mus, rho) of a body at rest: arms ``(contact - com) / rho``, inputs checked."""
     contacts = check_contacts(contacts)
     if not 1 <= len(contacts) <= 3:
         raise ModelInputError(f"contacts must hold 1..3 Contact, got {len(contacts)}")
-    if not isinstance(wrench, Wrench):
-        raise ModelInputError(f"wrench must be a Wrench, got {type(wrench).__name__}: {wrench!r}")
     cx, cy = finite_vector(com, "com")
     rho = finite_scalar(radius_of_gyration, "radius_of_gyration")
     if not rho > 0.0:
         raise ModelInputError(f"radius_of_gyration must be > 0 m, got {radius_of_gyration!r}")
     arms = [((c.point[0] - cx) / rho, (c.point[1] - cy) / rho) for c in contacts]
-    w = (wrench.force[0], wrench.force[1], wrench.torque / rho)
-    return contacts, [c.normal for c in contacts], arms, [c.mu for c in contacts], w, rho
+    return contacts, [c.normal for c in contacts], arms, [c.mu for c in contacts], rho
+
+
+def _scaled_wrench(wrench, rho):
+    """The wrench in the units of `mode_candidates`: ``(w_x, w_y, w_tau / rho)``."""
+    if not isinstance(wrench, Wrench):
+        raise ModelInputError(f"wrench must be a Wrench, got {type(wrench).__name__}: {wrench!r}")
+    return (wrench.force[0], wrench.force[1], wrench.torque / rho)
+
+
+def _scaled(contacts, com, wrench, radius_of_gyration):
+    contacts, normals, arms, mus, rho = _scaled_body(contacts, com, radius_of_gyration)
+    return contacts, normals, arms, mus, _scaled_wrench(wrench, rho), rho
 
 
 def _exclusion(candidate):
     """How far a mode is excluded: the largest failure of its conditions, -min (> 0: excluded)."""
-    return -min(candidate.conditions)
+    return -_minimum(candidate.conditions)
 
 
 def mode_exclusions(contacts, com, wrench, radius_of_gyration):
@@ -274,21 +304,129 @@ def strong_margin(contacts, com, wrench, radius_of_gyration, gravity=9.81):
                         degenerate=float(min(sizes, default=math.inf)))
 
 
+# --- many stances at once: the same arithmetic on numpy arrays ---------------------------------------------
+
+def _batches(stances, wrenches):
+    """`mode_candidates` of every stance x wrench, one numpy evaluation per contact count k.
+
+    Yields ``(positions, rho, normals, arms, candidates)``: the indices into ``stances`` of the group, its
+    radii of gyration (group, 1), and the scaled normals, arms and candidates, whose numbers are arrays
+    broadcasting to (group, len(wrenches)), bit for bit those of one `mode_candidates` call per pair.
+    """
+    groups = {}
+    for position, (contacts, com, radius) in enumerate(stances):
+        contacts, normals, arms, mus, rho = _scaled_body(contacts, com, radius)
+        w = [_scaled_wrench(wrench, rho) for wrench in wrenches]
+        groups.setdefault(len(contacts), []).append((position, normals, arms, mus, w, rho))
+    for k, group in groups.items():
+        def column(values):
+            return np.array(values, dtype=float)[:, None]
+
+        normals = [(column([g[1][i][0] for g in group]), column([g[1][i][1] for g in group])) for i in range(k)]
+        arms = [(column([g[2][i][0] for g in group]), column([g[2][i][1] for g in group])) for i in range(k)]
+        mus = [column([g[3][i] for g in group]) for i in range(k)]
+        w = tuple(np.array([[v[j] for v in g[4]] for g in group], dtype=float) for j in range(3))
+        yield ([g[0] for g in group], column([g[5] for g in group]), normals, arms,
+               mode_candidates(normals, arms, mus, w))
+
+
+def _first_smallest(values):
+    """Index of the first smallest of ``values`` (arrays of one shape), elementwise, as ``min(..., key=)`` picks."""
+    smallest, index = values[0], np.zeros(values[0].shape, dtype=int)
+    for m, value in enumerate(values[1:], start=1):
+        better = value < smallest
+        smallest, index = np.where(better, value, smallest), np.where(better, m, index)
+    return index
+
+
+def mode_exclusions_of(stances, wrenches):
+    """`mode_exclusions` of every stance at every wrench: ``[[[exclusion per mode] per wrench] per stance]``.
+
+    ``stances``: sequence of (contacts, com, radius_of_gyration); ``wrenches``: sequence of Wrench. One numpy
+    evaluation of `mode_candidates` per contact count, the same numbers as one call per pair.
+    """
+    out = [None] * len(stances)
+    for positions, _, _, _, candidates in _batches(stances, wrenches):
+        shape = (len(positions), len(wrenches))
+        table = np.stack([np.broadcast_to(_exclusion(c), shape) for c in candidates], axis=-1).tolist()
+        for position, rows in zip(positions, table):
+            out[position] = rows
+    return out
+
+
+def strong_margins(stances, wrenches, gravity=9.81):
+    """`strong_margin` of every stance at every wrench: ``[[StrongMargin per wrench] per stance]``.
+
+    ``stances``: sequence of (contacts, com, radius_of_gyration); ``wrenches``: sequence of Wrench. One numpy
+    evaluation of `mode_candidates` per contact count, the same numbers as one call per pair.
+    """
+    out = [None] * len(stances)
+    for positions, rho, normals, arms, candidates in _batches(stances, wrenches):
+        shape = (len(positions), len(wrenches))
+        exclusions = [np.broadcast_to(_exclusion(c), shape) for c in candidates]
+        worst = _first_smallest(exclusions)
+        margin = np.take_along_axis(np.stack(exclusions), worst[None], 0)[0]
+        a = [np.take_along_axis(np.stack([np.broadcast_to(c.acceleration[j], shape) for c in candidates]),
+                                worst[None], 0)[0] for j in range(3)]
+        sizes = [abs(d) for d in _degenerate_determinants(normals, arms)]
+        sizes += [abs(c.denominator) for c in candidates if c.denominator is not None]
+        degenerate = np.broadcast_to(_minimum(sizes) if sizes else math.inf, shape)
+        columns = zip(margin.tolist(), worst.tolist(), (gravity * a[0]).tolist(), (gravity * a[1]).tolist(),
+                      (gravity * a[2] / rho).tolist(), degenerate.tolist())
+        for position, rows in zip(positions, columns):
+            out[position] = [StrongMargin(margin=m, mode=candidates[i].mode, acceleration=(ax, ay, alpha),
+                                          degenerate=d) for m, i, ax, ay, alpha, d in zip(*rows)]
+    return out
+
+
+# --- the exact decision --------------------------------------------------------------------------------------
+
 def strongly_balanced(contacts, com, wrench, radius_of_gyration, tol=1e-7):
     """Strong equilibrium (Pang & Trinkle) of a body at rest on 1..3 contacts, decided exactly.
 
     The closed form of `strong_margin` when it is conclusive: margin beyond ``tol``
     and non-degenerate geometry (every determinant and sliding denominator above
     ``1e-6``). Otherwise `models.strong_equilibrium.strong_equilibrium` (4^k LPs)
-    decides. Weak equilibrium is part of the answer in both cases.
+    decides. Weak equilibrium is part of the answer in both cases
+    (`models.equilibrium.in_equilibrium`).
     """
-    result = strong_margin(contacts, com, wrench, radius_of_gyration)
-    # a consistent mode at rest (a = 0) is static, not a motion: a balanced pivot on one pad
+    return _decide(strong_margin(contacts, com, wrench, radius_of_gyration), contacts, com, wrench,
+                   radius_of_gyration, tol)
+
+
+def strong_decisions(stances, wrenches, tol=1e-7):
+    """`strong_margin` and `strongly_balanced` of every stance at every wrench:
+    ``[[(StrongMargin, strong) per wrench] per stance]``, the margins from one `strong_margins` evaluation.
+
+    ``stances``: sequence of (contacts, com, radius_of_gyration); stances on the same contacts share their
+    closed-form equilibrium strips (`models.equilibrium.pairwise_region`).
+    """
+    strips = {}
+    return [[(result, _decide(result, contacts, com, wrench, radius, tol, strips))
+             for wrench, result in zip(wrenches, margins)]
+            for (contacts, com, radius), margins in zip(stances, strong_margins(stances, wrenches))]
+
+
+def _concluded_by_margin(result, tol):
+    """Whether the closed form decides (module docstring): non-degenerate, margin beyond ``tol``, and the least
+    excluded mode, if consistent, moves (a consistent mode at rest, a balanced pivot on one pad, is static)."""
     moving = not result.margin < 0 or max(map(abs, result.acceleration)) > tol
-    if result.degenerate > 1e-6 and abs(result.margin) > tol and moving:
+    return result.degenerate > 1e-6 and abs(result.margin) > tol and moving
+
+
+def _decide(result, contacts, com, wrench, radius_of_gyration, tol, strips=None):
+    """`strongly_balanced` from the closed-form ``result`` of `strong_margin`; ``strips`` caches the strips
+    R(wrench) of `models.equilibrium.pairwise_region` by (contacts, wrench)."""
+    if _concluded_by_margin(result, tol):
         if result.margin < 0:
             return False
-        return equilibrium_multipliers(contacts, com, wrench) is not None
+        strip = None
+        if strips is not None:
+            key = (tuple(contacts), wrench)
+            if key not in strips:
+                strips[key] = pairwise_region(contacts, wrench)
+            strip = strips[key]
+        return in_equilibrium(contacts, com, wrench, strip)
     return strong_equilibrium(contacts, com, wrench, radius_of_gyration=radius_of_gyration).strong
 
 

@@ -11,7 +11,8 @@
   the intersection of the four vertex strips, a parallelogram in general.
 - `equilibrium_residual_function`: the symbolic (CasADi SX) twin of eq. (1) for
   the planner; `equilibrium_multipliers` solves eq. (1) at a given COM (for
-  verification).
+  verification), and `in_equilibrium` says whether it has a solution, from the
+  closed-form strip where that is clear.
 
 Sign conventions (DESIGN.md): ``cross(a, b) = a_x b_y - a_y b_x``; torques are
 counter-clockwise positive; the paper's ``x^T J^T f`` is our ``cross(x, f)``, so
@@ -31,7 +32,7 @@ from .errors import ClimbError, ModelInputError
 from .geometry import finite_scalar
 
 __all__ = ["RobustRegion", "Strip", "UnboundedRegionError", "equilibrium_multipliers",
-           "equilibrium_residual_function", "feasible_region", "pairwise_region", "robust_region"]
+           "equilibrium_residual_function", "feasible_region", "in_equilibrium", "pairwise_region", "robust_region"]
 
 # Relative tolerance of the closed form's sign tests (cone membership, alpha >= 0,
 # ray slopes). The LP uses 1e-10 feasibility tolerances; this one is tighter so the
@@ -43,6 +44,10 @@ _SLOPE_EPS = 1e-9
 # HiGHS options: quiet, feasibility tolerances tight enough that the LP's tau
 # bounds agree with the closed form to ~1e-12 on well-conditioned stances; no
 # presolve and plain simplex, which is ~1.5x faster on these 2-row problems.
+# [m] `in_equilibrium` asks the LP when the COM is within this of a side of its closed-form strip: the LP's
+# feasibility tolerance (1e-10, weight-relative) is ~1e-10 m of torque arm for a unit weight, and the closed
+# form rounds to ~1e-15 m, so outside the band both say the same.
+DECISION_BAND = 1e-8
 _HIGHS_OPTIONS = {"output_flag": False, "primal_feasibility_tolerance": 1e-10,
                   "dual_feasibility_tolerance": 1e-10, "presolve": "off", "solver": "simplex"}
 
@@ -383,6 +388,26 @@ def equilibrium_multipliers(contacts, com, wrench=Wrench()):
     b = np.array([-fx, -fy, cx * fy - cy * fx + wrench.torque])
     kind, _, f = _solve_lp(A, b, np.ones(A.shape[1]))
     return f if kind == "optimal" else None
+
+
+def in_equilibrium(contacts, com, wrench=Wrench(), strip=None):
+    """Whether forces in the friction cones hold ``wrench`` with the COM at ``com`` (eq. 1): the answer of
+    ``equilibrium_multipliers(contacts, com, wrench) is not None``, without its LP where the closed form is clear.
+
+    Eq. (1) has a solution iff ``tau(com)`` lies in ``[tau_min, tau_max]`` of R(w) (Theorem 1). The closed-form
+    strip (`pairwise_region`, or ``strip``, R(wrench) of these contacts, when the caller has it) decides where the
+    COM is more than `DECISION_BAND` inside or outside it; the LP decides within the band, and wherever the
+    closed form finds the region empty (a degenerate cone may hide a line region within rounding).
+    """
+    if strip is None:
+        strip = pairwise_region(contacts, wrench)
+    if not strip.is_empty:
+        margin = strip.margin(com)
+        if margin > DECISION_BAND:
+            return True
+        if margin < -DECISION_BAND:
+            return False
+    return equilibrium_multipliers(contacts, com, wrench) is not None
 
 
 # ------------------------------------------------ closed form (Prop. II.1)

@@ -2,8 +2,8 @@
 
 import math
 
-from models.contact_modes import strong_margin
-from models.internal_force import required_internal_force
+from models.contact_modes import strong_margins
+from models.internal_force import required_internal_forces
 
 
 def squared_radius_of_gyration(com, base, pads, base_mass, pad_mass, base_inertia):
@@ -31,11 +31,29 @@ def stance_strong_margin(stances, radius, vertices):
 
     ``stances``: sequence of (contacts, com), e.g. a knot's loaded contacts and its touchdown instant's.
     """
-    return min(strong_margin(contacts, com, wrench, radius).margin for contacts, com in stances for wrench in vertices)
+    return stance_strong_margins([(stances, radius)], vertices)[0]
+
+
+def stance_strong_margins(knots, vertices):
+    """`stance_strong_margin` of every ``(stances, radius)`` of ``knots``, from one evaluation of
+    `models.contact_modes.strong_margins` (the same numbers as one call each)."""
+    flat = [(contacts, com, radius) for stances, radius in knots for contacts, com in stances]
+    margins = iter(strong_margins(flat, vertices))
+    return [min(m.margin for _ in stances for m in next(margins)) for stances, _ in knots]
 
 
 def stance_internal_force(stances, vertices, weight):
     """[N] the largest, over ``stances`` x box vertices, internal force a static solution needs
     (`models.internal_force.required_internal_force`); None when one has no static solution."""
-    forces = [required_internal_force(contacts, com, wrench, weight) for contacts, com in stances for wrench in vertices]
-    return None if any(f is None for f in forces) else max(forces)
+    return stance_internal_forces([stances], vertices, weight)[0]
+
+
+def stance_internal_forces(knots, vertices, weight):
+    """`stance_internal_force` of every ``stances`` of ``knots``, the QPs of all of them solved together
+    (`models.internal_force.required_internal_forces`)."""
+    forces = iter(required_internal_forces([stance for stances in knots for stance in stances], vertices, weight))
+    out = []
+    for stances in knots:
+        knot = [f for _ in stances for f in next(forces)]
+        out.append(None if any(f is None for f in knot) else max(knot))
+    return out

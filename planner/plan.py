@@ -23,7 +23,7 @@ import numpy as np
 from models import Contact
 
 from .atomic import write_atomically
-from .body import radius_of_gyration, stance_internal_force, stance_strong_margin
+from .body import radius_of_gyration, stance_internal_forces, stance_strong_margins
 from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
 from .timing import time_plan
@@ -179,9 +179,10 @@ def plan_from_solution(solution, diagnosis=None, status=None):
     s_values = [f.s for f in scenario.start] + list(blocks["foothold_s"].ravel())
     footholds = tuple({"segment": seg, "s": float(s), "point": tuple(report["footholds"][:, f])}
                       for f, (seg, s) in enumerate(zip(schedule.segments, s_values)))
-    phases = []
-    for phase in schedule.phases:
-        knots = []
+    vertices = scenario.disturbance.vertices()
+    strong = scenario.stability.equilibrium == "strong"
+    drafts = []                  # per knot in plan order: (phase index, PlanKnot fields, stances, radius)
+    for p, phase in enumerate(schedule.phases):
         for k in phase.knots:
             knot = schedule.knots[k]
             block, column = tr.force_column[k]
@@ -198,20 +199,26 @@ def plan_from_solution(solution, diagnosis=None, status=None):
             com, base = tuple(report["com"][:, k]), tuple(blocks["base"][:, k])
             pads = tuple(tuple(p) for p in report["pads"][:, k].reshape(-1, 2))
             stances = _stances(contacts, com, swing_leg if knot.touchdown else None)
-            margins = _margins(scenario, terrain, knot, k, smallest, blocks, report, per_knot)
-            if scenario.stability.equilibrium == "strong":
-                radius = radius_of_gyration(com, base, pads, scenario.robot)
-                margins["strong"] = (stance_strong_margin(stances, radius, scenario.disturbance.vertices())
-                                     - scenario.stability.strong_margin)
-            knots.append(PlanKnot(
+            radius = radius_of_gyration(com, base, pads, scenario.robot) if strong else None
+            fields = dict(
                 com=com, base=base, pads=pads,
                 liftoff=knot.kind == LIFTOFF, touchdown=knot.touchdown, contacts=contacts,
                 forces=_forces(contacts, multipliers, weight),
                 lambdas=tuple(float(v) for v in per_knot["lambda"][k]),
-                margins=margins, kappa_G=_scalar(per_knot, "kappa_G", k), predicted_sliding=_sliding(per_knot, k),
-                internal_force=stance_internal_force(stances, scenario.disturbance.vertices(), weight),
-                touchdown_forces=touchdown_forces))
-        phases.append(PlanPhase(phase.kind, phase.swing_leg, tuple(knots)))
+                margins=_margins(scenario, terrain, knot, k, smallest, blocks, report, per_knot),
+                kappa_G=_scalar(per_knot, "kappa_G", k), predicted_sliding=_sliding(per_knot, k),
+                touchdown_forces=touchdown_forces)
+            drafts.append((p, fields, stances, radius))
+    # the closed-form strong margins and the internal-force QPs of every knot at once
+    internal = stance_internal_forces([stances for _, _, stances, _ in drafts], vertices, weight)
+    if strong:
+        margins = stance_strong_margins([(stances, radius) for _, _, stances, radius in drafts], vertices)
+        for (_, fields, _, _), margin in zip(drafts, margins):
+            fields["margins"]["strong"] = margin - scenario.stability.strong_margin
+    knots = [[] for _ in schedule.phases]
+    for (p, fields, _, _), force in zip(drafts, internal):
+        knots[p].append(PlanKnot(**fields, internal_force=force))
+    phases = [PlanPhase(phase.kind, phase.swing_leg, tuple(group)) for phase, group in zip(schedule.phases, knots)]
     if status is None:
         status = "optimal" if solution.success else "failed"
     plan = Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
@@ -259,12 +266,12 @@ def _contact(scenario, schedule, report, knot, leg):
 
 def _forces(contacts, multipliers, weight):
     """[N] contact force vectors per box vertex from the cone-edge multipliers (weight-relative)."""
+    edges = [tuple(np.array(e) for e in Contact(c.point, c.normal, c.mu).edges) for c in contacts]
     out = []
     for v in range(multipliers.shape[1]):
         vertex = []
-        for i, c in enumerate(contacts):
-            ccw, cw = Contact(c.point, c.normal, c.mu).edges
-            f = multipliers[2 * i, v] * np.array(ccw) + multipliers[2 * i + 1, v] * np.array(cw)
+        for i, (ccw, cw) in enumerate(edges):
+            f = multipliers[2 * i, v] * ccw + multipliers[2 * i + 1, v] * cw
             vertex.append(tuple(weight * f))
         out.append(tuple(vertex))
     return tuple(out)

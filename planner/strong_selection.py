@@ -13,7 +13,7 @@ the plan is strongly balanced wherever the closed form is conclusive (`climb ver
 decides the rest exactly).
 """
 
-from models.contact_modes import mode_exclusions
+from models.contact_modes import mode_exclusions_of
 
 from .body import radius_of_gyration
 from .initial_guess import carried_footholds, contacts_of
@@ -37,16 +37,20 @@ def mode_margins(scenario, schedule, base, pads, points):
     """
     robot = scenario.robot
     vertices = scenario.disturbance.vertices()
-    margins = {}
+    keys, stances = [], []
     for k, knot in enumerate(schedule.knots):
         com = [(robot.base_mass * base[k][j] + robot.pad_mass * sum(p[j] for p in pads[k])) / robot.total_mass
                for j in (0, 1)]
         rho = radius_of_gyration(com, base[k], pads[k], robot)
         for instant in (LOADED, TOUCHDOWN) if knot.touchdown else (LOADED,):
-            contacts = contacts_of(scenario, schedule, points, stance_footholds(schedule, k, instant))
-            for v, wrench in enumerate(vertices):
-                for m, value in enumerate(mode_exclusions(contacts, com, wrench, rho)):
-                    margins[(k, instant, v, m)] = value
+            keys.append((k, instant))
+            stances.append((contacts_of(scenario, schedule, points, stance_footholds(schedule, k, instant)), com, rho))
+    # every knot, instant and vertex in one evaluation of the closed form (`models.contact_modes`)
+    margins = {}
+    for (k, instant), rows in zip(keys, mode_exclusions_of(stances, vertices)):
+        for v, values in enumerate(rows):
+            for m, value in enumerate(values):
+                margins[(k, instant, v, m)] = value
     return margins
 
 

@@ -74,8 +74,8 @@ from .errors import SolverError
 from .plan_reader import scenario_from_dict
 from .scenario_diff import differences, format_difference
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion
-from .verify_stored import check_stored
-from .verify_strong import check_strong
+from .verify_stored import check_stored, stored_knots, strong_stances
+from .verify_strong import StrongDecisions, check_strong
 from .verify_timing import TIMING_CONDITIONS, check_timing
 
 TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this (Ipopt's solution accuracy)
@@ -231,9 +231,14 @@ def verify_plan(plan, tol=TOL, scenario=None):
     points = _check_footholds(plan, scenario, check)
     if not _check_schedule(plan, scenario, check):
         return report
-    _check_knots(plan, scenario, points, check)
-    check_stored(plan, scenario, points, check)
-    check_motion(plan, scenario, points, check)
+    # the stances of every knot, and their strong-equilibrium decisions in one batch, for the checks below
+    knots = stored_knots(plan, scenario, points)
+    decisions = (StrongDecisions(scenario, strong_stances(knots, scenario), tol)
+                 if scenario.stability.equilibrium == "strong" else None)
+    strips = {}                           # the equilibrium strips of every contact set, knots and touchdowns
+    _check_knots(plan, scenario, points, check, decisions, strips)
+    check_stored(plan, scenario, points, check, knots, decisions)
+    check_motion(plan, scenario, points, check, decisions, strips)
     check_timing(plan, scenario, check)
     report.timing = _timing_note(plan)
     return report
@@ -311,12 +316,12 @@ def _check_schedule(plan, scenario, check):
     return ok
 
 
-def _check_knots(plan, scenario, points, check):
+def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
     segments = [foothold["segment"] for foothold in plan.footholds]
     legs = scenario.robot.legs
     vertices = scenario.disturbance.vertices()
     current = list(range(legs))           # foothold of every leg
-    strips = {}                           # (contacts, vertex) -> strip: one LP pair per contact set and vertex
+    strips = {} if strips is None else strips   # one LP pair per contact set and horizontal force (check_equilibrium)
     liftoff = None                        # (contacts, com0) of the running swing
     swings = 0
     for p, phase in enumerate(plan.phases):
@@ -326,7 +331,7 @@ def _check_knots(plan, scenario, points, check):
             support = [leg for leg in range(legs) if leg != lifted]
             try:
                 liftoff = _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario,
-                                      vertices, strips, liftoff, check)
+                                      vertices, strips, liftoff, check, decisions)
             except ModelInputError as error:      # e.g. non-finite numbers in an in-memory plan
                 check.fail("evaluation", None, f"cannot evaluate this knot: {error}")
         if phase.kind == "swing":
@@ -335,14 +340,14 @@ def _check_knots(plan, scenario, points, check):
 
 
 def _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario, vertices, strips,
-                liftoff, check):
+                liftoff, check, decisions=None):
     """Every condition at one knot; returns the (contacts, com0) of the running swing's liftoff."""
     terrain, robot, stability = scenario.terrain_model, scenario.robot, scenario.stability
     contacts = _check_contacts(knot, support, current, points, segments, scenario, check)
     com = np.array(knot.com, dtype=float)
     _check_com(knot, robot, com, check)
     check_equilibrium(contacts, vertices, com, check, "robust_equilibrium", "the loaded contacts", strips)
-    check_strong(contacts, knot, scenario, check, "the loaded contacts")
+    check_strong(contacts, knot, scenario, check, "the loaded contacts", decisions)
     if phase.kind == "stance":
         _check_lambdas(contacts, com, stability.lambda_margin, check, "three_leg_lambda",
                        f"below stability.lambda_margin (Rimon et al. Thm. 1), the COM {_pt(com)} is outside "

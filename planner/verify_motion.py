@@ -41,8 +41,8 @@ import math
 
 import numpy as np
 
-from models import Contact
-from models.equilibrium import feasible_region
+from models import Contact, Wrench
+from models.equilibrium import Strip, feasible_region
 from models.errors import ModelInputError
 from models.sliding import exact_excursion, travel_extent
 from models.sweep import leg_sweep, min_distance_along, path_clearance
@@ -54,12 +54,13 @@ MOTION_CONDITIONS = ("touchdown_equilibrium", "footprint_on_segment", "interval_
                      "interval_pad_clearance", "interval_leg_terrain", "interval_reach")
 
 
-def check_motion(plan, scenario, points, check):
+def check_motion(plan, scenario, points, check, decisions=None, strips=None):
     """Record every motion condition of ``plan`` on ``check`` (a `planner.verify` checker).
 
-    ``points``: the foothold points recomputed from the terrain, by foothold index.
+    ``points``: the foothold points recomputed from the terrain, by foothold index; ``decisions``: the plan's
+    `planner.verify_strong.StrongDecisions` (None: decided here); ``strips``: `check_equilibrium`'s cache.
     """
-    _check_touchdowns(plan, scenario, points, check)
+    _check_touchdowns(plan, scenario, points, check, decisions, strips)
     _check_footprints(plan, scenario, points, check)
     for interval in intervals(plan):
         p, i = interval.start
@@ -168,7 +169,7 @@ def _swing_contacts(plan, scenario, points):
     return out
 
 
-def _check_touchdowns(plan, scenario, points, check):
+def _check_touchdowns(plan, scenario, points, check, decisions=None, strips=None):
     vertices = scenario.disturbance.vertices()
     carried = _swing_contacts(plan, scenario, points)
     for p, i, knot, _ in knot_list(plan):
@@ -177,20 +178,22 @@ def _check_touchdowns(plan, scenario, points, check):
         check.at(p, plan.phases[p].kind, i)
         check_equilibrium(carried[(p, i)], vertices, np.array(knot.com, dtype=float), check, "touchdown_equilibrium",
                           "the two legs that carried the swing, at the touchdown instant (the arriving pad "
-                          "carries nothing yet)")
+                          "carries nothing yet)", strips)
         check_strong(carried[(p, i)], knot, scenario, check,
-                     "the two legs that carried the swing, at the touchdown instant")
+                     "the two legs that carried the swing, at the touchdown instant", decisions)
 
 
 def check_equilibrium(contacts, vertices, com, check, condition, who, strips=None):
-    """The COM in the equilibrium strip of ``contacts`` for every box vertex: an LP per vertex (Or & Rimon
-    Thm. 1-2); ``strips`` caches the strips by (contacts, vertex) across knots."""
+    """The COM in the equilibrium strip of ``contacts`` for every box vertex: an LP pair per vertex (Or & Rimon
+    Thm. 1-2); ``strips`` caches their torque ranges by (contacts, horizontal force) across knots: the LPs (4) do
+    not involve the torque, so the vertices of one p share them (Theorem 2, as `models.equilibrium.robust_region`)."""
     strips = {} if strips is None else strips
     for vertex in vertices:
-        key = (tuple(contacts), vertex)
+        key = (tuple(contacts), vertex.force)
         if key not in strips:
-            strips[key] = feasible_region(contacts, vertex)
-        strip = strips[key]
+            region = feasible_region(contacts, Wrench(vertex.force, 0.0))
+            strips[key] = (region.tau_min, region.tau_max)
+        strip = Strip(vertex, *strips[key])
         p, q = vertex.force[0], vertex.torque
         if strip.is_empty:
             check.fail(condition, None, f"box vertex p = {p:g}, q = {q:g}: {who} cannot hold this wrench anywhere "

@@ -62,7 +62,8 @@ from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sl
                             theta_max_from_tolerance)
 from models.stability import frictionless_multipliers, relative_curvature
 
-from .body import radius_of_gyration, stance_internal_force, stance_strong_margin
+from .body import stance_internal_forces
+from .verify_strong import StrongDecisions, knot_radius
 
 CONDITION = "stored_values"
 VALUE_TOL = 1e-6     # [m] / [rad] / [-] a stored number must match its recomputed value to this
@@ -91,6 +92,8 @@ class StoredKnot:
     swing_footholds: tuple = ()   # (s [m], segment length [m]) of the liftoff contacts, in their order
     carried: tuple | None = None  # touchdown knots: the contacts of the legs that carried the swing
     multipliers: np.ndarray | None = None
+    strong_margin: object = None   # the closed-form strong margin over stances x vertices (or the input error)
+    internal_force: object = None  # [N] the least-internal-force QPs' largest (or the input error)
 
     @property
     def stances(self):
@@ -98,15 +101,19 @@ class StoredKnot:
         return [(self.contacts, self.com)] + ([] if self.carried is None else [(self.carried, self.com)])
 
 
-def check_stored(plan, scenario, points, check):
+def check_stored(plan, scenario, points, check, knots=None, decisions=None):
     """Record ``stored_values`` for every stored number of every knot of ``plan`` on ``check``.
 
     ``scenario``: the `planner.scenario.Scenario` checked against; ``points``: the
-    foothold points recomputed from the terrain; ``check``: `planner.verify`'s checker.
+    foothold points recomputed from the terrain; ``check``: `planner.verify`'s checker;
+    ``knots``: `stored_knots` of the plan (None: built here); ``decisions``: the plan's
+    `planner.verify_strong.StrongDecisions` (None: built here, in strong plans).
     """
     vertices = scenario.disturbance.vertices()
     weight = scenario.robot.total_mass * scenario.gravity
-    for where, state in _knots(plan, scenario, points):
+    knots = stored_knots(plan, scenario, points) if knots is None else knots
+    _recompute_all(knots, scenario, decisions, check.tol)
+    for where, state in knots:
         check.at(*where)
         state.multipliers = check_forces(check, "forces", state.knot.forces, state.contacts, state.com,
                                          vertices, weight)
@@ -125,6 +132,68 @@ def check_stored(plan, scenario, points, check):
                 check.fail(CONDITION, None, f"cannot recompute stored {path}: {error}")
                 continue
             _compare(check, path, _stored(state.knot, path), expected, limit, source)
+
+
+def stored_knots(plan, scenario, points):
+    """``[((phase, kind, index), StoredKnot)]`` of every knot whose contacts can be rebuilt (`_knots`)."""
+    return list(_knots(plan, scenario, points))
+
+
+def strong_stances(knots, scenario):
+    """(contacts, com, radius of gyration) of every stance of ``knots`` (`stored_knots`) whose body is finite:
+    what `planner.verify_strong.StrongDecisions` decides in one batch."""
+    out = []
+    for _, state in knots:
+        try:
+            radius = knot_radius(state.knot, scenario)
+        except (ModelInputError, ValueError):
+            continue
+        out += [(contacts, state.knot.com, radius) for contacts, _ in state.stances]
+    return out
+
+
+def _recompute_all(knots, scenario, decisions, tol):
+    """The strong margin and the internal force of every knot, in batches (`StoredKnot` fields): one QP
+    enumeration for all knots; the strong margins from ``decisions`` (built here when None)."""
+    states = [state for _, state in knots]
+    weight = scenario.robot.total_mass * scenario.gravity
+    vertices = scenario.disturbance.vertices()
+    forces = _each(states, lambda group: stance_internal_forces([s.stances for s in group], vertices, weight))
+    for state, force in zip(states, forces):
+        state.internal_force = force
+    if scenario.stability.equilibrium != "strong":
+        return
+    if decisions is None:
+        decisions = StrongDecisions(scenario, strong_stances(knots, scenario), tol)
+
+    def margins(group):
+        return [min(result.margin for contacts, com in s.stances
+                    for result, _ in decisions(contacts, s.knot.com, knot_radius(s.knot, scenario))) for s in group]
+
+    for state, margin in zip(states, _each(states, margins)):
+        state.strong_margin = margin
+
+
+def _each(states, compute):
+    """``compute(states)``, a list of one value per state; when an input error stops it, each state alone, with
+    its error as its value (so a broken knot fails only its own stored numbers)."""
+    try:
+        return compute(states)
+    except ModelInputError:
+        out = []
+        for state in states:
+            try:
+                out.append(compute([state])[0])
+            except ModelInputError as error:
+                out.append(error)
+        return out
+
+
+def _computed(value):
+    """A value of `_recompute_all`, raising the input error that stopped it."""
+    if isinstance(value, ModelInputError):
+        raise value
+    return value
 
 
 def _knots(plan, scenario, points):
@@ -297,16 +366,14 @@ def _footprint_room(k):
 
 
 def _strong_margin(k):
-    stability, robot = k.scenario.stability, k.scenario.robot
+    stability = k.scenario.stability
     if stability.equilibrium != "strong":
         return None
-    radius = radius_of_gyration(k.com, k.knot.base, k.knot.pads, robot)
-    return stance_strong_margin(k.stances, radius, k.scenario.disturbance.vertices()) - stability.strong_margin
+    return _computed(k.strong_margin) - stability.strong_margin
 
 
 def _internal_force(k):
-    weight = k.scenario.robot.total_mass * k.scenario.gravity
-    return stance_internal_force(k.stances, k.scenario.disturbance.vertices(), weight)
+    return _computed(k.internal_force)
 
 
 VALUES = (
