@@ -43,9 +43,11 @@ from .terrain import Terrain
 
 TOUCH = 1e-12          # [m] a point this close to a terrain segment (within its span) lies on it
 PAD_TOLERANCE = 1e-9   # [m] leg-terrain contacts this close to the pad end belong to its foothold
+NEAR = 1e-6            # [m] segments farther than this from a motion's bounding box cannot touch it (>> TOUCH)
+_CHUNK = 64            # motions decided together by `leg_sweeps` (bounds the size of its arrays)
 
-__all__ = ["LegSweep", "PAD_TOLERANCE", "PathClearance", "TOUCH", "leg_sweep", "min_distance_along",
-           "path_clearance"]
+__all__ = ["LegSweep", "PAD_TOLERANCE", "PathClearance", "TOUCH", "leg_sweep", "leg_sweeps", "min_distance_along",
+           "path_clearance", "path_clearances"]
 
 
 @dataclass(frozen=True)
@@ -103,6 +105,29 @@ class _Geometry:
         n = len(v)
         self.vertex_pairs = np.triu_indices(n, 1)
         self.line_pairs = np.triu_indices(self.count, 1)
+        self.box_lo, self.box_hi = np.minimum(self.starts, self.ends), np.maximum(self.starts, self.ends)
+
+
+class _Near:
+    """Per motion, the terrain segments whose bounding boxes come within `NEAR` of the motion's: a body that stays
+    inside the convex hull of its end positions can touch no other. Arrays (motions, K') padded with NaN (a NaN
+    segment has no events and meets nothing); ``vertices`` (motions, 2 K', 2): both ends of each kept segment."""
+
+    def __init__(self, g, lo, hi):
+        keep = np.all((g.box_lo <= hi[:, None] + NEAR) & (g.box_hi >= lo[:, None] - NEAR), axis=2)   # (motions, K)
+        width = int(keep.sum(axis=1).max(initial=0))
+        order = np.argsort(~keep, axis=1, kind="stable")[:, :width]     # kept segments first, in terrain order
+        kept = np.take_along_axis(keep, order, axis=1)
+
+        def gather(values):
+            out = values[order]
+            out[~kept] = np.nan
+            return out
+
+        self.count = width
+        self.starts, self.ends, self.lengths = gather(g.starts), gather(g.ends), gather(g.lengths)
+        self.units, self.normals = gather(g.units), gather(g.normals)
+        self.vertices = np.concatenate([self.starts, self.ends], axis=1)
 
 
 _CACHE = weakref.WeakKeyDictionary()
@@ -135,12 +160,13 @@ def _linear_roots(a, b):
         return -a / b
 
 
-def _quadratic_roots(a, b, c):
+def _quadratic_roots(a, b, c, axis=None):
     """Both roots of a t^2 + b t + c = 0 and the extremum -b / 2a, elementwise, stable.
 
     Non-real or undefined entries come back non-finite. A linear equation (a = 0) gives its
     root. The extremum is returned too so that a tangency (double root) lost to rounding
-    still yields its instant: extra candidate instants never change an exact answer.
+    still yields its instant: extra candidate instants never change an exact answer. The
+    three are concatenated flat, or along ``axis``.
     """
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         disc = b * b - 4.0 * a * c
@@ -152,7 +178,9 @@ def _quadratic_roots(a, b, c):
         r1 = np.where(linear, -c / b, r1)
         r2 = np.where(linear, np.nan, r2)
         extremum = -b / (2.0 * a)
-    return np.concatenate([r1.ravel(), r2.ravel(), extremum.ravel()])
+    if axis is None:
+        return np.concatenate([r1.ravel(), r2.ravel(), extremum.ravel()])
+    return np.concatenate([r1, r2, extremum], axis=axis)
 
 
 def _unit_interval(values):
@@ -223,6 +251,88 @@ def path_clearance(terrain, start, end, clearance_start, clearance_end):
     if abs(slack) <= TOUCH:
         slack = 0.0       # touching, within the snap tolerance (e.g. a foothold off by rounding)
     return PathClearance(slack=slack, t=t, segment=segment)
+
+
+def path_clearances(terrain, paths):
+    """`path_clearance` of every ``(start, end, clearance_start, clearance_end)`` of ``paths``: the same PathClearance
+    each.
+
+    The common case, a path that meets the terrain (or an end ray) nowhere but possibly at its ends and whose
+    midpoint is on the body side, has no ground piece: its slack is the unsigned minimum of step 1, evaluated
+    for all such paths at once on the segments that can attain it (`_unsigned_mins`). Any other path is
+    `path_clearance`'s own computation.
+    """
+    g = _geometry(terrain)
+    p0 = np.array([_point(start, "start") for start, _, _, _ in paths], dtype=float).reshape(-1, 2)
+    p1 = np.array([_point(end, "end") for _, end, _, _ in paths], dtype=float).reshape(-1, 2)
+    c0 = np.array([finite_scalar(c, "clearance_start", minimum=0.0) for _, _, c, _ in paths], dtype=float)
+    c1 = np.array([finite_scalar(c, "clearance_end", minimum=0.0) for _, _, _, c in paths], dtype=float)
+    aloft = np.concatenate([_aloft(g, terrain, p0[i:i + _CHUNK], p1[i:i + _CHUNK]) for i in range(0, len(p0), _CHUNK)]
+                           or [np.zeros(0, dtype=bool)])
+    out = [None] * len(paths)
+    simple = np.flatnonzero(aloft)
+    for i in range(0, len(simple), _CHUNK):
+        rows = simple[i:i + _CHUNK]
+        for row, (slack, t, segment) in zip(rows, _unsigned_mins(g, p0[rows], p1[rows], c0[rows], c1[rows])):
+            out[row] = (slack, t, segment)
+    for row in np.flatnonzero(~aloft):
+        out[row] = _path_clearance(g, terrain, p0[row], p1[row], float(c0[row]), float(c1[row]))
+    return [PathClearance(slack=0.0 if abs(slack) <= TOUCH else slack, t=t, segment=segment)
+            for slack, t, segment in out]
+
+
+def _aloft(g, terrain, p0, p1):
+    """(paths,) whether each path has no ground piece because it meets no terrain line (segment or end ray) but
+    at its ends, and its midpoint is on the body side (`_ground_pieces` then finds the one piece [0, 1] aloft)."""
+    near = _Near(g, np.minimum(p0, p1), np.maximum(p0, p1))
+    lines = [(near.starts, near.units, near.normals, near.lengths)]
+    for origin, unit in ((g.line_origin[-2], g.line_unit[-2]), (g.line_origin[-1], g.line_unit[-1])):   # end rays
+        lines.append((np.broadcast_to(origin, (len(p0), 1, 2)), np.broadcast_to(unit, (len(p0), 1, 2)),
+                      np.broadcast_to((-unit[1], unit[0]), (len(p0), 1, 2)), np.full((len(p0), 1), math.inf)))
+    inside = np.zeros(len(p0), dtype=bool)
+    for origin, unit, normal, length in lines:
+        ax, ay = p0[:, 0, None] - origin[..., 0], p0[:, 1, None] - origin[..., 1]
+        bx, by = p1[:, 0, None] - origin[..., 0], p1[:, 1, None] - origin[..., 1]
+        with np.errstate(invalid="ignore"):
+            sa, sb = ax * unit[..., 0] + ay * unit[..., 1], bx * unit[..., 0] + by * unit[..., 1]
+            colinear, t = _cross_lines(ax * normal[..., 0] + ay * normal[..., 1], bx * normal[..., 0] + by * normal[..., 1],
+                                       sa, sb, length)
+            colinear &= np.isfinite(sa)
+        inside |= colinear.any(axis=1) | ((t > 0.0) & (t < 1.0)).any(axis=1)
+    aloft = ~inside
+    if aloft.any():
+        v = p1 - p0
+        sides = np.atleast_1d(terrain.signed_distance(p0[aloft] + 0.5 * v[aloft]))
+        speed = np.hypot(v[aloft, 0], v[aloft, 1])
+        touch = (speed <= TOUCH) & (np.abs(sides) <= TOUCH)       # a touch, at most 2 TOUCH deep: no piece
+        aloft[np.flatnonzero(aloft)] = touch | (sides >= 0.0)
+    return aloft
+
+
+def _unsigned_mins(g, p0, p1, c0, c1):
+    """``(slack, t, segment)`` of `_unsigned_min` for paths (n, 2): each on the segments whose distance from its
+    bounding box, less its largest clearance, is at most its value at t = 0 on the nearest segment (the others
+    are farther all along, so the minimum and its first attainer are the same)."""
+    v = p1 - p0
+    start = _segment_distances(g, p0).min(axis=1) - c0
+    rx, ry = np.maximum(0.0, g.box_lo[None] - np.maximum(p0, p1)[:, None]), np.maximum(0.0, np.minimum(p0, p1)[:, None] - g.box_hi[None])
+    gap = np.hypot(np.maximum(rx[..., 0], ry[..., 0]), np.maximum(rx[..., 1], ry[..., 1]))      # box to box
+    out = []
+    for i in range(len(p0)):
+        keep = np.flatnonzero(gap[i] - max(c0[i], c1[i]) <= start[i] + NEAR)
+        dc, speed = c1[i] - c0[i], math.hypot(v[i, 0], v[i, 1])
+        m, t, k = _unsigned_min(_Subset(g, keep), p0[i], v[i], c0[i], dc, speed)
+        out.append((m, t, int(keep[k])))
+    return out
+
+
+class _Subset:
+    """Some segments of a `_Geometry` (``keep``, in terrain order), with the arrays `_unsigned_min` reads."""
+
+    def __init__(self, g, keep):
+        self.starts, self.ends, self.lengths = g.starts[keep], g.ends[keep], g.lengths[keep]
+        self.units, self.normals = g.units[keep], g.normals[keep]
+        self.count = len(keep)
 
 
 def _path_clearance(g, terrain, p0, p1, c0, c1):
@@ -416,60 +526,101 @@ def leg_sweep(terrain, base0, base1, pad0, pad1, pad_tolerance=PAD_TOLERANCE):
     A leg wholly inside the ground (its base under the terrain, never touching it) does not
     meet the terrain and gives ``crosses=False``: the base's own `path_clearance` fails then.
     """
+    return leg_sweeps(terrain, [(base0, base1, pad0, pad1)], pad_tolerance)[0]
+
+
+def leg_sweeps(terrain, motions, pad_tolerance=PAD_TOLERANCE):
+    """`leg_sweep` of every ``(base0, base1, pad0, pad1)`` of ``motions``: a list of LegSweep, the same each.
+
+    Which legs meet the terrain is decided for all of them at once, each against the segments near it
+    (`_Near`: a leg stays inside the convex hull of its four end positions, and the events of segments it
+    cannot reach change nothing); the instant and depth of a crossing leg come from the whole terrain, as in
+    `leg_sweep`'s notes.
+    """
     g = _geometry(terrain)
-    b0, b1 = _point(base0, "base0"), _point(base1, "base1")
-    q0, q1 = _point(pad0, "pad0"), _point(pad1, "pad1")
     tol = finite_scalar(pad_tolerance, "pad_tolerance", minimum=0.0)
-    db, dq = b1 - b0, q1 - q0
-    events = _leg_events(g, b0, db, q0, dq)
-    ts = np.unique(np.concatenate([[0.0, 1.0], events]))
-    instants = np.sort(np.concatenate([ts, 0.5 * (ts[:-1] + ts[1:])]))
-    hits = _leg_hits(g, b0 + instants[:, None] * db, q0 + instants[:, None] * dq, tol)
-    if not hits.any():
-        return LegSweep(crosses=False, t=None, depth=0.0, vertex=None)
-    return _worst_crossing(g, terrain, b0, db, q0, dq, tol, instants, hits)
+    ends = np.array([[_point(b0, "base0"), _point(b1, "base1"), _point(q0, "pad0"), _point(q1, "pad1")]
+                     for b0, b1, q0, q1 in motions], dtype=float).reshape(-1, 4, 2)
+    crosses = np.concatenate([_crossing(g, ends[i:i + _CHUNK], tol) for i in range(0, len(ends), _CHUNK)]
+                             or [np.zeros(0, dtype=bool)])
+    return [_worst_crossing(g, terrain, b0, b1 - b0, q0, q1 - q0, tol) if crossing
+            else LegSweep(crosses=False, t=None, depth=0.0, vertex=None)
+            for (b0, b1, q0, q1), crossing in zip(ends, crosses)]
+
+
+def _instants(events):
+    """The instants of the static tests (legs along the first axis, NaN entries ignored): 0, 1, every event in
+    [0, 1] and the midpoint of every two consecutive ones (`leg_sweep`'s notes)."""
+    events = np.where((events >= 0.0) & (events <= 1.0), events, np.nan)
+    ts = np.sort(np.concatenate([np.zeros(events.shape[:-1] + (1,)), np.ones(events.shape[:-1] + (1,)), events],
+                                axis=-1), axis=-1)
+    return np.concatenate([ts, 0.5 * (ts[..., :-1] + ts[..., 1:])], axis=-1)
+
+
+def _crossing(g, ends, tol):
+    """(legs,) whether each leg of ``ends`` (legs, 4, 2: base0, base1, pad0, pad1) meets the terrain away from its
+    pad end for some t, each against the segments near it: the static test at every event and between events."""
+    near = _Near(g, ends.min(axis=1), ends.max(axis=1))
+    if near.count == 0:
+        return np.zeros(len(ends), dtype=bool)
+    b0, q0 = ends[:, 0], ends[:, 2]
+    db, dq = ends[:, 1] - b0, ends[:, 3] - q0
+    instants = _instants(_leg_events(near, b0, db, q0, dq))[..., None]        # (legs, instants, 1)
+    with np.errstate(invalid="ignore"):
+        hits = _leg_hits(near, b0[:, None] + instants * db[:, None], q0[:, None] + instants * dq[:, None], tol)
+    return hits.any(axis=-1)
 
 
 def _leg_events(g, b0, db, q0, dq):
-    """Every instant in [0, 1] where a leg end meets a segment's line or a vertex the leg's line."""
+    """Every instant where a leg end meets a segment's line or a vertex the leg's line: the roots (any t, not
+    finite where there is none), along the last axis. Legs (..., 2) against segments (..., K) of ``g``."""
     roots = []
     for x0, dx in ((b0, db), (q0, dq)):
-        rx, ry = x0[0] - g.starts[:, 0], x0[1] - g.starts[:, 1]
-        h0 = rx * g.normals[:, 0] + ry * g.normals[:, 1]
-        hv = dx[0] * g.normals[:, 0] + dx[1] * g.normals[:, 1]
-        s0 = rx * g.units[:, 0] + ry * g.units[:, 1]
-        sv = dx[0] * g.units[:, 0] + dx[1] * g.units[:, 1]
+        rx, ry = x0[..., 0, None] - g.starts[..., 0], x0[..., 1, None] - g.starts[..., 1]
+        h0 = rx * g.normals[..., 0] + ry * g.normals[..., 1]
+        hv = dx[..., 0, None] * g.normals[..., 0] + dx[..., 1, None] * g.normals[..., 1]
+        s0 = rx * g.units[..., 0] + ry * g.units[..., 1]
+        sv = dx[..., 0, None] * g.units[..., 0] + dx[..., 1, None] * g.units[..., 1]
         roots += [_linear_roots(h0, hv), _linear_roots(s0, sv), _linear_roots(s0 - g.lengths, sv)]
     # cross(e0 + t de, r0 - t db) with e = P - B, r = w - B
-    e0, de = q0 - b0, dq - db
-    r0x, r0y = g.vertices[:, 0] - b0[0], g.vertices[:, 1] - b0[1]
-    c = e0[0] * r0y - e0[1] * r0x
-    b = (e0[0] * -db[1] - e0[1] * -db[0]) + (de[0] * r0y - de[1] * r0x)
-    a = np.full_like(c, de[0] * -db[1] - de[1] * -db[0])
-    roots.append(_quadratic_roots(a, b, c))
-    return _unit_interval(np.concatenate(roots))
+    (e0x, e0y), (dex, dey) = _columns(q0 - b0), _columns(dq - db)
+    dbx, dby = _columns(db)
+    r0x, r0y = g.vertices[..., 0] - b0[..., 0, None], g.vertices[..., 1] - b0[..., 1, None]
+    c = e0x * r0y - e0y * r0x
+    b = (e0x * -dby - e0y * -dbx) + (dex * r0y - dey * r0x)
+    a = np.broadcast_to(dex * -dby - dey * -dbx, c.shape)
+    roots.append(_quadratic_roots(a, b, c, axis=-1))
+    return np.concatenate(roots, axis=-1)
+
+
+def _columns(v):
+    """The components of vectors (..., 2), each shaped (..., 1) to broadcast against segments."""
+    return v[..., 0, None], v[..., 1, None]
 
 
 def _leg_contacts(g, base, pad):
-    """Static leg-terrain geometry at M instants: base (M, 2), pad (M, 2).
+    """Static leg-terrain geometry at M instants: base (..., M, 2), pad (..., M, 2).
 
-    Returns the (M, K) arrays: base distance to each segment, ``lam`` (leg parameter of a
+    Returns the (..., M, K) arrays: base distance to each segment, ``lam`` (leg parameter of a
     proper or touching contact, NaN if none) and the colinear overlap as leg parameters
-    ``(lam_lo, lam_hi)`` (NaN if none); then the (M, 1) leg lengths.
+    ``(lam_lo, lam_hi)`` (NaN if none); then the (..., M, 1) leg lengths.
     """
     e = pad - base
-    length = np.hypot(e[:, 0], e[:, 1])[:, None]
-    sx, sy = g.starts[:, 0], g.starts[:, 1]
-    ux, uy, nx, ny = g.units[:, 0], g.units[:, 1], g.normals[:, 0], g.normals[:, 1]
-    bx, by = base[:, 0, None] - sx, base[:, 1, None] - sy
-    px, py = pad[:, 0, None] - sx, pad[:, 1, None] - sy
+    length = np.hypot(e[..., 0], e[..., 1])[..., None]
+    # segments (K, 2) or, per leg, (legs, K, 2): broadcast against the instants of base and pad (..., M, 2)
+    sx, sy = g.starts[..., None, :, 0], g.starts[..., None, :, 1]
+    ux, uy, nx, ny = (g.units[..., None, :, 0], g.units[..., None, :, 1], g.normals[..., None, :, 0],
+                      g.normals[..., None, :, 1])
+    lengths = g.lengths[..., None, :]
+    bx, by = base[..., 0, None] - sx, base[..., 1, None] - sy
+    px, py = pad[..., 0, None] - sx, pad[..., 1, None] - sy
     sb, sp = bx * ux + by * uy, px * ux + py * uy
-    base_distance = np.hypot(bx - np.clip(sb, 0.0, g.lengths) * ux, by - np.clip(sb, 0.0, g.lengths) * uy)
-    colinear, lam = _cross_lines(bx * nx + by * ny, px * nx + py * ny, sb, sp, g.lengths)
+    base_distance = np.hypot(bx - np.clip(sb, 0.0, lengths) * ux, by - np.clip(sb, 0.0, lengths) * uy)
+    colinear, lam = _cross_lines(bx * nx + by * ny, px * nx + py * ny, sb, sp, lengths)
     with np.errstate(divide="ignore", invalid="ignore"):
         # colinear: the leg's arc range [sb, sp] against [0, L], back to leg parameters
         lo = np.maximum(np.minimum(sb, sp), -TOUCH)
-        hi = np.minimum(np.maximum(sb, sp), g.lengths + TOUCH)
+        hi = np.minimum(np.maximum(sb, sp), lengths + TOUCH)
         overlap = colinear & (lo <= hi)
         ds = sp - sb
         lam_a = np.where(ds != 0.0, (lo - sb) / ds, 0.0)
@@ -480,12 +631,12 @@ def _leg_contacts(g, base, pad):
 
 
 def _leg_hits(g, base, pad, tol, contacts=None):
-    """(M,) whether the leg meets the terrain away from its pad end, at each of M instants."""
+    """(..., M) whether the leg meets the terrain away from its pad end, at each of M instants."""
     base_distance, lam, lam_lo, lam_hi, length = contacts or _leg_contacts(g, base, pad)
     with np.errstate(invalid="ignore"):
         proper = (1.0 - lam) * length > tol
         overlap = (1.0 - lam_lo) * length > tol     # the overlap point farthest from the pad
-    return (base_distance <= TOUCH).any(axis=1) | (proper | overlap).any(axis=1)
+    return (base_distance <= TOUCH).any(axis=-1) | (proper | overlap).any(axis=-1)
 
 
 def _pokes(g, terrain, base, pad, tol):
@@ -567,12 +718,18 @@ def _touching_vertex(g, base, pad, tol):
     return int(close[np.argmin(gap[close])]) if len(close) else None
 
 
-def _worst_crossing(g, terrain, b0, db, q0, dq, tol, instants, hits):
+def _worst_crossing(g, terrain, b0, db, q0, dq, tol):
     """The LegSweep of a crossing motion: the deepest poke over its crossing instants.
 
-    The depth is evaluated at every crossing instant found and on a grid, then the best
-    bracket is zoomed into five times (33 instants each); only crossing instants count.
+    The depth is evaluated at every crossing instant (the events of the whole terrain and
+    between them) and on a grid, then the best bracket is zoomed into five times (33 instants
+    each); only crossing instants count.
     """
+    ts = np.unique(np.concatenate([[0.0, 1.0], _unit_interval(_leg_events(g, b0, db, q0, dq))]))
+    instants = np.sort(np.concatenate([ts, 0.5 * (ts[:-1] + ts[1:])]))
+    hits = _leg_hits(g, b0 + instants[:, None] * db, q0 + instants[:, None] * dq, tol)
+    if not hits.any():      # the near segments met the leg only within rounding of a touch: none here
+        return LegSweep(crosses=False, t=None, depth=0.0, vertex=None)
     def depths(times):
         base, pad = b0 + times[:, None] * db, q0 + times[:, None] * dq
         depth, vertex, crosses = _pokes(g, terrain, base, pad, tol)

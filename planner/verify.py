@@ -74,7 +74,7 @@ from .errors import SolverError
 from .plan_reader import scenario_from_dict
 from .scenario_diff import differences, format_difference
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion
-from .verify_stored import check_stored, stored_knots, strong_stances
+from .verify_stored import check_stored, knot_clearances, stored_knots, strong_stances
 from .verify_strong import StrongDecisions, check_strong
 from .verify_timing import TIMING_CONDITIONS, check_timing
 
@@ -324,6 +324,10 @@ def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
     strips = {} if strips is None else strips   # one LP pair per contact set and horizontal force (check_equilibrium)
     liftoff = None                        # (contacts, com0) of the running swing
     swings = 0
+    # the terrain distances of every base and swinging pad at once (None: each knot computes its own)
+    moments = [(knot, phase.swing_leg if phase.kind == "swing" and i > 0 else None)
+               for phase in plan.phases for i, knot in enumerate(phase.knots)]
+    clearances = iter(knot_clearances(scenario.terrain_model, moments) or [None] * len(moments))
     for p, phase in enumerate(plan.phases):
         for i, knot in enumerate(phase.knots):
             check.at(p, phase.kind, i)
@@ -331,7 +335,7 @@ def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
             support = [leg for leg in range(legs) if leg != lifted]
             try:
                 liftoff = _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario,
-                                      vertices, strips, liftoff, check, decisions)
+                                      vertices, strips, liftoff, check, decisions, next(clearances))
             except ModelInputError as error:      # e.g. non-finite numbers in an in-memory plan
                 check.fail("evaluation", None, f"cannot evaluate this knot: {error}")
         if phase.kind == "swing":
@@ -340,7 +344,7 @@ def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
 
 
 def _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario, vertices, strips,
-                liftoff, check, decisions=None):
+                liftoff, check, decisions=None, clearances=None):
     """Every condition at one knot; returns the (contacts, com0) of the running swing's liftoff."""
     terrain, robot, stability = scenario.terrain_model, scenario.robot, scenario.stability
     contacts = _check_contacts(knot, support, current, points, segments, scenario, check)
@@ -359,7 +363,7 @@ def _check_knot(phase, i, knot, support, lifted, current, points, segments, scen
         liftoff = _check_liftoff(contacts, com, stability, check)
     if (phase.kind == "swing" and i > 0) or knot.touchdown:
         _check_sliding(liftoff, com, stability.sliding_tolerance, check)
-    _check_kinematics(knot, robot, terrain, lifted if phase.kind == "swing" and i > 0 else None, check)
+    _check_kinematics(knot, robot, terrain, lifted if phase.kind == "swing" and i > 0 else None, check, clearances)
     # at liftoff the lifted pad still rests on its old foothold
     if lifted is not None and i == 0:
         _check_pad_on(knot, lifted, points[current[lifted]], "lifted pad", check)
@@ -467,20 +471,21 @@ def _check_sliding(liftoff, com, tolerance, check):
         f"{theta_max:.4g} rad) of Lemma 6.2 (stability.sliding_tolerance = {tolerance:g} m)"))
 
 
-def _check_kinematics(knot, robot, terrain, swinging, check):
+def _check_kinematics(knot, robot, terrain, swinging, check, clearances=None):
+    """Reach, base and swinging-pad clearance; ``clearances``: their terrain distances, if computed already."""
     base = np.array(knot.base, dtype=float)
     lo, hi = robot.reach
     for leg, pad in enumerate(knot.pads):
         distance = math.dist(pad, base)
         check.slack("reach", min(distance - lo, hi - distance), lambda: (
             f"leg {leg}'s pad is {distance:.6g} m from the base, outside robot.reach [{lo:g}, {hi:g}] m"))
-    clearance = terrain.signed_distance(base)
+    clearance = terrain.signed_distance(base) if clearances is None else clearances[0]
     check.slack("base_clearance", clearance - robot.base_clearance, lambda: (
         f"base {_pt(base)} is {clearance:.6g} m from the terrain, less than robot.base_clearance = "
         f"{robot.base_clearance:g} m"))
     if swinging is not None:
         pad = knot.pads[swinging]
-        clearance = terrain.signed_distance(pad)
+        clearance = terrain.signed_distance(pad) if clearances is None else clearances[1]
         check.slack("pad_clearance", clearance - robot.pad_clearance, lambda: (
             f"swinging pad {swinging} at {_pt(pad)} is {clearance:.6g} m from the terrain, less than "
             f"robot.pad_clearance = {robot.pad_clearance:g} m"))

@@ -45,7 +45,7 @@ from models import Contact, Wrench
 from models.equilibrium import Strip, feasible_region
 from models.errors import ModelInputError
 from models.sliding import exact_excursion, travel_extent
-from models.sweep import leg_sweep, min_distance_along, path_clearance
+from models.sweep import leg_sweeps, min_distance_along, path_clearances
 
 from .motion import intervals, knot_list, required_pad_clearance
 from .verify_strong import check_strong
@@ -62,10 +62,11 @@ def check_motion(plan, scenario, points, check, decisions=None, strips=None):
     """
     _check_touchdowns(plan, scenario, points, check, decisions, strips)
     _check_footprints(plan, scenario, points, check)
-    for interval in intervals(plan):
+    motions = intervals(plan)
+    for interval, exact in zip(motions, _exact_geometry(motions, scenario)):
         p, i = interval.start
         check.at(p, plan.phases[p].kind, i)
-        _check_interval(interval, scenario, check)
+        _check_interval(interval, scenario, check, *exact)
 
 
 def _pt(v):
@@ -77,24 +78,37 @@ def _span(interval):
     return f"between phase {p0} knot {i0} and phase {p1} knot {i1}"
 
 
-def _check_interval(interval, scenario, check):
+def _exact_geometry(motions, scenario):
+    """Per interval of ``motions``: (the base's `path_clearance`, the swinging pad's or None, the `leg_sweep` of
+    every leg), each family computed for all intervals at once (`models.sweep.path_clearances`, `leg_sweeps`)."""
+    terrain, robot = scenario.terrain_model, scenario.robot
+    bases = path_clearances(terrain, [(*interval.base, robot.base_clearance, robot.base_clearance)
+                                      for interval in motions])
+    swinging = [interval for interval in motions if interval.swinging is not None]
+    pads = iter(path_clearances(terrain, [(interval.pads[0, interval.swinging], interval.pads[1, interval.swinging],
+                                           *required_pad_clearance(interval, robot.pad_clearance))
+                                          for interval in swinging]))
+    legs = iter(leg_sweeps(terrain, [(*interval.base, interval.pads[0, leg], interval.pads[1, leg])
+                                     for interval in motions for leg in range(interval.pads.shape[1])]))
+    return [(base, None if interval.swinging is None else next(pads),
+             [next(legs) for _ in range(interval.pads.shape[1])]) for interval, base in zip(motions, bases)]
+
+
+def _check_interval(interval, scenario, check, worst, pad, sweeps):
+    """The motion conditions of one interval, from its exact geometry (`_exact_geometry`)."""
     terrain, robot = scenario.terrain_model, scenario.robot
     base0, base1 = interval.base
     where = _span(interval)
-    worst = path_clearance(terrain, base0, base1, robot.base_clearance, robot.base_clearance)
     check.slack("interval_base_clearance", worst.slack, lambda: (
         f"{where}, at t = {worst.t:.3g}, the base is {worst.slack + robot.base_clearance:.4g} m from the terrain "
         f"(segment {worst.segment}), less than robot.base_clearance = {robot.base_clearance:g} m"))
     if interval.swinging is not None:
         leg = interval.swinging
-        c0, c1 = required_pad_clearance(interval, robot.pad_clearance)
-        pad = path_clearance(terrain, interval.pads[0, leg], interval.pads[1, leg], c0, c1)
         check.slack("interval_pad_clearance", pad.slack, lambda: (
             f"{where}, at t = {pad.t:.3g}, the swinging pad {leg} is {-pad.slack:.3g} m short of its required "
             f"clearance (robot.pad_clearance = {robot.pad_clearance:g} m, 0 at a foothold, linear in between) "
             f"near segment {pad.segment}"))
-    for leg in range(interval.pads.shape[1]):
-        sweep = leg_sweep(terrain, base0, base1, interval.pads[0, leg], interval.pads[1, leg])
+    for leg, sweep in enumerate(sweeps):
         depth = sweep.depth if sweep.crosses else -math.inf
         check.slack("interval_leg_terrain", -depth, lambda: (
             f"{where}, at t = {sweep.t:.3g}, leg {leg} (base to pad) passes {sweep.depth:.3g} m under the terrain"

@@ -94,6 +94,7 @@ class StoredKnot:
     multipliers: np.ndarray | None = None
     strong_margin: object = None   # the closed-form strong margin over stances x vertices (or the input error)
     internal_force: object = None  # [N] the least-internal-force QPs' largest (or the input error)
+    clearances: tuple | None = None   # [m] terrain signed distance of the base and of the swinging pad (or None)
 
     @property
     def stances(self):
@@ -152,10 +153,26 @@ def strong_stances(knots, scenario):
     return out
 
 
+def knot_clearances(terrain, knots):
+    """``[(signed distance of the base, of the swinging pad or None)]`` [m] of every ``(PlanKnot, swinging leg or
+    None)`` of ``knots``, from one `Terrain.signed_distance` evaluation; None when a point is not finite (the
+    knots then compute their own, and fail alone)."""
+    points = [knot.base for knot, _ in knots] + [knot.pads[leg] for knot, leg in knots if leg is not None]
+    try:
+        distances = iter(np.atleast_1d(terrain.signed_distance(np.array(points, dtype=float).reshape(-1, 2))).tolist())
+    except (ModelInputError, ValueError, TypeError):
+        return None
+    bases = [next(distances) for _ in knots]
+    return [(base, None if leg is None else next(distances)) for base, (_, leg) in zip(bases, knots)]
+
+
 def _recompute_all(knots, scenario, decisions, tol):
-    """The strong margin and the internal force of every knot, in batches (`StoredKnot` fields): one QP
-    enumeration for all knots; the strong margins from ``decisions`` (built here when None)."""
+    """The strong margin, the internal force and the clearances of every knot, in batches (`StoredKnot` fields):
+    one QP enumeration for all knots; the strong margins from ``decisions`` (built here when None)."""
     states = [state for _, state in knots]
+    for state, clearances in zip(states, knot_clearances(scenario.terrain_model,
+                                                         [(s.knot, s.swinging) for s in states]) or ()):
+        state.clearances = clearances
     weight = scenario.robot.total_mass * scenario.gravity
     vertices = scenario.disturbance.vertices()
     forces = _each(states, lambda group: stance_internal_forces([s.stances for s in group], vertices, weight))
@@ -256,24 +273,26 @@ def check_forces(check, path, forces, contacts, com, vertices, weight):
         check.fail(CONDITION, None, f"stored {path} must hold one (f_x, f_y) per loaded contact ({count}) for each "
                                     f"of the {len(vertices)} box vertices")
         return None
-    relative = np.array(forces, dtype=float) / weight
+    relative = np.array(forces, dtype=float).reshape(len(vertices), count, 2) / weight
     arms = np.array([c.point for c in contacts], dtype=float) - com
-    multipliers = np.empty((len(vertices), count, 2))
+    # every vertex and contact at once: the nets, and the cone-edge multipliers by the edges' pseudo-inverse
+    # (least squares: exact for independent edges, the even split of a frictionless normal)
+    net_forces = relative.sum(axis=1) + np.array([vertex.force for vertex in vertices])
+    net_torques = np.sum(arms[:, 0] * relative[:, :, 1] - arms[:, 1] * relative[:, :, 0], axis=1) + np.array(
+        [vertex.torque for vertex in vertices])
+    edges = np.array([c.edges for c in contacts], dtype=float).swapaxes(1, 2)       # (contact, xy, edge)
+    multipliers = np.einsum("jex,vjx->vje", np.linalg.pinv(edges), relative)
+    offs = np.hypot(*(np.einsum("jxe,vje->vjx", edges, multipliers) - relative).transpose(2, 0, 1))
+    outsides = np.maximum(np.maximum(0.0, -multipliers.min(axis=2)), offs)
     for v, vertex in enumerate(vertices):
-        f = relative[v]
-        net_force = f.sum(axis=0) + vertex.force
-        net_torque = float(np.sum(arms[:, 0] * f[:, 1] - arms[:, 1] * f[:, 0])) + vertex.torque
+        f, net_force, net_torque = relative[v], net_forces[v], float(net_torques[v])
         residual = max(float(np.hypot(*net_force)), abs(net_torque))
         check.match(CONDITION, residual, lambda: (
             f"stored {path}[{v}] (box vertex p = {vertex.force[0]:g}, q = {vertex.torque:g}) leave the net force "
             f"{_show(net_force * weight)} N and torque {net_torque * weight:.6g} N m about the COM unbalanced "
             f"({residual:.3g} M g; Or & Rimon eq. 1)"), BALANCE_TOL)
         for j, contact in enumerate(contacts):
-            edges = np.array(contact.edges, dtype=float).T
-            m = np.linalg.lstsq(edges, f[j], rcond=None)[0]
-            multipliers[v, j] = m
-            off = float(np.hypot(*(edges @ m - f[j])))
-            outside = max(0.0, -float(m.min()), off)
+            m, off, outside = multipliers[v, j], float(offs[v, j]), float(outsides[v, j])
             check.match(CONDITION, outside, lambda: (
                 f"stored {path}[{v}][{j}] = {_show(f[j] * weight)} N is outside the friction cone of its contact "
                 f"(mu = {contact.mu:g}): cone-edge multipliers {_show(m)} M g"
@@ -329,9 +348,11 @@ def _reach_margin(k):
 
 def _clearance_margin(k):
     terrain, robot = k.scenario.terrain_model, k.scenario.robot
-    clearance = terrain.signed_distance(k.knot.base) - robot.base_clearance
+    base, pad = k.clearances or (terrain.signed_distance(k.knot.base), None)
+    clearance = base - robot.base_clearance
     if k.swinging is not None:
-        clearance = min(clearance, terrain.signed_distance(k.knot.pads[k.swinging]) - robot.pad_clearance)
+        pad = terrain.signed_distance(k.knot.pads[k.swinging]) if pad is None else pad
+        clearance = min(clearance, pad - robot.pad_clearance)
     return clearance
 
 
