@@ -32,7 +32,8 @@ from .errors import ClimbError, ModelInputError
 from .geometry import finite_scalar
 
 __all__ = ["RobustRegion", "Strip", "UnboundedRegionError", "equilibrium_multipliers",
-           "equilibrium_residual_function", "feasible_region", "in_equilibrium", "pairwise_region", "robust_region"]
+           "equilibrium_residual_function", "feasible_region", "feasible_regions", "in_equilibrium", "pairwise_region",
+           "robust_region"]
 
 # Relative tolerance of the closed form's sign tests (cone membership, alpha >= 0,
 # ray slopes). The LP uses 1e-10 feasibility tolerances; this one is tighter so the
@@ -360,6 +361,11 @@ def feasible_region(contacts, wrench=Wrench()):
         raise ClimbError("equilibrium LP: the max problem is infeasible although the min problem was not")
     low = -math.inf if kind == "unbounded" else low
     high = math.inf if kind_high == "unbounded" else -high
+    return _lp_strip(wrench, low, high)
+
+
+def _lp_strip(wrench, low, high):
+    """The Strip of the LPs' optima ``low = tau_min``, ``high = tau_max`` of a feasible problem."""
     if low > high:
         # Both LPs share one feasible set, so min <= max: a line region (one contact, or
         # frictionless pairs) comes back with its ends swapped by an ulp. Strip would read
@@ -368,6 +374,54 @@ def feasible_region(contacts, wrench=Wrench()):
             raise ClimbError(f"equilibrium LP: tau_min = {low!r} > tau_max = {high!r} on a feasible problem")
         low = high = 0.5 * (low + high)
     return Strip(wrench, low, high)
+
+
+@lru_cache(maxsize=8)
+def _block_lp_solver(widths):
+    """HiGHS LP whose constraint matrix is block diagonal with dense 2 x w blocks, ``widths`` = (w, ...)."""
+    rows = np.repeat(np.arange(2 * len(widths)), np.repeat(widths, 2))
+    starts = np.concatenate([[0], np.cumsum(widths)[:-1]])
+    cols = np.concatenate([np.tile(np.arange(start, start + w), 2) for start, w in zip(starts, widths)])
+    pattern = casadi.Sparsity.triplet(2 * len(widths), int(sum(widths)), rows.tolist(), cols.tolist())
+    return casadi.conic(f"equilibrium_lps_{len(widths)}", "highs", {"a": pattern},
+                        {"highs": dict(_HIGHS_OPTIONS), "error_on_fail": False})
+
+
+def feasible_regions(problems):
+    """`feasible_region` of every ``(contacts, wrench)`` of ``problems``, the Strips in order, by one HiGHS call.
+
+    The LPs (4) of all of them, min and max, are the blocks of one block-diagonal LP: the blocks share no
+    variable and the objective is their sum, so its optimum is every block's own optimum (the tau of each is
+    its objective part). When that LP has no optimum (some block infeasible or unbounded), each problem is
+    solved alone by `feasible_region`.
+    """
+    problems = [(check_contacts(contacts), _check_type(wrench, Wrench, "wrench")) for contacts, wrench in problems]
+    if not problems:
+        return []
+    data = [_edge_data(contacts) for contacts, _ in problems]
+    widths = tuple(G.shape[1] for G, _ in data for _ in (1, -1))
+    # constraint values row by row (each block's two rows), objective and right-hand side block by block
+    values = np.concatenate([G.ravel() for G, _ in data for _ in (1, -1)])
+    g = np.concatenate([sense * t for _, t in data for sense in (1.0, -1.0)])
+    b = np.concatenate([-np.array(wrench.force) for _, wrench in problems for _ in (1, -1)])
+    solver = _block_lp_solver(widths)
+    a = casadi.DM(solver.sparsity_in("a"), _row_major_nonzeros(values, widths))
+    solution = solver(g=casadi.DM(g), a=a, lba=casadi.DM(b), uba=casadi.DM(b), lbx=0.0, ubx=math.inf)
+    if solver.stats()["return_status"] != "Optimal":
+        return [feasible_region(contacts, wrench) for contacts, wrench in problems]
+    parts = np.add.reduceat(g * np.array(solution["x"]).ravel(), np.concatenate([[0], np.cumsum(widths)[:-1]]))
+    return [_lp_strip(wrench, float(parts[2 * i]), -float(parts[2 * i + 1])) for i, (_, wrench) in enumerate(problems)]
+
+
+def _row_major_nonzeros(values, widths):
+    """The nonzeros of the block-diagonal matrix of `_block_lp_solver` in CasADi's column-major order, from the
+    blocks' values given row by row (block after block)."""
+    out, start = [], 0
+    for w in widths:
+        block = values[start:start + 2 * w].reshape(2, w)
+        out.append(block.T.ravel())          # column by column: (row 0, row 1) of each column
+        start += 2 * w
+    return np.concatenate(out)
 
 
 def equilibrium_multipliers(contacts, com, wrench=Wrench()):

@@ -16,7 +16,8 @@ Reading a plan file back, trusting nothing in it, is `planner.plan_reader.read_p
 
 import json
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from .atomic import write_atomically
 from .body import radius_of_gyration, stance_internal_forces, stance_strong_margins
 from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
-from .timing import time_plan
+from .timing import collector_paused, time_plan
 
 SCHEMA = "climb.plan/2"
 READABLE_SCHEMAS = ("climb.plan/1", SCHEMA)   # /1: plans from before timing (no timing, no trajectory)
@@ -129,7 +130,7 @@ class Plan:
     def to_dict(self):
         """The plan file's JSON data; the trajectory's samples hold plain finite numbers already
         (`planner.timing`), so only their tuples become lists (a deep copy of them all costs most of a write)."""
-        data = _json_ready(asdict(replace(self, trajectory=None)))
+        data = _json_ready(replace(self, trajectory=None))
         if self.trajectory is not None:
             data["trajectory"] = {**self.trajectory, "samples": [
                 {**sample, "base": list(sample["base"]), "com": list(sample["com"]), "pads": [list(p) for p in sample["pads"]],
@@ -138,21 +139,33 @@ class Plan:
         return data
 
     def write(self, path):
-        """Write the plan file atomically; trajectory samples one per line (they are most of the file)."""
-        data = self.to_dict()
-        samples = data["trajectory"]["samples"] if data["trajectory"] else None
-        if samples is not None:
-            data["trajectory"] = {**data["trajectory"], "samples": _SAMPLES}   # the plan's own dict stays whole
-        text = json.dumps(data, indent=1)
-        if samples is not None:
-            text = text.replace(json.dumps(_SAMPLES), "[\n" + ",\n".join(json.dumps(s) for s in samples) + "\n ]")
+        """Write the plan file atomically; trajectory samples one per line (they are most of the file).
+
+        The samples are written from the plan's own dicts (JSON writes their tuples as lists, the same text
+        as `to_dict`'s copies), with the garbage collector paused (`planner.timing.collector_paused`).
+        """
+        with collector_paused():
+            data = _json_ready(replace(self, trajectory=None))
+            samples = None if self.trajectory is None else self.trajectory["samples"]
+            if samples is not None:
+                data["trajectory"] = {**self.trajectory, "samples": _SAMPLES}
+            text = json.dumps(data, indent=1)
+            if samples is not None:
+                text = text.replace(json.dumps(_SAMPLES), "[\n" + ",\n".join(map(json.dumps, samples)) + "\n ]")
         write_atomically(path, text + "\n")
 
 
 _SAMPLES = "@samples@"   # placeholder of `Plan.write`
 
 
+@lru_cache(maxsize=None)
+def _field_names(cls):
+    return tuple(f.name for f in fields(cls))
+
+
 def _json_ready(value):
+    """``value`` as JSON data: dataclasses as dicts of their fields (as `dataclasses.asdict`), tuples as lists,
+    non-finite floats as None, numpy scalars as Python numbers."""
     if isinstance(value, dict):
         return {k: _json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -161,6 +174,8 @@ def _json_ready(value):
         return float(value) if math.isfinite(value) else None
     if isinstance(value, np.integer):
         return int(value)
+    if is_dataclass(value) and not isinstance(value, type):
+        return {name: _json_ready(getattr(value, name)) for name in _field_names(type(value))}
     return value
 
 

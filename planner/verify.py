@@ -73,7 +73,7 @@ from models.stability import frictionless_multipliers, normal_intersection, rela
 from .errors import SolverError
 from .plan_reader import scenario_from_dict
 from .scenario_diff import differences, format_difference
-from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion
+from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion, equilibrium_ranges
 from .verify_stored import check_stored, knot_clearances, stored_knots, strong_stances
 from .verify_strong import StrongDecisions, check_strong
 from .verify_timing import TIMING_CONDITIONS, check_timing
@@ -235,7 +235,9 @@ def verify_plan(plan, tol=TOL, scenario=None):
     knots = stored_knots(plan, scenario, points)
     decisions = (StrongDecisions(scenario, strong_stances(knots, scenario), tol)
                  if scenario.stability.equilibrium == "strong" else None)
-    strips = {}                           # the equilibrium strips of every contact set, knots and touchdowns
+    # the equilibrium strips of every contact set, knots and touchdowns, from one LP
+    strips = equilibrium_ranges([contacts for _, state in knots for contacts, _ in state.stances],
+                                scenario.disturbance.vertices())
     _check_knots(plan, scenario, points, check, decisions, strips)
     check_stored(plan, scenario, points, check, knots, decisions)
     check_motion(plan, scenario, points, check, decisions, strips)

@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from models import Contact, Wrench
-from models.equilibrium import Strip, feasible_region
+from models.equilibrium import Strip, feasible_region, feasible_regions
 from models.errors import ModelInputError
 from models.sliding import exact_excursion, travel_extent
 from models.sweep import leg_sweeps, min_distance_along, path_clearances
@@ -195,6 +195,18 @@ def _check_touchdowns(plan, scenario, points, check, decisions=None, strips=None
                           "carries nothing yet)", strips)
         check_strong(carried[(p, i)], knot, scenario, check,
                      "the two legs that carried the swing, at the touchdown instant", decisions)
+
+
+def equilibrium_ranges(contact_sets, vertices):
+    """`check_equilibrium`'s cache filled for ``contact_sets``: ``{(contacts, force): (tau_min, tau_max)}``, the
+    LPs (4) of every set at every horizontal force of the box solved together (`models.equilibrium.feasible_regions`);
+    empty when a set cannot be evaluated (each knot then solves its own)."""
+    keys = list(dict.fromkeys((tuple(contacts), vertex.force) for contacts in contact_sets for vertex in vertices))
+    try:
+        regions = feasible_regions([(contacts, Wrench(force, 0.0)) for contacts, force in keys])
+    except ModelInputError:
+        return {}
+    return {key: (region.tau_min, region.tau_max) for key, region in zip(keys, regions)}
 
 
 def check_equilibrium(contacts, vertices, com, check, condition, who, strips=None):

@@ -13,7 +13,9 @@ list. Intervals without motion (duration 0) add no sample. A sample holds
              masses, without the external part (`models.inertial.homogeneous_coordinates`)
 """
 
+import gc
 import math
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -25,8 +27,27 @@ from .durations import displacement, masses_of
 MIN_STEPS = 8    # samples per moving interval, at least: the differences of `climb verify` need a few
 
 
+@contextmanager
+def collector_paused():
+    """The cyclic garbage collector off for a while: building (or serialising) a long plan's tens of thousands of
+    sample dicts makes no reference cycles, but triggers collections that scan every container of the plan, half
+    of the time of a 64-swing trajectory."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def trajectory_samples(motions, timings, scenario):
     """The list of sample dicts of the module docstring, for intervals ``motions`` timed by ``timings``."""
+    with collector_paused():
+        return _trajectory_samples(motions, timings, scenario)
+
+
+def _trajectory_samples(motions, timings, scenario):
     masses = masses_of(scenario.robot)
     samples, t0, last = [], 0.0, motions[-1]
     for interval, timing in zip(motions, timings):
