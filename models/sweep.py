@@ -115,14 +115,22 @@ class _Near:
 
     def __init__(self, g, lo, hi):
         keep = np.all((g.box_lo <= hi[:, None] + NEAR) & (g.box_hi >= lo[:, None] - NEAR), axis=2)   # (motions, K)
-        width = int(keep.sum(axis=1).max(initial=0))
-        order = np.argsort(~keep, axis=1, kind="stable")[:, :width]     # kept segments first, in terrain order
-        kept = np.take_along_axis(keep, order, axis=1)
+        if len(keep) == 1:                                   # one motion: no padding
+            order = np.flatnonzero(keep[0])[None]
 
-        def gather(values):
-            out = values[order]
-            out[~kept] = np.nan
-            return out
+            def gather(values):
+                return values[order]
+        else:
+            width = int(keep.sum(axis=1).max(initial=0))
+            order = np.argsort(~keep, axis=1, kind="stable")[:, :width]     # kept segments first, in terrain order
+            kept = np.take_along_axis(keep, order, axis=1)
+
+            def gather(values):
+                out = values[order]
+                out[~kept] = np.nan
+                return out
+
+        width = order.shape[1]
 
         self.count = width
         self.starts, self.ends, self.lengths = gather(g.starts), gather(g.ends), gather(g.lengths)

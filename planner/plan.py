@@ -196,6 +196,7 @@ def plan_from_solution(solution, diagnosis=None, status=None):
                       for f, (seg, s) in enumerate(zip(schedule.segments, s_values)))
     vertices = scenario.disturbance.vertices()
     strong = scenario.stability.equilibrium == "strong"
+    distances = _terrain_distances(terrain, schedule, blocks, report)
     drafts = []                  # per knot in plan order: (phase index, PlanKnot fields, stances, radius)
     for p, phase in enumerate(schedule.phases):
         for k in phase.knots:
@@ -220,7 +221,7 @@ def plan_from_solution(solution, diagnosis=None, status=None):
                 liftoff=knot.kind == LIFTOFF, touchdown=knot.touchdown, contacts=contacts,
                 forces=_forces(contacts, multipliers, weight),
                 lambdas=tuple(float(v) for v in per_knot["lambda"][k]),
-                margins=_margins(scenario, terrain, knot, k, smallest, blocks, report, per_knot),
+                margins=_margins(scenario, knot, k, smallest, blocks, report, per_knot, distances[k]),
                 kappa_G=_scalar(per_knot, "kappa_G", k), predicted_sliding=_sliding(per_knot, k),
                 touchdown_forces=touchdown_forces)
             drafts.append((p, fields, stances, radius))
@@ -305,14 +306,26 @@ def _sliding(per_knot, k):
             "excursion": [float(v) for v in per_knot["excursion"][k]]}
 
 
-def _margins(scenario, terrain, knot, k, smallest_multiplier, blocks, report, per_knot):
+def _terrain_distances(terrain, schedule, blocks, report):
+    """Per knot, the terrain signed distance [m] of its base and of its swinging pad (None on the ground), from
+    one `Terrain.signed_distance` evaluation."""
+    air = [k for k, knot in enumerate(schedule.knots) if knot.air is not None]
+    points = np.vstack([blocks["base"].T] + [report["pads"][:, k].reshape(-1, 2)[schedule.knots[k].lifted_leg][None]
+                                             for k in air])
+    values = np.atleast_1d(terrain.signed_distance(points))
+    pads = dict(zip(air, values[len(schedule.knots):]))
+    return [(values[k], pads.get(k)) for k in range(len(schedule.knots))]
+
+
+def _margins(scenario, knot, k, smallest_multiplier, blocks, report, per_knot, distances):
+    """The knot's `MARGINS`; ``distances``: the terrain distances of its base and swinging pad."""
     stability, robot = scenario.stability, scenario.robot
     base = blocks["base"][:, k]
     pads = report["pads"][:, k].reshape(-1, 2)
     distance = np.hypot(*(pads - base).T)
-    clearance = terrain.signed_distance(base) - robot.base_clearance
+    clearance = distances[0] - robot.base_clearance
     if knot.air is not None:
-        clearance = min(clearance, terrain.signed_distance(pads[knot.lifted_leg]) - robot.pad_clearance)
+        clearance = min(clearance, distances[1] - robot.pad_clearance)
     kappa = _scalar(per_knot, "kappa_G", k)
     sides = per_knot.get("sliding_side", {}).get(k)
     room = per_knot.get("footprint_room", {}).get(k)

@@ -145,15 +145,15 @@ def _check_samples(plan, samples, times, positions, masses, check):
                 f"{s[bad[0]]:.6g}"))
             return None
         which[block], along[block] = j, s
-        for i in range(bounds[j], bounds[j + 1]):
-            sample = samples[i]
-            if list(sample["loaded"]) != list(interval.loaded) or sample["phase"] != interval.end[0]:
-                check.fail("timing_samples", None, (
-                    f"sample {i} at t = {times[i]:.6g} s: loaded legs {list(sample['loaded'])} in phase "
-                    f"{sample['phase']}, but its interval loads {list(interval.loaded)} and ends in phase "
-                    f"{interval.end[0]}"))
-                ok = False
-                break
+        loaded, phase = list(interval.loaded), interval.end[0]
+        wrong = next((i for i in range(bounds[j], bounds[j + 1])
+                      if list(samples[i]["loaded"]) != loaded or samples[i]["phase"] != phase), None)
+        if wrong is not None:
+            sample = samples[wrong]
+            check.fail("timing_samples", None, (
+                f"sample {wrong} at t = {times[wrong]:.6g} s: loaded legs {list(sample['loaded'])} in phase "
+                f"{sample['phase']}, but its interval loads {loaded} and ends in phase {phase}"))
+            ok = False
     com = np.einsum("j,njk->nk", masses, positions) / masses.sum()
     error = np.abs(np.array([sample["com"] for sample in samples], dtype=float) - com).max(axis=1)
     i = int(np.argmax(error))
