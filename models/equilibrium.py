@@ -46,9 +46,10 @@ _SLOPE_EPS = 1e-9
 # bounds agree with the closed form to ~1e-12 on well-conditioned stances; no
 # presolve and plain simplex, which is ~1.5x faster on these 2-row problems.
 # [m] `in_equilibrium` asks the LP when the COM is within this of a side of its closed-form strip: the LP's
-# feasibility tolerance (1e-10, weight-relative) is ~1e-10 m of torque arm for a unit weight, and the closed
-# form rounds to ~1e-15 m, so outside the band both say the same.
-DECISION_BAND = 1e-8
+# feasibility tolerance (1e-10, weight-relative, on rows HiGHS may scale by the coordinates) stays far below it,
+# and the closed form rounds to ~1e-14 m, so outside the band both say the same. Planned knots keep the COM
+# centimetres inside their strips (the force margin), so the LP is rarely asked.
+DECISION_BAND = 1e-6
 _HIGHS_OPTIONS = {"output_flag": False, "primal_feasibility_tolerance": 1e-10,
                   "dual_feasibility_tolerance": 1e-10, "presolve": "off", "solver": "simplex"}
 

@@ -19,8 +19,9 @@ walls only stands because of them. The internal force a solution needs is
 null-space coordinates ``z``: ``min |z|`` s.t. ``B z >= c`` with at most 9 rows and
 3 columns for a climbing stance. It is solved exactly by enumerating active sets
 (`_projections`): the minimiser is the least-norm point of ``{B_S z = c_S}`` for some
-set ``S`` of linearly independent rows (the support of its KKT multipliers), and every
-feasible point is at least as long, so it is the shortest feasible such point. Where
+set ``S`` of linearly independent rows (the support of its KKT multipliers): the one
+that meets every row with multipliers ``>= 0``, and the shortest that meets every row
+(every feasible point is at least as long). Where
 no candidate is feasible (no static solution, or rounding on a degenerate stance),
 HiGHS through `casadi.conic` decides. 0 when ``f*`` lies in every cone, None when no
 static solution exists (not weakly balanced). `least_internal_forces` returns the
@@ -246,7 +247,7 @@ def _least_internal_all(stances, wrenches):
         groups.setdefault(len(contacts), []).append(position)
     for positions in groups.values():
         size, G, A, U, sigma, Vt, rank = _grasps([stances[i] for i in positions])
-        pending = {}                              # null-space dimension -> [(stance, wrench, f*, slack)]
+        pending = {}                              # rank of G -> [(stance, wrench, f*, slack)]
         for v, wrench in enumerate(wrenches):
             b = -np.stack([np.full(len(size), wrench.force[0]), np.full(len(size), wrench.force[1]),
                            wrench.torque / size], axis=1)

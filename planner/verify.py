@@ -27,8 +27,10 @@ foothold_margin        ``s`` in [foothold_margin, length - foothold_margin]     
 contact                each loaded pad on its foothold; the file's contact        every knot
                        point, normal, mu and pad curvature match the terrain
 com                    COM = (m_base base + m_pad sum pads) / M                   every knot
-robust_equilibrium     COM in the strip of every box vertex: an LP per knot and   every knot
-                       vertex (Or & Rimon Thm. 1-2, `feasible_region`)
+robust_equilibrium     COM in the strip of every box vertex (Or & Rimon           every knot
+                       Thm. 1-2): the LPs (4) of every contact set and
+                       horizontal force, one block-diagonal LP for the plan
+                       (`feasible_regions`)
 strong_equilibrium     no contact mode but the static one can start from rest, per   every knot, touchdown
                        box vertex (Pang & Trinkle; `verify_strong`); strong plans   instants
 three_leg_lambda       frictionless lambda_i >= lambda_margin (Rimon et al.       stance knots

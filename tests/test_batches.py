@@ -91,8 +91,8 @@ def test_in_equilibrium_matches_the_lp_also_at_the_strip_sides(monkeypatch):
             normal = np.array(strip.normal)
             base = np.array(com) - (np.array(com) @ normal) * normal
             # just inside and just outside both sides, and within the LP's band of one side
-            points += [base + (side + offset) * normal for side in (lo, hi) for offset in (-1e-4, 1e-4)]
-            points.append(base + (lo + 1e-12) * normal)
+            points += [base + (side + offset) * normal for side in (lo, hi) for offset in (-1e-4, 1e-4, -1e-7, 1e-7)]
+            points.append(base + (lo + 1e-9) * normal)
         for point in points:
             expected = original(contacts, tuple(point), wrench) is not None
             assert in_equilibrium(contacts, tuple(point), wrench) == expected, (contacts, point, wrench)
