@@ -208,12 +208,20 @@ def _interval_starts(plan, times):
     t0, starts = 0.0, []
     for interval in plan.timing["intervals"]:
         if interval["duration"] > 0:
-            i = int(np.argmin(np.abs(times - t0)))
+            i = _nearest(times, t0)
             if abs(times[i] - t0) > TIME_TOL * max(1.0, t0):
                 return None
             starts.append(i)
             t0 += interval["duration"]
     return starts
+
+
+def _nearest(times, t):
+    """The index of the sample time nearest ``t`` (the first of two as near) in the increasing ``times``."""
+    i = int(np.searchsorted(times, t))
+    if i == len(times) or (i > 0 and t - times[i - 1] <= times[i] - t):
+        return i - 1
+    return i
 
 
 def _end(interval):

@@ -238,3 +238,13 @@ def test_plan_file_text_is_unchanged(tmp_path):
     _, plan = solved("zigzag_30")
     plan.write(tmp_path / "plan.json")
     assert (tmp_path / "plan.json").read_text() == _old_write_text(plan)
+
+
+def test_nearest_sample_time_is_the_first_argmin():
+    from planner.verify_timing import _nearest
+
+    rng = np.random.default_rng(111)
+    for _ in range(2000):
+        times = np.unique(np.round(rng.uniform(0.0, 10.0, int(rng.integers(1, 20))), 1))     # increasing
+        t = float(rng.choice([rng.uniform(-1.0, 11.0), *times, *(times + 0.05), *(times - 0.05)]))
+        assert _nearest(times, t) == int(np.argmin(np.abs(times - t))), (times, t)
