@@ -164,9 +164,11 @@ def _affine_projections(rows, rhs):
                        (g[0][0] * rhs[..., 1] - g[1][0] * rhs[..., 0]) / safe]
     else:
         # the adjugate of the symmetric Gram matrix, row by row
-        adj = [[g[1][1] * g[2][2] - g[1][2] * g[2][1], g[0][2] * g[2][1] - g[0][1] * g[2][2], g[0][1] * g[1][2] - g[0][2] * g[1][1]],
-               [g[1][2] * g[2][0] - g[1][0] * g[2][2], g[0][0] * g[2][2] - g[0][2] * g[2][0], g[0][2] * g[1][0] - g[0][0] * g[1][2]],
-               [g[1][0] * g[2][1] - g[1][1] * g[2][0], g[0][1] * g[2][0] - g[0][0] * g[2][1], g[0][0] * g[1][1] - g[0][1] * g[1][0]]]
+        def cofactor(i, j):
+            (a, b), (c, d) = ([g[r][col] for col in range(3) if col != j] for r in range(3) if r != i)
+            return (-1) ** (i + j) * (a * d - b * c)
+
+        adj = [[cofactor(j, i) for j in range(3)] for i in range(3)]
         det = g[0][0] * adj[0][0] + g[0][1] * adj[1][0] + g[0][2] * adj[2][0]
         safe = np.where(det > 0.0, det, 1.0)
         multipliers = [(adj[i][0] * rhs[..., 0] + adj[i][1] * rhs[..., 1] + adj[i][2] * rhs[..., 2]) / safe

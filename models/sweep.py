@@ -303,8 +303,8 @@ def _aloft(g, terrain, p0, p1):
         bx, by = p1[:, 0, None] - origin[..., 0], p1[:, 1, None] - origin[..., 1]
         with np.errstate(invalid="ignore"):
             sa, sb = ax * unit[..., 0] + ay * unit[..., 1], bx * unit[..., 0] + by * unit[..., 1]
-            colinear, t = _cross_lines(ax * normal[..., 0] + ay * normal[..., 1], bx * normal[..., 0] + by * normal[..., 1],
-                                       sa, sb, length)
+            ha, hb = ax * normal[..., 0] + ay * normal[..., 1], bx * normal[..., 0] + by * normal[..., 1]
+            colinear, t = _cross_lines(ha, hb, sa, sb, length)
             colinear &= np.isfinite(sa)
         inside |= colinear.any(axis=1) | ((t > 0.0) & (t < 1.0)).any(axis=1)
     aloft = ~inside
@@ -323,8 +323,9 @@ def _unsigned_mins(g, p0, p1, c0, c1):
     are farther all along, so the minimum and its first attainer are the same)."""
     v = p1 - p0
     start = _segment_distances(g, p0).min(axis=1) - c0
-    rx, ry = np.maximum(0.0, g.box_lo[None] - np.maximum(p0, p1)[:, None]), np.maximum(0.0, np.minimum(p0, p1)[:, None] - g.box_hi[None])
-    gap = np.hypot(np.maximum(rx[..., 0], ry[..., 0]), np.maximum(rx[..., 1], ry[..., 1]))      # box to box
+    beyond = np.maximum(0.0, g.box_lo[None] - np.maximum(p0, p1)[:, None])      # (paths, K, 2): per axis, the
+    before = np.maximum(0.0, np.minimum(p0, p1)[:, None] - g.box_hi[None])      # segment's box past the path's
+    gap = np.hypot(*np.maximum(beyond, before).transpose(2, 0, 1))                # box to box
     out = []
     for i in range(len(p0)):
         keep = np.flatnonzero(gap[i] - max(c0[i], c1[i]) <= start[i] + NEAR)
