@@ -197,7 +197,7 @@ def plan_from_solution(solution, diagnosis=None, status=None):
     vertices = scenario.disturbance.vertices()
     strong = scenario.stability.equilibrium == "strong"
     distances = _terrain_distances(terrain, schedule, blocks, report)
-    drafts = []                  # per knot in plan order: (phase index, PlanKnot fields, stances, radius)
+    drafts = []                  # per knot in plan order: (phase index, PlanKnot values, stances, radius)
     for p, phase in enumerate(schedule.phases):
         for k in phase.knots:
             knot = schedule.knots[k]
@@ -216,7 +216,7 @@ def plan_from_solution(solution, diagnosis=None, status=None):
             pads = tuple(tuple(p) for p in report["pads"][:, k].reshape(-1, 2))
             stances = _stances(contacts, com, swing_leg if knot.touchdown else None)
             radius = radius_of_gyration(com, base, pads, scenario.robot) if strong else None
-            fields = dict(
+            values = dict(
                 com=com, base=base, pads=pads,
                 liftoff=knot.kind == LIFTOFF, touchdown=knot.touchdown, contacts=contacts,
                 forces=_forces(contacts, multipliers, weight),
@@ -224,16 +224,16 @@ def plan_from_solution(solution, diagnosis=None, status=None):
                 margins=_margins(scenario, knot, k, smallest, blocks, report, per_knot, distances[k]),
                 kappa_G=_scalar(per_knot, "kappa_G", k), predicted_sliding=_sliding(per_knot, k),
                 touchdown_forces=touchdown_forces)
-            drafts.append((p, fields, stances, radius))
+            drafts.append((p, values, stances, radius))
     # the closed-form strong margins and the internal-force QPs of every knot at once
     internal = stance_internal_forces([stances for _, _, stances, _ in drafts], vertices, weight)
     if strong:
         margins = stance_strong_margins([(stances, radius) for _, _, stances, radius in drafts], vertices)
-        for (_, fields, _, _), margin in zip(drafts, margins):
-            fields["margins"]["strong"] = margin - scenario.stability.strong_margin
+        for (_, values, _, _), margin in zip(drafts, margins):
+            values["margins"]["strong"] = margin - scenario.stability.strong_margin
     knots = [[] for _ in schedule.phases]
-    for (p, fields, _, _), force in zip(drafts, internal):
-        knots[p].append(PlanKnot(**fields, internal_force=force))
+    for (p, values, _, _), force in zip(drafts, internal):
+        knots[p].append(PlanKnot(**values, internal_force=force))
     phases = [PlanPhase(phase.kind, phase.swing_leg, tuple(group)) for phase, group in zip(schedule.phases, knots)]
     if status is None:
         status = "optimal" if solution.success else "failed"

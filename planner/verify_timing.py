@@ -84,8 +84,7 @@ def check_timing(plan, scenario, check):
         budget[worse], external[worse] = slack[worse], vertex
     stored = np.array([s["inertial"] for s in samples[1:-1]], dtype=float)
     limits = _limit_slacks(scenario.timing, velocity, acceleration)
-    for phase in sorted(set(phases.tolist())):
-        mine = np.flatnonzero(phases == phase)
+    for phase, mine in _by_phase(phases):
         check.at(phase, plan.phases[phase].kind, None)
         i = mine[np.argmin(budget[mine])]
         p, q = homogeneous_coordinates(masses, inner[i], acceleration[i], gravity, tuple(external[i]))
@@ -105,6 +104,13 @@ def check_timing(plan, scenario, check):
             check.slack("timing_limits", slack[i], lambda i=i, key=key, values=values, limit=limit, unit=unit: (
                 f"t = {at[i]:.4g} s: {values[i]:.4g} {unit} (recomputed from the samples) is above "
                 f"timing.{key} = {limit:g} {unit}"))
+
+
+def _by_phase(phases):
+    """``(phase, indices of its samples in increasing order)`` for every phase of ``phases``, in increasing order."""
+    order = np.argsort(phases, kind="stable")
+    values, starts = np.unique(phases[order], return_index=True)
+    return [(int(value), order[start:end]) for value, start, end in zip(values, starts, [*starts[1:], len(order)])]
 
 
 def _check_samples(plan, samples, times, positions, masses, check):

@@ -248,3 +248,15 @@ def test_nearest_sample_time_is_the_first_argmin():
         times = np.unique(np.round(rng.uniform(0.0, 10.0, int(rng.integers(1, 20))), 1))     # increasing
         t = float(rng.choice([rng.uniform(-1.0, 11.0), *times, *(times + 0.05), *(times - 0.05)]))
         assert _nearest(times, t) == int(np.argmin(np.abs(times - t))), (times, t)
+
+
+def test_samples_by_phase_are_the_scans_of_each_phase():
+    from planner.verify_timing import _by_phase
+
+    rng = np.random.default_rng(112)
+    for _ in range(300):
+        phases = rng.integers(0, 7, int(rng.integers(0, 60)))
+        expected = [(p, np.flatnonzero(phases == p)) for p in sorted(set(phases.tolist()))]
+        got = _by_phase(phases)
+        assert [p for p, _ in got] == [p for p, _ in expected]
+        assert all(np.array_equal(a, b) for (_, a), (_, b) in zip(got, expected))
