@@ -16,17 +16,18 @@ Reading a plan file back, trusting nothing in it, is `planner.plan_reader.read_p
 
 import json
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
 from models import Contact
 
 from .atomic import write_atomically
-from .body import radius_of_gyration, stance_internal_force, stance_strong_margin
+from .body import radius_of_gyration, stance_internal_forces, stance_strong_margins
 from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
-from .timing import time_plan
+from .timing import collector_paused, time_plan
 
 SCHEMA = "climb.plan/2"
 READABLE_SCHEMAS = ("climb.plan/1", SCHEMA)   # /1: plans from before timing (no timing, no trajectory)
@@ -129,7 +130,7 @@ class Plan:
     def to_dict(self):
         """The plan file's JSON data; the trajectory's samples hold plain finite numbers already
         (`planner.timing`), so only their tuples become lists (a deep copy of them all costs most of a write)."""
-        data = _json_ready(asdict(replace(self, trajectory=None)))
+        data = _json_ready(replace(self, trajectory=None))
         if self.trajectory is not None:
             data["trajectory"] = {**self.trajectory, "samples": [
                 {**sample, "base": list(sample["base"]), "com": list(sample["com"]), "pads": [list(p) for p in sample["pads"]],
@@ -138,21 +139,33 @@ class Plan:
         return data
 
     def write(self, path):
-        """Write the plan file atomically; trajectory samples one per line (they are most of the file)."""
-        data = self.to_dict()
-        samples = data["trajectory"]["samples"] if data["trajectory"] else None
-        if samples is not None:
-            data["trajectory"] = {**data["trajectory"], "samples": _SAMPLES}   # the plan's own dict stays whole
-        text = json.dumps(data, indent=1)
-        if samples is not None:
-            text = text.replace(json.dumps(_SAMPLES), "[\n" + ",\n".join(json.dumps(s) for s in samples) + "\n ]")
+        """Write the plan file atomically; trajectory samples one per line (they are most of the file).
+
+        The samples are written from the plan's own dicts (JSON writes their tuples as lists, the same text
+        as `to_dict`'s copies), with the garbage collector paused (`planner.timing.collector_paused`).
+        """
+        with collector_paused():
+            data = _json_ready(replace(self, trajectory=None))
+            samples = None if self.trajectory is None else self.trajectory["samples"]
+            if samples is not None:
+                data["trajectory"] = {**self.trajectory, "samples": _SAMPLES}
+            text = json.dumps(data, indent=1)
+            if samples is not None:
+                text = text.replace(json.dumps(_SAMPLES), "[\n" + ",\n".join(map(json.dumps, samples)) + "\n ]")
         write_atomically(path, text + "\n")
 
 
 _SAMPLES = "@samples@"   # placeholder of `Plan.write`
 
 
+@lru_cache(maxsize=None)
+def _field_names(cls):
+    return tuple(f.name for f in fields(cls))
+
+
 def _json_ready(value):
+    """``value`` as JSON data: dataclasses as dicts of their fields (as `dataclasses.asdict`), tuples as lists,
+    non-finite floats as None, numpy scalars as Python numbers."""
     if isinstance(value, dict):
         return {k: _json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -161,6 +174,8 @@ def _json_ready(value):
         return float(value) if math.isfinite(value) else None
     if isinstance(value, np.integer):
         return int(value)
+    if is_dataclass(value) and not isinstance(value, type):
+        return {name: _json_ready(getattr(value, name)) for name in _field_names(type(value))}
     return value
 
 
@@ -179,9 +194,11 @@ def plan_from_solution(solution, diagnosis=None, status=None):
     s_values = [f.s for f in scenario.start] + list(blocks["foothold_s"].ravel())
     footholds = tuple({"segment": seg, "s": float(s), "point": tuple(report["footholds"][:, f])}
                       for f, (seg, s) in enumerate(zip(schedule.segments, s_values)))
-    phases = []
-    for phase in schedule.phases:
-        knots = []
+    vertices = scenario.disturbance.vertices()
+    strong = scenario.stability.equilibrium == "strong"
+    distances = _terrain_distances(terrain, schedule, blocks, report)
+    drafts = []                  # per knot in plan order: (phase index, PlanKnot values, stances, radius)
+    for p, phase in enumerate(schedule.phases):
         for k in phase.knots:
             knot = schedule.knots[k]
             block, column = tr.force_column[k]
@@ -198,20 +215,26 @@ def plan_from_solution(solution, diagnosis=None, status=None):
             com, base = tuple(report["com"][:, k]), tuple(blocks["base"][:, k])
             pads = tuple(tuple(p) for p in report["pads"][:, k].reshape(-1, 2))
             stances = _stances(contacts, com, swing_leg if knot.touchdown else None)
-            margins = _margins(scenario, terrain, knot, k, smallest, blocks, report, per_knot)
-            if scenario.stability.equilibrium == "strong":
-                radius = radius_of_gyration(com, base, pads, scenario.robot)
-                margins["strong"] = (stance_strong_margin(stances, radius, scenario.disturbance.vertices())
-                                     - scenario.stability.strong_margin)
-            knots.append(PlanKnot(
+            radius = radius_of_gyration(com, base, pads, scenario.robot) if strong else None
+            values = dict(
                 com=com, base=base, pads=pads,
                 liftoff=knot.kind == LIFTOFF, touchdown=knot.touchdown, contacts=contacts,
                 forces=_forces(contacts, multipliers, weight),
                 lambdas=tuple(float(v) for v in per_knot["lambda"][k]),
-                margins=margins, kappa_G=_scalar(per_knot, "kappa_G", k), predicted_sliding=_sliding(per_knot, k),
-                internal_force=stance_internal_force(stances, scenario.disturbance.vertices(), weight),
-                touchdown_forces=touchdown_forces))
-        phases.append(PlanPhase(phase.kind, phase.swing_leg, tuple(knots)))
+                margins=_margins(scenario, knot, k, smallest, blocks, report, per_knot, distances[k]),
+                kappa_G=_scalar(per_knot, "kappa_G", k), predicted_sliding=_sliding(per_knot, k),
+                touchdown_forces=touchdown_forces)
+            drafts.append((p, values, stances, radius))
+    # the closed-form strong margins and the internal-force QPs of every knot at once
+    internal = stance_internal_forces([stances for _, _, stances, _ in drafts], vertices, weight)
+    if strong:
+        margins = stance_strong_margins([(stances, radius) for _, _, stances, radius in drafts], vertices)
+        for (_, values, _, _), margin in zip(drafts, margins):
+            values["margins"]["strong"] = margin - scenario.stability.strong_margin
+    knots = [[] for _ in schedule.phases]
+    for (p, values, _, _), force in zip(drafts, internal):
+        knots[p].append(PlanKnot(**values, internal_force=force))
+    phases = [PlanPhase(phase.kind, phase.swing_leg, tuple(group)) for phase, group in zip(schedule.phases, knots)]
     if status is None:
         status = "optimal" if solution.success else "failed"
     plan = Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
@@ -259,12 +282,12 @@ def _contact(scenario, schedule, report, knot, leg):
 
 def _forces(contacts, multipliers, weight):
     """[N] contact force vectors per box vertex from the cone-edge multipliers (weight-relative)."""
+    edges = [tuple(np.array(e) for e in Contact(c.point, c.normal, c.mu).edges) for c in contacts]
     out = []
     for v in range(multipliers.shape[1]):
         vertex = []
-        for i, c in enumerate(contacts):
-            ccw, cw = Contact(c.point, c.normal, c.mu).edges
-            f = multipliers[2 * i, v] * np.array(ccw) + multipliers[2 * i + 1, v] * np.array(cw)
+        for i, (ccw, cw) in enumerate(edges):
+            f = multipliers[2 * i, v] * ccw + multipliers[2 * i + 1, v] * cw
             vertex.append(tuple(weight * f))
         out.append(tuple(vertex))
     return tuple(out)
@@ -283,14 +306,26 @@ def _sliding(per_knot, k):
             "excursion": [float(v) for v in per_knot["excursion"][k]]}
 
 
-def _margins(scenario, terrain, knot, k, smallest_multiplier, blocks, report, per_knot):
+def _terrain_distances(terrain, schedule, blocks, report):
+    """Per knot, the terrain signed distance [m] of its base and of its swinging pad (None on the ground), from
+    one `Terrain.signed_distance` evaluation."""
+    air = [k for k, knot in enumerate(schedule.knots) if knot.air is not None]
+    points = np.vstack([blocks["base"].T] + [report["pads"][:, k].reshape(-1, 2)[schedule.knots[k].lifted_leg][None]
+                                             for k in air])
+    values = np.atleast_1d(terrain.signed_distance(points))
+    pads = dict(zip(air, values[len(schedule.knots):]))
+    return [(values[k], pads.get(k)) for k in range(len(schedule.knots))]
+
+
+def _margins(scenario, knot, k, smallest_multiplier, blocks, report, per_knot, distances):
+    """The knot's `MARGINS`; ``distances``: the terrain distances of its base and swinging pad."""
     stability, robot = scenario.stability, scenario.robot
     base = blocks["base"][:, k]
     pads = report["pads"][:, k].reshape(-1, 2)
     distance = np.hypot(*(pads - base).T)
-    clearance = terrain.signed_distance(base) - robot.base_clearance
+    clearance = distances[0] - robot.base_clearance
     if knot.air is not None:
-        clearance = min(clearance, terrain.signed_distance(pads[knot.lifted_leg]) - robot.pad_clearance)
+        clearance = min(clearance, distances[1] - robot.pad_clearance)
     kappa = _scalar(per_knot, "kappa_G", k)
     sides = per_knot.get("sliding_side", {}).get(k)
     room = per_knot.get("footprint_room", {}).get(k)

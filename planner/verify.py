@@ -27,8 +27,10 @@ foothold_margin        ``s`` in [foothold_margin, length - foothold_margin]     
 contact                each loaded pad on its foothold; the file's contact        every knot
                        point, normal, mu and pad curvature match the terrain
 com                    COM = (m_base base + m_pad sum pads) / M                   every knot
-robust_equilibrium     COM in the strip of every box vertex: an LP per knot and   every knot
-                       vertex (Or & Rimon Thm. 1-2, `feasible_region`)
+robust_equilibrium     COM in the strip of every box vertex (Or & Rimon           every knot
+                       Thm. 1-2): the LPs (4) of every contact set and
+                       horizontal force, one block-diagonal LP for the plan
+                       (`feasible_regions`)
 strong_equilibrium     no contact mode but the static one can start from rest, per   every knot, touchdown
                        box vertex (Pang & Trinkle; `verify_strong`); strong plans   instants
 three_leg_lambda       frictionless lambda_i >= lambda_margin (Rimon et al.       stance knots
@@ -73,9 +75,9 @@ from models.stability import frictionless_multipliers, normal_intersection, rela
 from .errors import SolverError
 from .plan_reader import scenario_from_dict
 from .scenario_diff import differences, format_difference
-from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion
-from .verify_stored import check_stored
-from .verify_strong import check_strong
+from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion, equilibrium_ranges
+from .verify_stored import check_stored, knot_clearances, stored_knots, strong_stances
+from .verify_strong import StrongDecisions, check_strong
 from .verify_timing import TIMING_CONDITIONS, check_timing
 
 TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this (Ipopt's solution accuracy)
@@ -231,9 +233,16 @@ def verify_plan(plan, tol=TOL, scenario=None):
     points = _check_footholds(plan, scenario, check)
     if not _check_schedule(plan, scenario, check):
         return report
-    _check_knots(plan, scenario, points, check)
-    check_stored(plan, scenario, points, check)
-    check_motion(plan, scenario, points, check)
+    # the stances of every knot, and their strong-equilibrium decisions in one batch, for the checks below
+    knots = stored_knots(plan, scenario, points)
+    decisions = (StrongDecisions(scenario, strong_stances(knots, scenario), tol)
+                 if scenario.stability.equilibrium == "strong" else None)
+    # the equilibrium strips of every contact set, knots and touchdowns, from one LP
+    strips = equilibrium_ranges([contacts for _, state in knots for contacts, _ in state.stances],
+                                scenario.disturbance.vertices())
+    _check_knots(plan, scenario, points, check, decisions, strips)
+    check_stored(plan, scenario, points, check, knots, decisions)
+    check_motion(plan, scenario, points, check, decisions, strips)
     check_timing(plan, scenario, check)
     report.timing = _timing_note(plan)
     return report
@@ -311,14 +320,18 @@ def _check_schedule(plan, scenario, check):
     return ok
 
 
-def _check_knots(plan, scenario, points, check):
+def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
     segments = [foothold["segment"] for foothold in plan.footholds]
     legs = scenario.robot.legs
     vertices = scenario.disturbance.vertices()
     current = list(range(legs))           # foothold of every leg
-    strips = {}                           # (contacts, vertex) -> strip: one LP pair per contact set and vertex
+    strips = {} if strips is None else strips   # one LP pair per contact set and horizontal force (check_equilibrium)
     liftoff = None                        # (contacts, com0) of the running swing
     swings = 0
+    # the terrain distances of every base and swinging pad at once (None: each knot computes its own)
+    moments = [(knot, phase.swing_leg if phase.kind == "swing" and i > 0 else None)
+               for phase in plan.phases for i, knot in enumerate(phase.knots)]
+    clearances = iter(knot_clearances(scenario.terrain_model, moments) or [None] * len(moments))
     for p, phase in enumerate(plan.phases):
         for i, knot in enumerate(phase.knots):
             check.at(p, phase.kind, i)
@@ -326,7 +339,7 @@ def _check_knots(plan, scenario, points, check):
             support = [leg for leg in range(legs) if leg != lifted]
             try:
                 liftoff = _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario,
-                                      vertices, strips, liftoff, check)
+                                      vertices, strips, liftoff, check, decisions, next(clearances))
             except ModelInputError as error:      # e.g. non-finite numbers in an in-memory plan
                 check.fail("evaluation", None, f"cannot evaluate this knot: {error}")
         if phase.kind == "swing":
@@ -335,14 +348,14 @@ def _check_knots(plan, scenario, points, check):
 
 
 def _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario, vertices, strips,
-                liftoff, check):
+                liftoff, check, decisions=None, clearances=None):
     """Every condition at one knot; returns the (contacts, com0) of the running swing's liftoff."""
     terrain, robot, stability = scenario.terrain_model, scenario.robot, scenario.stability
     contacts = _check_contacts(knot, support, current, points, segments, scenario, check)
     com = np.array(knot.com, dtype=float)
     _check_com(knot, robot, com, check)
     check_equilibrium(contacts, vertices, com, check, "robust_equilibrium", "the loaded contacts", strips)
-    check_strong(contacts, knot, scenario, check, "the loaded contacts")
+    check_strong(contacts, knot, scenario, check, "the loaded contacts", decisions)
     if phase.kind == "stance":
         _check_lambdas(contacts, com, stability.lambda_margin, check, "three_leg_lambda",
                        f"below stability.lambda_margin (Rimon et al. Thm. 1), the COM {_pt(com)} is outside "
@@ -354,7 +367,7 @@ def _check_knot(phase, i, knot, support, lifted, current, points, segments, scen
         liftoff = _check_liftoff(contacts, com, stability, check)
     if (phase.kind == "swing" and i > 0) or knot.touchdown:
         _check_sliding(liftoff, com, stability.sliding_tolerance, check)
-    _check_kinematics(knot, robot, terrain, lifted if phase.kind == "swing" and i > 0 else None, check)
+    _check_kinematics(knot, robot, terrain, lifted if phase.kind == "swing" and i > 0 else None, check, clearances)
     # at liftoff the lifted pad still rests on its old foothold
     if lifted is not None and i == 0:
         _check_pad_on(knot, lifted, points[current[lifted]], "lifted pad", check)
@@ -462,20 +475,21 @@ def _check_sliding(liftoff, com, tolerance, check):
         f"{theta_max:.4g} rad) of Lemma 6.2 (stability.sliding_tolerance = {tolerance:g} m)"))
 
 
-def _check_kinematics(knot, robot, terrain, swinging, check):
+def _check_kinematics(knot, robot, terrain, swinging, check, clearances=None):
+    """Reach, base and swinging-pad clearance; ``clearances``: their terrain distances, if computed already."""
     base = np.array(knot.base, dtype=float)
     lo, hi = robot.reach
     for leg, pad in enumerate(knot.pads):
         distance = math.dist(pad, base)
         check.slack("reach", min(distance - lo, hi - distance), lambda: (
             f"leg {leg}'s pad is {distance:.6g} m from the base, outside robot.reach [{lo:g}, {hi:g}] m"))
-    clearance = terrain.signed_distance(base)
+    clearance = terrain.signed_distance(base) if clearances is None else clearances[0]
     check.slack("base_clearance", clearance - robot.base_clearance, lambda: (
         f"base {_pt(base)} is {clearance:.6g} m from the terrain, less than robot.base_clearance = "
         f"{robot.base_clearance:g} m"))
     if swinging is not None:
         pad = knot.pads[swinging]
-        clearance = terrain.signed_distance(pad)
+        clearance = terrain.signed_distance(pad) if clearances is None else clearances[1]
         check.slack("pad_clearance", clearance - robot.pad_clearance, lambda: (
             f"swinging pad {swinging} at {_pt(pad)} is {clearance:.6g} m from the terrain, less than "
             f"robot.pad_clearance = {robot.pad_clearance:g} m"))

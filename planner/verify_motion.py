@@ -41,11 +41,11 @@ import math
 
 import numpy as np
 
-from models import Contact
-from models.equilibrium import feasible_region
+from models import Contact, Wrench
+from models.equilibrium import Strip, feasible_region, feasible_regions
 from models.errors import ModelInputError
 from models.sliding import exact_excursion, travel_extent
-from models.sweep import leg_sweep, min_distance_along, path_clearance
+from models.sweep import leg_sweeps, min_distance_along, path_clearances
 
 from .motion import intervals, knot_list, required_pad_clearance
 from .verify_strong import check_strong
@@ -54,17 +54,19 @@ MOTION_CONDITIONS = ("touchdown_equilibrium", "footprint_on_segment", "interval_
                      "interval_pad_clearance", "interval_leg_terrain", "interval_reach")
 
 
-def check_motion(plan, scenario, points, check):
+def check_motion(plan, scenario, points, check, decisions=None, strips=None):
     """Record every motion condition of ``plan`` on ``check`` (a `planner.verify` checker).
 
-    ``points``: the foothold points recomputed from the terrain, by foothold index.
+    ``points``: the foothold points recomputed from the terrain, by foothold index; ``decisions``: the plan's
+    `planner.verify_strong.StrongDecisions` (None: decided here); ``strips``: `check_equilibrium`'s cache.
     """
-    _check_touchdowns(plan, scenario, points, check)
+    _check_touchdowns(plan, scenario, points, check, decisions, strips)
     _check_footprints(plan, scenario, points, check)
-    for interval in intervals(plan):
+    motions = intervals(plan)
+    for interval, exact in zip(motions, _exact_geometry(motions, scenario)):
         p, i = interval.start
         check.at(p, plan.phases[p].kind, i)
-        _check_interval(interval, scenario, check)
+        _check_interval(interval, scenario, check, *exact)
 
 
 def _pt(v):
@@ -76,24 +78,37 @@ def _span(interval):
     return f"between phase {p0} knot {i0} and phase {p1} knot {i1}"
 
 
-def _check_interval(interval, scenario, check):
+def _exact_geometry(motions, scenario):
+    """Per interval of ``motions``: (the base's `path_clearance`, the swinging pad's or None, the `leg_sweep` of
+    every leg), each family computed for all intervals at once (`models.sweep.path_clearances`, `leg_sweeps`)."""
+    terrain, robot = scenario.terrain_model, scenario.robot
+    bases = path_clearances(terrain, [(*interval.base, robot.base_clearance, robot.base_clearance)
+                                      for interval in motions])
+    swinging = [interval for interval in motions if interval.swinging is not None]
+    pads = iter(path_clearances(terrain, [(interval.pads[0, interval.swinging], interval.pads[1, interval.swinging],
+                                           *required_pad_clearance(interval, robot.pad_clearance))
+                                          for interval in swinging]))
+    legs = iter(leg_sweeps(terrain, [(*interval.base, interval.pads[0, leg], interval.pads[1, leg])
+                                     for interval in motions for leg in range(interval.pads.shape[1])]))
+    return [(base, None if interval.swinging is None else next(pads),
+             [next(legs) for _ in range(interval.pads.shape[1])]) for interval, base in zip(motions, bases)]
+
+
+def _check_interval(interval, scenario, check, worst, pad, sweeps):
+    """The motion conditions of one interval, from its exact geometry (`_exact_geometry`)."""
     terrain, robot = scenario.terrain_model, scenario.robot
     base0, base1 = interval.base
     where = _span(interval)
-    worst = path_clearance(terrain, base0, base1, robot.base_clearance, robot.base_clearance)
     check.slack("interval_base_clearance", worst.slack, lambda: (
         f"{where}, at t = {worst.t:.3g}, the base is {worst.slack + robot.base_clearance:.4g} m from the terrain "
         f"(segment {worst.segment}), less than robot.base_clearance = {robot.base_clearance:g} m"))
     if interval.swinging is not None:
         leg = interval.swinging
-        c0, c1 = required_pad_clearance(interval, robot.pad_clearance)
-        pad = path_clearance(terrain, interval.pads[0, leg], interval.pads[1, leg], c0, c1)
         check.slack("interval_pad_clearance", pad.slack, lambda: (
             f"{where}, at t = {pad.t:.3g}, the swinging pad {leg} is {-pad.slack:.3g} m short of its required "
             f"clearance (robot.pad_clearance = {robot.pad_clearance:g} m, 0 at a foothold, linear in between) "
             f"near segment {pad.segment}"))
-    for leg in range(interval.pads.shape[1]):
-        sweep = leg_sweep(terrain, base0, base1, interval.pads[0, leg], interval.pads[1, leg])
+    for leg, sweep in enumerate(sweeps):
         depth = sweep.depth if sweep.crosses else -math.inf
         check.slack("interval_leg_terrain", -depth, lambda: (
             f"{where}, at t = {sweep.t:.3g}, leg {leg} (base to pad) passes {sweep.depth:.3g} m under the terrain"
@@ -168,7 +183,7 @@ def _swing_contacts(plan, scenario, points):
     return out
 
 
-def _check_touchdowns(plan, scenario, points, check):
+def _check_touchdowns(plan, scenario, points, check, decisions=None, strips=None):
     vertices = scenario.disturbance.vertices()
     carried = _swing_contacts(plan, scenario, points)
     for p, i, knot, _ in knot_list(plan):
@@ -177,20 +192,34 @@ def _check_touchdowns(plan, scenario, points, check):
         check.at(p, plan.phases[p].kind, i)
         check_equilibrium(carried[(p, i)], vertices, np.array(knot.com, dtype=float), check, "touchdown_equilibrium",
                           "the two legs that carried the swing, at the touchdown instant (the arriving pad "
-                          "carries nothing yet)")
+                          "carries nothing yet)", strips)
         check_strong(carried[(p, i)], knot, scenario, check,
-                     "the two legs that carried the swing, at the touchdown instant")
+                     "the two legs that carried the swing, at the touchdown instant", decisions)
+
+
+def equilibrium_ranges(contact_sets, vertices):
+    """`check_equilibrium`'s cache filled for ``contact_sets``: ``{(contacts, force): (tau_min, tau_max)}``, the
+    LPs (4) of every set at every horizontal force of the box solved together (`models.equilibrium.feasible_regions`);
+    empty when a set cannot be evaluated (each knot then solves its own)."""
+    keys = list(dict.fromkeys((tuple(contacts), vertex.force) for contacts in contact_sets for vertex in vertices))
+    try:
+        regions = feasible_regions([(contacts, Wrench(force, 0.0)) for contacts, force in keys])
+    except ModelInputError:
+        return {}
+    return {key: (region.tau_min, region.tau_max) for key, region in zip(keys, regions)}
 
 
 def check_equilibrium(contacts, vertices, com, check, condition, who, strips=None):
-    """The COM in the equilibrium strip of ``contacts`` for every box vertex: an LP per vertex (Or & Rimon
-    Thm. 1-2); ``strips`` caches the strips by (contacts, vertex) across knots."""
+    """The COM in the equilibrium strip of ``contacts`` for every box vertex: an LP pair per vertex (Or & Rimon
+    Thm. 1-2); ``strips`` caches their torque ranges by (contacts, horizontal force) across knots: the LPs (4) do
+    not involve the torque, so the vertices of one p share them (Theorem 2, as `models.equilibrium.robust_region`)."""
     strips = {} if strips is None else strips
     for vertex in vertices:
-        key = (tuple(contacts), vertex)
+        key = (tuple(contacts), vertex.force)
         if key not in strips:
-            strips[key] = feasible_region(contacts, vertex)
-        strip = strips[key]
+            region = feasible_region(contacts, Wrench(vertex.force, 0.0))
+            strips[key] = (region.tau_min, region.tau_max)
+        strip = Strip(vertex, *strips[key])
         p, q = vertex.force[0], vertex.torque
         if strip.is_empty:
             check.fail(condition, None, f"box vertex p = {p:g}, q = {q:g}: {who} cannot hold this wrench anywhere "

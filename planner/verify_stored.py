@@ -62,7 +62,8 @@ from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sl
                             theta_max_from_tolerance)
 from models.stability import frictionless_multipliers, relative_curvature
 
-from .body import radius_of_gyration, stance_internal_force, stance_strong_margin
+from .body import stance_internal_forces
+from .verify_strong import StrongDecisions, knot_radius
 
 CONDITION = "stored_values"
 VALUE_TOL = 1e-6     # [m] / [rad] / [-] a stored number must match its recomputed value to this
@@ -91,6 +92,9 @@ class StoredKnot:
     swing_footholds: tuple = ()   # (s [m], segment length [m]) of the liftoff contacts, in their order
     carried: tuple | None = None  # touchdown knots: the contacts of the legs that carried the swing
     multipliers: np.ndarray | None = None
+    strong_margin: object = None   # the closed-form strong margin over stances x vertices (or the input error)
+    internal_force: object = None  # [N] the least-internal-force QPs' largest (or the input error)
+    clearances: tuple | None = None   # [m] terrain signed distance of the base and of the swinging pad (or None)
 
     @property
     def stances(self):
@@ -98,15 +102,19 @@ class StoredKnot:
         return [(self.contacts, self.com)] + ([] if self.carried is None else [(self.carried, self.com)])
 
 
-def check_stored(plan, scenario, points, check):
+def check_stored(plan, scenario, points, check, knots=None, decisions=None):
     """Record ``stored_values`` for every stored number of every knot of ``plan`` on ``check``.
 
     ``scenario``: the `planner.scenario.Scenario` checked against; ``points``: the
-    foothold points recomputed from the terrain; ``check``: `planner.verify`'s checker.
+    foothold points recomputed from the terrain; ``check``: `planner.verify`'s checker;
+    ``knots``: `stored_knots` of the plan (None: built here); ``decisions``: the plan's
+    `planner.verify_strong.StrongDecisions` (None: built here, in strong plans).
     """
     vertices = scenario.disturbance.vertices()
     weight = scenario.robot.total_mass * scenario.gravity
-    for where, state in _knots(plan, scenario, points):
+    knots = stored_knots(plan, scenario, points) if knots is None else knots
+    _recompute_all(knots, scenario, decisions, check.tol)
+    for where, state in knots:
         check.at(*where)
         state.multipliers = check_forces(check, "forces", state.knot.forces, state.contacts, state.com,
                                          vertices, weight)
@@ -125,6 +133,84 @@ def check_stored(plan, scenario, points, check):
                 check.fail(CONDITION, None, f"cannot recompute stored {path}: {error}")
                 continue
             _compare(check, path, _stored(state.knot, path), expected, limit, source)
+
+
+def stored_knots(plan, scenario, points):
+    """``[((phase, kind, index), StoredKnot)]`` of every knot whose contacts can be rebuilt (`_knots`)."""
+    return list(_knots(plan, scenario, points))
+
+
+def strong_stances(knots, scenario):
+    """(contacts, com, radius of gyration) of every stance of ``knots`` (`stored_knots`) whose body is finite:
+    what `planner.verify_strong.StrongDecisions` decides in one batch."""
+    out = []
+    for _, state in knots:
+        try:
+            radius = knot_radius(state.knot, scenario)
+        except (ModelInputError, ValueError):
+            continue
+        out += [(contacts, state.knot.com, radius) for contacts, _ in state.stances]
+    return out
+
+
+def knot_clearances(terrain, knots):
+    """``[(signed distance of the base, of the swinging pad or None)]`` [m] of every ``(PlanKnot, swinging leg or
+    None)`` of ``knots``, from one `Terrain.signed_distance` evaluation; None when a point is not finite (the
+    knots then compute their own, and fail alone)."""
+    points = [knot.base for knot, _ in knots] + [knot.pads[leg] for knot, leg in knots if leg is not None]
+    try:
+        distances = iter(np.atleast_1d(terrain.signed_distance(np.array(points, dtype=float).reshape(-1, 2))).tolist())
+    except (ModelInputError, ValueError, TypeError):
+        return None
+    bases = [next(distances) for _ in knots]
+    return [(base, None if leg is None else next(distances)) for base, (_, leg) in zip(bases, knots)]
+
+
+def _recompute_all(knots, scenario, decisions, tol):
+    """The strong margin, the internal force and the clearances of every knot, in batches (`StoredKnot` fields):
+    one QP enumeration for all knots; the strong margins from ``decisions`` (built here when None)."""
+    states = [state for _, state in knots]
+    for state, clearances in zip(states, knot_clearances(scenario.terrain_model,
+                                                         [(s.knot, s.swinging) for s in states]) or ()):
+        state.clearances = clearances
+    weight = scenario.robot.total_mass * scenario.gravity
+    vertices = scenario.disturbance.vertices()
+    forces = _each(states, lambda group: stance_internal_forces([s.stances for s in group], vertices, weight))
+    for state, force in zip(states, forces):
+        state.internal_force = force
+    if scenario.stability.equilibrium != "strong":
+        return
+    if decisions is None:
+        decisions = StrongDecisions(scenario, strong_stances(knots, scenario), tol)
+
+    def margins(group):
+        return [min(result.margin for contacts, com in s.stances
+                    for result, _ in decisions(contacts, s.knot.com, knot_radius(s.knot, scenario))) for s in group]
+
+    for state, margin in zip(states, _each(states, margins)):
+        state.strong_margin = margin
+
+
+def _each(states, compute):
+    """``compute(states)``, a list of one value per state; when an input error stops it, each state alone, with
+    its error as its value (so a broken knot fails only its own stored numbers)."""
+    try:
+        return compute(states)
+    except ModelInputError:
+        out = []
+        for state in states:
+            try:
+                out.append(compute([state])[0])
+            except ModelInputError as error:
+                out.append(error)
+        return out
+
+
+def _computed(value):
+    """A value of `_recompute_all`, raising the input error that stopped it."""
+    if isinstance(value, ModelInputError):
+        raise value
+    return value
 
 
 def _knots(plan, scenario, points):
@@ -187,24 +273,26 @@ def check_forces(check, path, forces, contacts, com, vertices, weight):
         check.fail(CONDITION, None, f"stored {path} must hold one (f_x, f_y) per loaded contact ({count}) for each "
                                     f"of the {len(vertices)} box vertices")
         return None
-    relative = np.array(forces, dtype=float) / weight
+    relative = np.array(forces, dtype=float).reshape(len(vertices), count, 2) / weight
     arms = np.array([c.point for c in contacts], dtype=float) - com
-    multipliers = np.empty((len(vertices), count, 2))
+    # every vertex and contact at once: the nets, and the cone-edge multipliers by the edges' pseudo-inverse
+    # (least squares: exact for independent edges, the even split of a frictionless normal)
+    net_forces = relative.sum(axis=1) + np.array([vertex.force for vertex in vertices])
+    net_torques = np.sum(arms[:, 0] * relative[:, :, 1] - arms[:, 1] * relative[:, :, 0], axis=1) + np.array(
+        [vertex.torque for vertex in vertices])
+    edges = np.array([c.edges for c in contacts], dtype=float).swapaxes(1, 2)       # (contact, xy, edge)
+    multipliers = np.einsum("jex,vjx->vje", np.linalg.pinv(edges), relative)
+    offs = np.hypot(*(np.einsum("jxe,vje->vjx", edges, multipliers) - relative).transpose(2, 0, 1))
+    outsides = np.maximum(np.maximum(0.0, -multipliers.min(axis=2)), offs)
     for v, vertex in enumerate(vertices):
-        f = relative[v]
-        net_force = f.sum(axis=0) + vertex.force
-        net_torque = float(np.sum(arms[:, 0] * f[:, 1] - arms[:, 1] * f[:, 0])) + vertex.torque
+        f, net_force, net_torque = relative[v], net_forces[v], float(net_torques[v])
         residual = max(float(np.hypot(*net_force)), abs(net_torque))
         check.match(CONDITION, residual, lambda: (
             f"stored {path}[{v}] (box vertex p = {vertex.force[0]:g}, q = {vertex.torque:g}) leave the net force "
             f"{_show(net_force * weight)} N and torque {net_torque * weight:.6g} N m about the COM unbalanced "
             f"({residual:.3g} M g; Or & Rimon eq. 1)"), BALANCE_TOL)
         for j, contact in enumerate(contacts):
-            edges = np.array(contact.edges, dtype=float).T
-            m = np.linalg.lstsq(edges, f[j], rcond=None)[0]
-            multipliers[v, j] = m
-            off = float(np.hypot(*(edges @ m - f[j])))
-            outside = max(0.0, -float(m.min()), off)
+            m, off, outside = multipliers[v, j], float(offs[v, j]), float(outsides[v, j])
             check.match(CONDITION, outside, lambda: (
                 f"stored {path}[{v}][{j}] = {_show(f[j] * weight)} N is outside the friction cone of its contact "
                 f"(mu = {contact.mu:g}): cone-edge multipliers {_show(m)} M g"
@@ -260,9 +348,11 @@ def _reach_margin(k):
 
 def _clearance_margin(k):
     terrain, robot = k.scenario.terrain_model, k.scenario.robot
-    clearance = terrain.signed_distance(k.knot.base) - robot.base_clearance
+    base, pad = k.clearances or (terrain.signed_distance(k.knot.base), None)
+    clearance = base - robot.base_clearance
     if k.swinging is not None:
-        clearance = min(clearance, terrain.signed_distance(k.knot.pads[k.swinging]) - robot.pad_clearance)
+        pad = terrain.signed_distance(k.knot.pads[k.swinging]) if pad is None else pad
+        clearance = min(clearance, pad - robot.pad_clearance)
     return clearance
 
 
@@ -297,16 +387,14 @@ def _footprint_room(k):
 
 
 def _strong_margin(k):
-    stability, robot = k.scenario.stability, k.scenario.robot
+    stability = k.scenario.stability
     if stability.equilibrium != "strong":
         return None
-    radius = radius_of_gyration(k.com, k.knot.base, k.knot.pads, robot)
-    return stance_strong_margin(k.stances, radius, k.scenario.disturbance.vertices()) - stability.strong_margin
+    return _computed(k.strong_margin) - stability.strong_margin
 
 
 def _internal_force(k):
-    weight = k.scenario.robot.total_mass * k.scenario.gravity
-    return stance_internal_force(k.stances, k.scenario.disturbance.vertices(), weight)
+    return _computed(k.internal_force)
 
 
 VALUES = (

@@ -84,8 +84,7 @@ def check_timing(plan, scenario, check):
         budget[worse], external[worse] = slack[worse], vertex
     stored = np.array([s["inertial"] for s in samples[1:-1]], dtype=float)
     limits = _limit_slacks(scenario.timing, velocity, acceleration)
-    for phase in sorted(set(phases.tolist())):
-        mine = np.flatnonzero(phases == phase)
+    for phase, mine in _by_phase(phases):
         check.at(phase, plan.phases[phase].kind, None)
         i = mine[np.argmin(budget[mine])]
         p, q = homogeneous_coordinates(masses, inner[i], acceleration[i], gravity, tuple(external[i]))
@@ -105,6 +104,13 @@ def check_timing(plan, scenario, check):
             check.slack("timing_limits", slack[i], lambda i=i, key=key, values=values, limit=limit, unit=unit: (
                 f"t = {at[i]:.4g} s: {values[i]:.4g} {unit} (recomputed from the samples) is above "
                 f"timing.{key} = {limit:g} {unit}"))
+
+
+def _by_phase(phases):
+    """``(phase, indices of its samples in increasing order)`` for every phase of ``phases``, in increasing order."""
+    order = np.argsort(phases, kind="stable")
+    values, starts = np.unique(phases[order], return_index=True)
+    return [(int(value), order[start:end]) for value, start, end in zip(values, starts, [*starts[1:], len(order)])]
 
 
 def _check_samples(plan, samples, times, positions, masses, check):
@@ -145,15 +151,15 @@ def _check_samples(plan, samples, times, positions, masses, check):
                 f"{s[bad[0]]:.6g}"))
             return None
         which[block], along[block] = j, s
-        for i in range(bounds[j], bounds[j + 1]):
-            sample = samples[i]
-            if list(sample["loaded"]) != list(interval.loaded) or sample["phase"] != interval.end[0]:
-                check.fail("timing_samples", None, (
-                    f"sample {i} at t = {times[i]:.6g} s: loaded legs {list(sample['loaded'])} in phase "
-                    f"{sample['phase']}, but its interval loads {list(interval.loaded)} and ends in phase "
-                    f"{interval.end[0]}"))
-                ok = False
-                break
+        loaded, phase = list(interval.loaded), interval.end[0]
+        wrong = next((i for i in range(bounds[j], bounds[j + 1])
+                      if list(samples[i]["loaded"]) != loaded or samples[i]["phase"] != phase), None)
+        if wrong is not None:
+            sample = samples[wrong]
+            check.fail("timing_samples", None, (
+                f"sample {wrong} at t = {times[wrong]:.6g} s: loaded legs {list(sample['loaded'])} in phase "
+                f"{sample['phase']}, but its interval loads {loaded} and ends in phase {phase}"))
+            ok = False
     com = np.einsum("j,njk->nk", masses, positions) / masses.sum()
     error = np.abs(np.array([sample["com"] for sample in samples], dtype=float) - com).max(axis=1)
     i = int(np.argmax(error))
@@ -208,12 +214,20 @@ def _interval_starts(plan, times):
     t0, starts = 0.0, []
     for interval in plan.timing["intervals"]:
         if interval["duration"] > 0:
-            i = int(np.argmin(np.abs(times - t0)))
+            i = _nearest(times, t0)
             if abs(times[i] - t0) > TIME_TOL * max(1.0, t0):
                 return None
             starts.append(i)
             t0 += interval["duration"]
     return starts
+
+
+def _nearest(times, t):
+    """The index of the sample time nearest ``t`` (the first of two as near) in the increasing ``times``."""
+    i = int(np.searchsorted(times, t))
+    if i == len(times) or (i > 0 and t - times[i - 1] <= times[i] - t):
+        return i - 1
+    return i
 
 
 def _end(interval):
