@@ -18,7 +18,7 @@ import numpy as np
 
 from models.stability import equilibrium_region
 
-from models.sweep import leg_sweep, path_clearance
+from models.sweep import leg_sweeps, path_clearances
 
 from .certificates import check_first_liftoff
 from .constraints.clearance import peak_vertices, peaks_between, planes_under
@@ -275,16 +275,18 @@ def leg_vertices(terrain, schedule, base, air, points):
     A peak within the span of a leg at either end of an interval is kept below that leg at both ends and
     between them (the Bernstein rows of the interval).
     """
-    peaks = [(v, terrain.vertices[v]) for v in peak_vertices(terrain)]
-    ends, middles = set(), set()
-    for k in range(len(schedule.knots) - 1):
-        first, second = _pads(schedule, air, points, k), _pads(schedule, air, points, k + 1)
-        for leg in range(len(first)):
-            spans = [(base[k][0], first[leg][0]), (base[k + 1][0], second[leg][0])]
-            for v, w in peaks:
-                if any(min(a, b) < w[0] < max(a, b) for a, b in spans):
-                    ends.update({(k, leg, v), (k + 1, leg, v)})
-                    middles.add((k, leg, v))
+    vertices = peak_vertices(terrain)
+    count = len(schedule.knots)
+    if not vertices or count < 2:
+        return (), ()
+    peaks = np.array([terrain.vertices[v][0] for v in vertices])
+    pads = np.array([[p[0] for p in _pads(schedule, air, points, k)] for k in range(count)])   # (knots, legs)
+    bases = np.asarray(base, dtype=float)[:, 0]
+    low, high = np.minimum(bases[:, None], pads), np.maximum(bases[:, None], pads)
+    inside = (low[:, :, None] < peaks) & (peaks < high[:, :, None])                           # (knots, legs, peaks)
+    within = inside[:-1] | inside[1:]                                                           # (intervals, ...)
+    middles = {(int(k), int(leg), vertices[v]) for k, leg, v in zip(*np.nonzero(within))}
+    ends = {(k + j, leg, v) for k, leg, v in middles for j in (0, 1)}
     return tuple(sorted(ends)), tuple(sorted(middles))
 
 
@@ -457,25 +459,20 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
 
 def unsafe_intervals(scenario, schedule, base, air, points):
     """Indices k of the intervals (knot k to k + 1) whose motion fails an exact check by more than UNSAFE:
-    base or swinging-pad clearance along the straight motion, or a leg through the terrain."""
+    base or swinging-pad clearance along the straight motion, or a leg through the terrain (all intervals
+    at once, `models.sweep.path_clearances` and `leg_sweeps`)."""
     terrain, robot = scenario.terrain_model, scenario.robot
-    unsafe = set()
+    paths, legs = [], []          # (interval, motion)
     for k in range(len(schedule.knots) - 1):
-        if path_clearance(terrain, base[k], base[k + 1], robot.base_clearance, robot.base_clearance).slack < -UNSAFE:
-            unsafe.add(k)
-            continue
+        paths.append((k, (base[k], base[k + 1], robot.base_clearance, robot.base_clearance)))
         first, second = _pads(schedule, air, points, k), _pads(schedule, air, points, k + 1)
         leg = schedule.swinging_leg(k)
         if leg is not None:
-            c0, c1 = schedule.pad_clearances(k, robot.pad_clearance)
-            if path_clearance(terrain, first[leg], second[leg], c0, c1).slack < -UNSAFE:
-                unsafe.add(k)
-                continue
-        for leg in range(len(first)):
-            sweep = leg_sweep(terrain, base[k], base[k + 1], first[leg], second[leg])
-            if sweep.crosses and sweep.depth > UNSAFE:
-                unsafe.add(k)
-                break
+            paths.append((k, (first[leg], second[leg], *schedule.pad_clearances(k, robot.pad_clearance))))
+        legs += [(k, (base[k], base[k + 1], first[leg], second[leg])) for leg in range(len(first))]
+    unsafe = {k for (k, _), c in zip(paths, path_clearances(terrain, [m for _, m in paths])) if c.slack < -UNSAFE}
+    unsafe |= {k for (k, _), sweep in zip(legs, leg_sweeps(terrain, [m for _, m in legs]))
+               if sweep.crosses and sweep.depth > UNSAFE}
     return unsafe
 
 
