@@ -13,8 +13,13 @@ $(STAMP): pyproject.toml requirements.lock
 	$(BIN)/pip install --quiet -c requirements.lock -e '.[dev]'
 	touch $(STAMP)
 
+# The suite on two pytest-xdist workers (the machines have 2 cores; TEST_WORKERS=0 runs it in one process).
+# --dist loadfile keeps each test file on one worker, so its module fixtures and the per-process caches
+# (tests/planning.py's solved plans, the solver cache of planner.transcription) are built once per worker.
+TEST_WORKERS ?= 2
+
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/python -m bench --report bench/REPORT.md
