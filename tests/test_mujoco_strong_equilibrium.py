@@ -242,9 +242,10 @@ def _random_stance(rng):
     return contacts, com, wrench
 
 
-def _robust_verdict(contacts, com, wrench, d=0.02, dp=0.02, dq=0.01):
-    """The verdict, or None when a slightly moved COM (+-d per axis) or wrench (p +- dp, q +- dq) changes it."""
-    verdict = _verdict(contacts, com, wrench)
+def _robust_verdict(contacts, com, wrench, d=0.02, dp=0.02, dq=0.01, verdict=None):
+    """The verdict (``verdict`` if already known), or None when a slightly moved COM (+-d per axis) or wrench
+    (p +- dp, q +- dq) changes it."""
+    verdict = _verdict(contacts, com, wrench) if verdict is None else verdict
     (p, _), q = wrench.force, wrench.torque
     for dx, dy, ddp, ddq in ((d, 0, 0, 0), (-d, 0, 0, 0), (0, d, 0, 0), (0, -d, 0, 0),
                              (0, 0, dp, dq), (0, 0, -dp, -dq), (0, 0, dp, -dq), (0, 0, -dp, dq)):
@@ -267,16 +268,36 @@ def _stairs_like_stance(rng):
     return contacts, com, wrench
 
 
-def _random_agreement(seed, count, draw=_random_stance):
+def _agrees(verdict, run, creep_ok=False):
+    """Whether MuJoCo's run is what ``verdict`` demands: strong holds (or, with ``creep_ok``, does not move),
+    not-weak moves. A weak-only stance may do either (`_check_agreement` counts how many move)."""
+    if verdict == "strong":
+        return not run.moves if creep_ok else run.holds
+    return verdict == "not" and run.moves
+
+
+def _random_agreement(seed, count, draw=_random_stance, creep_ok=False):
+    """``count`` seeded stances simulated in MuJoCo, by verdict, leaving out those near a region boundary.
+
+    Near a boundary MuJoCo's soft contacts may legitimately disagree with the rigid model, so a stance whose
+    verdict a slight change of COM or wrench flips (`_robust_verdict`, 8 more enumerations) is left out.
+    That excuse is only needed where MuJoCo disagrees: a strong or not-weak stance whose run agrees passes
+    whether or not it is near a boundary, so the 8 enumerations are run only for a disagreement and for the
+    weak-only stances (whose share that move is asserted, so the robust ones alone count there). A stance
+    fails `_check_agreement` exactly when it did with the filter applied to every draw; this keeps 5-8x of
+    the enumerations out of the slow tests."""
     rng = np.random.default_rng(seed)
     table = {"strong": [], "weak": [], "not": []}
     drawn = 0
     while sum(map(len, table.values())) < count:
         drawn += 1
         contacts, com, wrench = draw(rng)
-        verdict = _robust_verdict(contacts, com, wrench)
-        if verdict is not None:
-            table[verdict].append((contacts, com, wrench, simulate(contacts, com, wrench)))
+        verdict = _verdict(contacts, com, wrench)
+        run = simulate(contacts, com, wrench)
+        if verdict == "weak" or not _agrees(verdict, run, creep_ok):
+            if _robust_verdict(contacts, com, wrench, verdict=verdict) is None:
+                continue
+        table[verdict].append((contacts, com, wrench, run))
     return table, drawn
 
 
@@ -286,10 +307,9 @@ def _check_agreement(table, creep_ok=False):
     the contact softness (a rigid-body mode would accelerate at ~g whatever the stiffness). MuJoCo's friction
     rows have no tangential spring, so the statically indeterminate wedge forces come from creep."""
     for contacts, com, wrench, run in table["strong"]:
-        ok = not run.moves if creep_ok else run.holds
-        assert ok, ("strong but MuJoCo does not hold", contacts, com, wrench, run)
+        assert _agrees("strong", run, creep_ok), ("strong but MuJoCo does not hold", contacts, com, wrench, run)
     for contacts, com, wrench, run in table["not"]:
-        assert run.moves, ("not even weak but MuJoCo does not move", contacts, com, wrench, run)
+        assert _agrees("not", run), ("not even weak but MuJoCo does not move", contacts, com, wrench, run)
     weak = table["weak"]
     moved = sum(run.moves for *_, run in weak)
     print(f"\nMuJoCo: strong {sum(r.holds for *_, r in table['strong'])}/{len(table['strong'])} hold, "
@@ -323,7 +343,7 @@ def test_many_stairs_like_stances_agree_with_mujoco():
 
 @pytest.mark.slow
 def test_many_random_stances_agree_with_mujoco():
-    table, _ = _random_agreement(seed=7, count=200)
+    table, _ = _random_agreement(seed=7, count=200, creep_ok=True)
     assert len(table["weak"]) >= 3
     moved, weak = _check_agreement(table, creep_ok=True)
     assert moved >= 0.5 * weak
