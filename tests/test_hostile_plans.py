@@ -58,17 +58,24 @@ def _paths(data, prefix=""):
             yield from _paths(value, path)
 
 
-def _locate(root, path):
+def _copy_along(root, path):
+    """``(data, parent, key)``: a copy of ``root`` in which only the dicts and lists on ``path`` are new (shallow
+    copies), so that ``parent[key]`` (the node at ``path``) can be edited without touching ``root``. The rest
+    is shared with ``root``, which is not edited: equal to an edit of ``copy.deepcopy(root)`` at a fraction of
+    the cost (a deep copy of the plan, thousands of trajectory samples, takes ~0.05 s; the corpus made 150)."""
+    data = node = copy.copy(root)
     parent, key = None, None
-    node = root
     for part in re.findall(r"[^.\[\]]+|\[\d+\]", path):
         key = int(part[1:-1]) if part.startswith("[") else part
         parent, node = node, node[key]
-    return parent, key
+        if isinstance(node, (dict, list)):
+            node = parent[key] = copy.copy(node)
+    return data, parent, key
 
 
 def _corpus(good):
-    """(name, mutated data, path the message must name or be an ancestor of) triples, seeded."""
+    """(name, mutated data, path the message must name or be an ancestor of) triples, seeded; the mutated
+    data share every unedited dict and list with ``good`` (`_copy_along`)."""
     rng = random.Random(SEED)
     paths = [(p, v) for p, v in _paths(good) if not FREE.search(p) and not TRIMMED.search(p) and p != "schema"]
     numbers = [(p, v) for p, v in paths if isinstance(v, (int, float)) and not isinstance(v, bool)]
@@ -79,13 +86,12 @@ def _corpus(good):
     out = []
     while len(out) < COUNT:
         kind = rng.choice(("nan", "inf", "string", "bool", "null", "long", "short", "delete", "object"))
-        data = copy.deepcopy(good)
         if kind in ("long", "short"):
             path, value = rng.choice(vectors)
             new = value + [1.0] if kind == "long" else value[:1]
         elif kind == "delete":
             path, _ = rng.choice(keys)
-            parent, key = _locate(data, path)
+            data, parent, key = _copy_along(good, path)
             del parent[key]
             out.append((f"delete {path}", data, path))
             continue
@@ -95,16 +101,38 @@ def _corpus(good):
                 continue
             new = {"nan": math.nan, "inf": rng.choice((math.inf, -math.inf)), "string": "1.0", "bool": True,
                    "null": None, "object": {"value": 1.0}}[kind]
-        parent, key = _locate(data, path)
+        data, parent, key = _copy_along(good, path)
         parent[key] = new
         out.append((f"{kind} at {path}", data, path))
     return out
 
 
-def test_corpus_rejects_every_mutant_with_exit_2_naming_the_field(good, tmp_path, capsys):
+@pytest.fixture(scope="module")
+def corpus(good):
+    return _corpus(good)
+
+
+def test_copy_along_edits_like_a_deep_copy_and_leaves_the_original(good):
+    before = json.dumps(good)
+    for path, delete in (("phases[1].knots[2].com", False), ("trajectory.samples[0]", True), ("status", False)):
+        data, parent, key = _copy_along(good, path)
+        deep = node = copy.deepcopy(good)                            # the reference: walk a deep copy by hand
+        *parents, last = [int(p[1:-1]) if p.startswith("[") else p for p in re.findall(r"[^.\[\]]+|\[\d+\]", path)]
+        for part in parents:
+            node = node[part]
+        assert key == last and parent[key] == node[last]
+        if delete:
+            del parent[key], node[last]
+        else:
+            parent[key] = node[last] = "edited"
+        assert data == deep and data != good
+        assert json.dumps(good) == before                            # the original is untouched
+
+
+def test_corpus_rejects_every_mutant_with_exit_2_naming_the_field(corpus, tmp_path, capsys):
     path = tmp_path / "mutant.json"
     failures = []
-    for name, data, mutated in _corpus(good):
+    for name, data, mutated in corpus:
         path.write_text(json.dumps(data, allow_nan=True))
         code = cli.main(["verify", str(path)])
         captured = capsys.readouterr()
@@ -118,8 +146,8 @@ def test_corpus_rejects_every_mutant_with_exit_2_naming_the_field(good, tmp_path
     assert not failures, "\n".join(failures[:20])
 
 
-def test_corpus_covers_every_kind(good):
-    names = " ".join(name for name, _, _ in _corpus(good))
+def test_corpus_covers_every_kind(corpus):
+    names = " ".join(name for name, _, _ in corpus)
     for kind in ("nan", "inf", "string", "bool", "null", "long", "short", "delete", "object"):
         assert f"{kind} " in names
 
