@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import planner.solve
+
 from models.stability import normal_intersection
 from models.sweep import leg_sweep
 from planner import cli
@@ -44,11 +46,12 @@ def test_the_lowest_base_of_the_certificate_is_what_the_exact_checks_allow(tmp_p
     pads = [np.array(c.point) for c in contacts]
     p, _ = normal_intersection(contacts[1:])
     base_x = (robot.total_mass * p[0] - robot.pad_mass * sum(q[0] for q in pads)) / robot.base_mass
-    accepted = [y for y in np.arange(0.0, 3.0, 0.001)
-                if terrain.signed_distance(np.array([base_x, y])) >= robot.base_clearance
-                and not any(leg_sweep(terrain, np.array([base_x, y]), np.array([base_x, y]), q, q).crosses
-                            for q in pads)]
-    assert min(accepted) == pytest.approx(1.822, abs=0.0015)
+    # the lowest accepted base of the scan, from the bottom up (the same minimum as a full scan)
+    lowest = next((y for y in np.arange(0.0, 3.0, 0.001)
+                   if terrain.signed_distance(np.array([base_x, y])) >= robot.base_clearance
+                   and not any(leg_sweep(terrain, np.array([base_x, y]), np.array([base_x, y]), q, q).crosses
+                               for q in pads)), None)
+    assert lowest == pytest.approx(1.822, abs=0.0015)
 
 
 def test_strong_icy_is_certified(tmp_path, capsys):
@@ -86,6 +89,25 @@ def test_a_later_liftoff_is_certified_for_every_placement_of_its_footholds():
 def test_no_later_liftoff_certificate_refuses_a_shipped_feasible_scenario(name):
     scenario = load_scenario(scenario_path(name))
     check_later_liftoffs(scenario, build_schedule(scenario))     # raises on a false certificate
+
+
+class _Checked(Exception):
+    """Raised once `planner.solve` has run its checks before solving: the solve itself is not needed."""
+
+
+@pytest.mark.parametrize("seed", PLANNED_SEEDS)
+def test_no_certificate_before_solving_refuses_a_planned_corpus_scenario(seed, monkeypatch):
+    """The checks that `solve` runs before Ipopt (the normals, then the first-liftoff certificate) pass on every
+    corpus scenario the planner planned; stopped right after them (tests/test_corpus.py plans a subset)."""
+    real = planner.solve.check_first_liftoff
+
+    def check_then_stop(*args):
+        real(*args)
+        raise _Checked
+
+    monkeypatch.setattr(planner.solve, "check_first_liftoff", check_then_stop)
+    with pytest.raises(_Checked):
+        solve(load_text(random_scenario(seed), scenario_name(seed)))
 
 
 @pytest.mark.parametrize("seed", PLANNED_SEEDS)

@@ -1,6 +1,7 @@
 """The random-scenario corpus (tests/random_scenarios.py, issue 10): valid, deterministic, and planned or
 certified or honestly unknown, never a crash. bench/bench_corpus.py measures the whole corpus."""
 
+import copy
 import json
 import math
 from pathlib import Path
@@ -8,19 +9,27 @@ from pathlib import Path
 import pytest
 
 import planner.solve
-from planner.scenario import MAX_ATTEMPTS
+from planner import strategy
+from planner.plan_reader import plan_from_dict
+from planner.scenario import MAX_ATTEMPTS, load_scenario
 from planner.scenario import MAX_SWINGS as SCENARIO_MAX_SWINGS
 from planner.strategy import plan_scenario
 from planner.verify import verify_plan
+from planning import scenario_path
 from random_scenarios import (CERTIFIED, KINDS, MAX_SWINGS, ORACLE_MAX_ITER, ORACLE_STARTS, PLANNED, PLANNED_SEEDS,
                               UNKNOWN, corpus, kind_of, load_text, plan_case, random_scenario, scenario_name)
 
 SEEDS = range(50)
-# A fixed subset for the slow test, about 30 s in all: planned, certified and unknown cases of every kind.
-PLANNED_SUBSET = PLANNED_SEEDS
+# A fixed subset for the slow test, about 20 s in all: planned, certified and unknown cases of every kind.
+# Planned: 5 of the 8 PLANNED_SEEDS (was all 8, ~41 s), chosen to keep every kind, both equilibria and 1, 2,
+# 3, 5 and 6 swings: 1 (irregular, weak, 1 swing), 7 (irregular, strong, 2), 9 (zigzag, strong, 3), 11 (stairs,
+# weak, 5), 12 (zigzag, weak, 6). Left out: 0, 3 (zigzags, strong, 4 and 5 swings) and 5 (stairs, strong, 6
+# swings; 12 s alone). No certificate may refuse any of the 8: tests/test_certificates.py checks the first and
+# the later liftoffs of all of them without solving.
+PLANNED_SUBSET = (1, 7, 9, 11, 12)
+assert set(PLANNED_SUBSET) <= set(PLANNED_SEEDS)
 CERTIFIED_SUBSET = (2, 8)     # before solving; tests/test_certificates.py certifies a later liftoff (seed 130)
 UNKNOWN_SUBSET = (28,)
-CRASH_SEED = 18      # the first attempt's iterate makes verify_plan raise (see its test)
 
 
 def test_the_generator_is_deterministic_in_the_seed():
@@ -89,7 +98,7 @@ def test_a_fixed_subset_ends_planned_certified_or_unknown():
         elif case.outcome == CERTIFIED:
             assert case.message and "no plan exists" in case.message, f"{case.name}; {summary}"
             assert (case.iterations == 0) == (not case.attempts), f"{case.name}; {summary}"   # before or after solving
-            assert case.seed not in PLANNED_SUBSET, f"{case.name} was planned, its certificate is wrong; {summary}"
+            assert case.seed not in PLANNED_SEEDS, f"{case.name} was planned, its certificate is wrong; {summary}"
         else:
             assert case.message and case.plan is None and len(case.attempts) == MAX_ATTEMPTS, \
                 f"{case.name}; {summary}"
@@ -106,12 +115,40 @@ def test_a_certified_scenario_has_no_plan_when_the_certificate_is_skipped(seed, 
     assert plan_scenario(load_text(text, name)).plan is None
 
 
+def _wild(plan):
+    """``plan`` with two knots of its first swing pushed 3 m apart sideways, as a wild failed iterate would be:
+    on the default plan the bounded-sliding rotations predicted at them (-2.0 and +2.0 rad) span more than pi,
+    where `models.sliding.travel_extent` refuses to bound the footprints' excursion."""
+    data = copy.deepcopy(plan.to_dict())
+    assert data["phases"][1]["kind"] == "swing"
+    for knot, dx in ((1, -3.0), (2, 3.0)):
+        data["phases"][1]["knots"][knot]["com"][0] += dx
+    return plan_from_dict(data, "wild.json")
+
+
 @pytest.mark.slow
-def test_a_wild_failed_iterate_does_not_stop_the_attempts():
+def test_a_wild_failed_iterate_does_not_stop_the_attempts(monkeypatch):
     """verify_plan used to raise on a failed iterate whose predicted rotation range is wider than pi
-    (models.sliding.travel_extent) instead of reporting a violation; the third attempt of this seed verifies."""
-    case = plan_case(scenario_name(CRASH_SEED), random_scenario(CRASH_SEED))
-    assert case.outcome == PLANNED and verify_plan(case.plan).ok
+    (models.sliding.travel_extent) instead of reporting a violation, which stopped the attempts. Corpus seed 18
+    showed it when the corpus was made (its first attempt's iterate; the third attempt verified), but that seed
+    now plans at its first attempt, so planning it no longer reached the case: here the default scenario's
+    first iterate is made wild on purpose (`_wild`) and the strategy must report it and go on."""
+    real, wild = strategy.plan_from_solution, []
+
+    def first_attempt_wild(*args, **kwargs):
+        plan = real(*args, **kwargs)
+        if wild:
+            return plan
+        wild.append(_wild(plan))
+        return wild[0]
+
+    monkeypatch.setattr(strategy, "plan_from_solution", first_attempt_wild)
+    outcome = strategy.plan_scenario(load_scenario(scenario_path("zigzag_30")))
+    assert [(a["name"], a["verified"]) for a in outcome.attempts] == [("default", False), ("low COM guess", True)]
+    assert outcome.plan is not None and verify_plan(outcome.plan).ok
+    report = verify_plan(wild[0])                                # reported, not raised
+    assert any(v.condition == "footprint_on_segment" and "cannot bound the footprints' excursion" in v.detail
+               and "must be narrower than pi" in v.detail for v in report.violations), report.format()
 
 
 def test_the_oracle_file_describes_this_corpus_and_these_starts():

@@ -170,23 +170,28 @@ def test_the_stairs_first_liftoff_cannot_be_strong():
     vertices = scenario.disturbance.vertices()
     heights = np.linspace(-2.0, 4.0, 601)        # 1 cm steps along the line
     for rho in (0.2, 0.5, 1.0, 1.5):             # whatever the radius of gyration of the locked body
-        strong = [y for y in heights if all(strongly_balanced(staying, (p[0], y), w, rho) for w in vertices)]
-        assert strong and max(strong) < 0.45, rho
+        # the highest strong height of the grid, scanned from the top down (the same maximum as a full scan)
+        top = next((y for y in heights[::-1] if all(strongly_balanced(staying, (p[0], y), w, rho) for w in vertices)),
+                   None)
+        assert top is not None and top < 0.45, rho
         # the edge, confirmed by the 4^k-LP enumeration on both sides
-        assert all(strong_equilibrium(staying, (p[0], max(strong) - 0.02), w, radius_of_gyration=rho).strong
+        assert all(strong_equilibrium(staying, (p[0], top - 0.02), w, radius_of_gyration=rho).strong
                    for w in vertices)
-        assert not all(strong_equilibrium(staying, (p[0], max(strong) + 0.02), w, radius_of_gyration=rho).strong
+        assert not all(strong_equilibrium(staying, (p[0], top + 0.02), w, radius_of_gyration=rho).strong
                        for w in vertices)
     base_x = (robot.total_mass * p[0] - robot.pad_mass * sum(q[0] for q in pads)) / robot.base_mass
-    feasible = []
-    for y in np.linspace(-1.0, 4.0, 2501):
+
+    def feasible(y):
         base = np.array([base_x, y])
         reach = [np.linalg.norm(q - base) for q in pads]
-        if (terrain.signed_distance(base) >= robot.base_clearance and robot.reach[0] <= min(reach)
+        return (terrain.signed_distance(base) >= robot.base_clearance and robot.reach[0] <= min(reach)
                 and max(reach) <= robot.reach[1] and not any(leg_sweep(terrain, base, base, q, q).crosses
-                                                              for q in pads)):
-            feasible.append(y)
-    lowest_com = (robot.base_mass * min(feasible) + robot.pad_mass * sum(q[1] for q in pads)) / robot.total_mass
+                                                             for q in pads))
+
+    # the lowest feasible base of the grid, scanned from the bottom up (the same minimum as a full scan)
+    lowest = next((y for y in np.linspace(-1.0, 4.0, 2501) if feasible(y)), None)
+    assert lowest is not None
+    lowest_com = (robot.base_mass * lowest + robot.pad_mass * sum(q[1] for q in pads)) / robot.total_mass
     assert lowest_com > 1.4
 
 
