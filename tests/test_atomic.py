@@ -100,8 +100,14 @@ def test_interrupted_climb_plan_keeps_the_previous_plan(target, monkeypatch, cap
     assert target.read_text() == GOOD and leftovers(target.parent) == []
 
 
-def test_failed_climb_plan_keeps_the_previous_plan(target, capsys):
-    assert cli.main(["plan", str(ROOT / "scenarios" / "icy_infeasible.toml"), "-o", str(target)]) == 3
+def test_failed_climb_plan_keeps_the_previous_plan(target, capsys, tmp_path_factory):
+    # the shipped infeasible scenario with one solve attempt (of five): a real failed `climb plan`, a fifth of
+    # the solves; tests/test_hostile_scenarios.py runs the shipped file with every attempt
+    icy = (ROOT / "scenarios" / "icy_infeasible.toml").read_text()
+    assert "\n[solver]\n" in icy
+    scenario = tmp_path_factory.mktemp("scenario") / "icy_one_attempt.toml"     # not beside the target
+    scenario.write_text(icy.replace("\n[solver]\n", "\n[solver]\nattempts = 1\n"))
+    assert cli.main(["plan", str(scenario), "-o", str(target)]) == 3
     capsys.readouterr()
     assert target.read_text() == GOOD and leftovers(target.parent) == []
 

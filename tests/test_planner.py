@@ -157,8 +157,13 @@ def test_infeasible_scenario_is_diagnosed(climb, tmp_path, capsys):
 
 
 def test_keep_failed_writes_a_failed_plan(climb, tmp_path):
+    # one solve attempt of five: the failed plan is the first attempt's either way (planner.strategy)
+    icy = scenario_path(INFEASIBLE).read_text()
+    assert "\n[solver]\n" in icy
+    scenario = tmp_path / f"{INFEASIBLE}.toml"
+    scenario.write_text(icy.replace("\n[solver]\n", "\n[solver]\nattempts = 1\n"))
     out = tmp_path / "plan.json"
-    assert climb(["plan", str(scenario_path(INFEASIBLE)), "-o", str(out), "--keep-failed"]) == 3
+    assert climb(["plan", str(scenario), "-o", str(out), "--keep-failed"]) == 3
     failed = load_plan(out)
     assert failed.status == "failed"
     assert failed.diagnosis["family"] == "touchdown_equilibrium"

@@ -244,6 +244,10 @@ def test_climb_plan_refuses_to_write_a_plan_failing_verification(zigzag, tmp_pat
     data = copy.deepcopy(zigzag)
     move_base(data, 0, 1, 1.0)
     monkeypatch.setattr(strategy, "plan_from_solution", lambda solution, *a, **k: plan_from_dict(data, "bad"))
+    # every attempt's plan is replaced by the bad one, so its solve does not matter: the default plan's
+    # solution stands in for each of the five (which took five real solves, ~20 s)
+    solution = solved("zigzag_30")[0]
+    monkeypatch.setattr(strategy, "solve", lambda scenario, listener=None, **options: solution)
     output = tmp_path / "plan.json"
     code = cli.main(["plan", str(ROOT / "scenarios" / "zigzag_30.toml"), "-o", str(output)])
     err = capsys.readouterr().err
