@@ -8,6 +8,10 @@ STAMP := $(VENV)/.installed
 
 DEFAULT_SCENARIO := scenarios/zigzag_30.toml
 
+# Python's bytecode cache on: with PYTHONDONTWRITEBYTECODE set (some shells and CI images set it), every
+# `climb` child process of the tests and benchmarks compiled climb's modules again, about 0.4 s each.
+unexport PYTHONDONTWRITEBYTECODE
+
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet -c requirements.lock -e '.[dev]'
