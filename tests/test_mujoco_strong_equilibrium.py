@@ -284,8 +284,10 @@ def _random_agreement(seed, count, draw=_random_stance, creep_ok=False):
     That excuse is only needed where MuJoCo disagrees: a strong or not-weak stance whose run agrees passes
     whether or not it is near a boundary, so the 8 enumerations are run only for a disagreement and for the
     weak-only stances (whose share that move is asserted, so the robust ones alone count there). A stance
-    fails `_check_agreement` exactly when it did with the filter applied to every draw; this keeps 5-8x of
-    the enumerations out of the slow tests."""
+    fails `_check_agreement` exactly when it did with the filter applied to every draw, and 4-6x fewer
+    enumerations run (the 200 random stances: ~125 s -> ~27 s). The ``count`` stances now include the
+    boundary ones that agree (about 1 in 12), so slightly fewer are away from a boundary: for seed 7, 184 of
+    200 (was 200 of 200, from 223 draws); still 10 weak-only stances there (was 11)."""
     rng = np.random.default_rng(seed)
     table = {"strong": [], "weak": [], "not": []}
     drawn = 0
