@@ -98,6 +98,12 @@ class Indices:
         return self.nx + self._p.indices(name)
 
 
+def pad_points(columns):
+    """Positions (2 x n) of pads from their PAD entries (PAD x n): segment origin + s direction
+    (a pad in the air gathers its position as the origin and zeros for s and the direction)."""
+    return columns[1:3, :] + ca.repmat(columns[0, :], 2, 1) * columns[3:5, :]
+
+
 class SupportView:
     """Loaded contacts of a call: points, normals, mu (2 x k, 1 x k), arc parameters and segment lengths."""
 
@@ -106,7 +112,7 @@ class SupportView:
         columns = ca.reshape(fields, CONTACT, k)
         self.s = [columns[0, j] for j in range(k)]
         self.length = [columns[8, j] for j in range(k)]
-        self.points = columns[1:3, :] + ca.repmat(columns[0, :], 2, 1) * columns[3:5, :]
+        self.points = pad_points(columns[:PAD, :])
         self.normals = columns[5:7, :]
         self.mu = columns[7, :]
         self.forces = forces
@@ -141,12 +147,12 @@ class KnotView:
         legs = self._index.pads.shape[1]
         fields = self._field("pads", self._index.pads[self.knots].reshape(len(self.knots), legs * PAD).T)
         columns = ca.reshape(fields, PAD, legs)
-        return columns[1:3, :] + ca.repmat(columns[0, :], 2, 1) * columns[3:5, :]
+        return pad_points(columns)
 
     def pad(self, legs):
         """The position (2 x 1) of leg ``legs[c]``'s pad in every call c."""
         fields = self._field("pad", self._index.pads[self.knots, np.asarray(legs, dtype=np.int64)].T)
-        return fields[1:3] + fields[0] * fields[3:5]
+        return pad_points(fields)
 
     @cached_property
     def com(self):
@@ -289,7 +295,7 @@ class Transcription:
         """(template, points 2 x 1): every foothold's contact point, one call per foothold."""
         template = Template(len(self.schedule.segments), self.indices.nx)
         fields = template.field("foothold", self.indices.pad_of_foothold.T)
-        return template, fields[1:3] + fields[0] * fields[3:5]
+        return template, pad_points(fields)
 
     # --- numeric interface ----------------------------------------------------------------------
 
