@@ -1,11 +1,21 @@
 """climb's physics: frictional equilibrium regions (Or & Rimon) and stance stability (Rimon et al.).
 
 Numbers in, numbers out, plus CasADi symbolic twins for the planner. Nothing here
-imports `planner` or `viz`.
+imports `planner` or `viz`. The names below are imported on first use (`models.lazy`);
+strong equilibrium is `models.strong_equilibrium.strong_equilibrium` (the function has
+its module's name, so the package cannot export it).
 """
 
-from .contact import Contact, Wrench, WrenchBox
-from .errors import ClimbError, ModelInputError
-from .terrain import Terrain
+from .lazy import lazy_exports
 
-__all__ = ["ClimbError", "Contact", "ModelInputError", "Terrain", "Wrench", "WrenchBox"]
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    ".contact": ["Contact", "Wrench", "WrenchBox"],
+    ".errors": ["ClimbError", "ModelInputError"],
+    ".terrain": ["Terrain"],
+    ".equilibrium": ["feasible_region", "robust_region", "pairwise_region", "in_equilibrium",
+                     "equilibrium_multipliers", "Strip", "RobustRegion"],
+    ".stability": ["equilibrium_region", "stable_region", "frictionless_multipliers", "relative_curvature",
+                   "Region"],
+    ".sliding": ["sliding_cone", "exact_excursion", "SlidingCone"],
+    ".internal_force": ["required_internal_force"],
+})
