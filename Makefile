@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test bench plan figures golden screenshot clean corpus-oracle
+.PHONY: test bench bench-record plan figures golden screenshot clean corpus-oracle
 
 DEFAULT_SCENARIO := scenarios/zigzag_30.toml
 
@@ -25,8 +25,15 @@ TEST_WORKERS ?= 2
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
+# `make bench` writes out/bench/REPORT.md; `make bench-record` also replaces the committed record bench/REPORT.md,
+# only after a bench that ran every module (make stops at a failed one) and atomically (copy, then rename).
+BENCH_REPORT := out/bench/REPORT.md
+
 bench: $(STAMP)
-	$(BIN)/python -m bench --report bench/REPORT.md
+	$(BIN)/python -m bench --report $(BENCH_REPORT)
+
+bench-record: bench
+	cp $(BENCH_REPORT) bench/REPORT.md.tmp && mv bench/REPORT.md.tmp bench/REPORT.md
 
 plan: $(STAMP)
 	$(BIN)/climb plan $(DEFAULT_SCENARIO) -o out/zigzag_30.plan.json --rrd out/zigzag_30.rrd --figure out/zigzag_30.png

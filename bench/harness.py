@@ -2,15 +2,20 @@
 
 Machines are shared and noisy, so every number is the median of ``repeat`` runs,
 each timing ``number`` calls; ratios are taken between numbers of one run.
-`climb_process` runs a whole `climb` command in a fresh interpreter and reports its peak RSS.
+`climb_process` runs a whole `climb` command in a fresh interpreter and reports its peak RSS
+(`python_process`).
 """
 
+import os
+import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 import tracemalloc
 from dataclasses import dataclass
+from pathlib import Path
 
 
 @dataclass(frozen=True)
@@ -68,25 +73,34 @@ def at_least(name, value, unit, limit, note=""):
     return Result(name, value, unit, f">= {limit:g} {unit}", value >= limit, note)
 
 
-# The child reports its own peak from /proc: ru_maxrss of a child also counts the parent's pages it was forked
-# from (Linux keeps the pre-exec high-water mark), which after the corpus bench is gigabytes of solver caches.
-_CLIMB_CHILD = ("import runpy, sys\n"
-                "sys.argv = ['climb'] + sys.argv[1:]\n"
-                "try:\n    runpy.run_module('planner.cli', run_name='__main__')\n"
-                "except SystemExit as done:\n    code = done.code\n"
-                "peak = next(l for l in open('/proc/self/status') if l.startswith('VmHWM:'))\n"
-                "print(int(peak.split()[1]), file=sys.stderr)\n"
-                "sys.exit(code)\n")
+# Peak RSS is reported by the child itself (VmHWM of /proc/self/status, at exit): the kernel's ru_maxrss of a
+# child, from os.wait4 as from RUSAGE_CHILDREN, also counts the high-water mark of the process it was forked from,
+# kept at exec (a 13 MB child of an 800 MB parent reports 800 MB), and after the corpus bench this parent holds
+# gigabytes of solver caches. VmHWM belongs to the memory the child has after exec: its own pages only.
+PEAK_FILE = "BENCH_PEAK_FILE"   # environment variable: where the child writes its VmHWM [kB]
+_MEASURED_CHILD = """\
+import atexit, os, runpy, sys
+
+def report_peak():
+    with open('/proc/self/status') as status:
+        peak = next(line.split()[1] for line in status if line.startswith('VmHWM:'))
+    with open(os.environ['BENCH_PEAK_FILE'], 'w') as out:
+        out.write(peak)
+
+atexit.register(report_peak)   # the first registered runs last, after the module's own exit handlers
+module, sys.argv = sys.argv[1], sys.argv[1:]
+runpy.run_module(module, run_name='__main__')
+"""
 
 
 @dataclass(frozen=True)
-class ClimbRun:
-    """One `climb` child process: its wall time, exit code, output and peak resident memory."""
+class ChildRun:
+    """One Python child process: its wall time, exit code, output and peak resident memory."""
 
     seconds: float
     returncode: int
     stdout: str
-    stderr: str             # without the peak line the child adds
+    stderr: str
     peak_mb: float | None   # VmHWM of the child [MB]; None if it died before reporting it
 
     @property
@@ -96,12 +110,34 @@ class ClimbRun:
         return lines[-1] if lines else f"exit {self.returncode}"
 
 
+def python_process(module, args, cwd):
+    """Run ``python -m MODULE ARGS`` in a fresh interpreter in ``cwd``; time it (start-up and imports included)
+    and measure its peak RSS."""
+    with tempfile.TemporaryDirectory(prefix="bench-peak-") as tmp:
+        peak_file = Path(tmp) / "peak_kb"
+        start = time.perf_counter()
+        done = subprocess.run([sys.executable, "-c", _MEASURED_CHILD, module, *map(str, args)], cwd=cwd,
+                              capture_output=True, text=True, env={**os.environ, PEAK_FILE: str(peak_file)})
+        seconds = time.perf_counter() - start
+        peak = int(peak_file.read_text()) / 1024 if peak_file.exists() else None
+    return ChildRun(seconds, done.returncode, done.stdout, done.stderr, peak)
+
+
 def climb_process(args, cwd):
-    """Run ``climb ARGS`` in a fresh Python process in ``cwd`` and time it (start-up and imports included)."""
-    start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", _CLIMB_CHILD, *map(str, args)], cwd=cwd, capture_output=True,
-                          text=True)
-    seconds = time.perf_counter() - start
-    lines = done.stderr.rstrip("\n").split("\n")
-    peak = int(lines.pop()) / 1024 if lines and lines[-1].isdigit() else None
-    return ClimbRun(seconds, done.returncode, done.stdout, "\n".join(lines), peak)
+    """Run ``climb ARGS`` in a fresh Python process in ``cwd`` (`python_process`)."""
+    return python_process("planner.cli", args, cwd)
+
+
+def cpu_description(cpuinfo=None):
+    """The CPU for the report: model name and number of logical CPUs (from /proc/cpuinfo's text ``cpuinfo``,
+    read when None), and how many this process may use."""
+    if cpuinfo is None:
+        try:
+            cpuinfo = Path("/proc/cpuinfo").read_text()
+        except OSError:
+            cpuinfo = ""
+    fields = [line.partition(":") for line in cpuinfo.splitlines()]
+    models = [value.strip() for key, _, value in fields if key.strip() == "model name"]
+    logical = sum(key.strip() == "processor" for key, _, _ in fields) or os.cpu_count()
+    name = models[0] if models else (platform.processor() or "unknown CPU")
+    return f"{name}, {logical} logical CPUs ({len(os.sched_getaffinity(0))} usable by this process)"
