@@ -137,7 +137,7 @@ def cpu_description(cpuinfo=None):
         except OSError:
             cpuinfo = ""
     fields = [line.partition(":") for line in cpuinfo.splitlines()]
-    models = [value.strip() for key, _, value in fields if key.strip() == "model name"]
+    names = [value.strip() for key, _, value in fields if key.strip() == "model name"]
     logical = sum(key.strip() == "processor" for key, _, _ in fields) or os.cpu_count()
-    name = models[0] if models else (platform.processor() or "unknown CPU")
+    name = names[0] if names else (platform.processor() or "unknown CPU")
     return f"{name}, {logical} logical CPUs ({len(os.sched_getaffinity(0))} usable by this process)"
