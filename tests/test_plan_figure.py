@@ -4,6 +4,8 @@ and long plans drawn in rows that cover them."""
 
 import struct
 
+import pytest
+
 import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
@@ -11,8 +13,12 @@ from matplotlib.patches import Polygon
 
 from models.equilibrium import equilibrium_multipliers, robust_region
 from tests.planning import assert_drawn_robust_region, solved
-from viz import plan_figure, recording, regions
+from tests.figure_checks import MIN_DPI, png_dpi
+from viz import plan_figure, regions
 from viz.plan_figure import draw_plan, write_plan_figure
+
+
+OKABE_ITO = ("#0072B2", "#D55E00", "#009E73")    # legs 0, 1, 2: the colour-blind-safe palette, as in the viewer
 
 
 def test_figure_is_a_valid_png(tmp_path):
@@ -21,6 +27,7 @@ def test_figure_is_a_valid_png(tmp_path):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR"
     width, height = struct.unpack(">II", data[16:24])
     assert width > 600 and height > 300
+    assert png_dpi(path) >= MIN_DPI
     assert [p.name for p in tmp_path.iterdir()] == ["plan.png"]     # no temporary file left
 
 
@@ -96,7 +103,7 @@ def test_swing_paths_base_path_and_ghost_legs_follow_the_motion_model():
         assert np.min(np.hypot(*(footholds - path[0]).T)) < 1e-9          # starts at the old foothold
         assert np.min(np.hypot(*(footholds - path[-1]).T)) < 1e-9         # ends at the new one
         assert np.hypot(*(path[-1] - path[0])) > 0.1                      # which is another one
-        assert np.allclose(matplotlib.colors.to_rgb(color), np.array(recording.LEG_COLORS[leg]) / 255)
+        assert matplotlib.colors.to_hex(color).upper() == OKABE_ITO[leg]
     bases = np.array([k.base for _, _, k in plan.knots], dtype=float)
     assert len(base_lines) == 1
     np.testing.assert_allclose(base_lines[0], bases, atol=1e-12)
@@ -129,3 +136,84 @@ def test_a_wide_plan_is_drawn_in_rows_that_cover_it(tmp_path, monkeypatch):
             assert any(x0 <= x <= x1 and y0 < y < y1 for (x0, x1), (y0, y1) in windows), (x, y)
     path = plan_figure.write_plan_figure(plan, tmp_path / "rows.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _drawn(plan):
+    fig, ax = plt.subplots(figsize=(12, 5))
+    draw_plan(plan, ax)
+    fig.canvas.draw()
+    return fig, ax
+
+
+def test_legend_names_the_legs_the_dotted_lifting_leg_and_the_base():
+    plan = solved("zigzag_30")[1]
+    fig, ax = _drawn(plan)
+    try:
+        entries = {text.get_text(): handle for text, handle in zip(ax.get_legend().get_texts(),
+                                                                   ax.get_legend().legend_handles)}
+        poses = [line for line in ax.lines if line.get_gid() == plan_figure.POSE_LEG]
+    finally:
+        plt.close(fig)
+    for leg, color in enumerate(OKABE_ITO):
+        assert matplotlib.colors.to_hex(entries[f"leg {leg}"].get_color()).upper() == color
+    dotted, = [h for label, h in entries.items() if label.startswith("lifting leg")]
+    assert dotted.get_linestyle() == ":"
+    base, = [h for label, h in entries.items() if label.startswith("base:")]
+    assert base.get_marker() == "s"
+    # the dotted legs drawn are exactly the lifting legs at the liftoff knots
+    lifting = [(tuple(k.base), tuple(k.pads[plan.phases[p].swing_leg])) for p, _, k in plan.knots if k.liftoff]
+    drawn = [tuple(map(tuple, line.get_xydata())) for line in poses if line.get_linestyle() == ":"]
+    assert sorted(drawn) == sorted(lifting) and len(drawn) == 2
+
+
+def _check_lift_labels(fig, axes, liftoffs):
+    """Every liftoff is labelled once in some row, inside its axes, above the robot, no two labels overlapping."""
+    renderer = fig.canvas.get_renderer()
+    labels = []
+    for ax in axes:
+        frame = ax.get_window_extent(renderer)
+        for text in ax.texts:
+            if text.get_gid() == plan_figure.LIFT_LABEL:
+                box = text.get_window_extent(renderer)
+                assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and box.y1 <= frame.y1, text.get_text()
+                for line in ax.lines:                  # the robot's legs, paths and COM lie below the labels
+                    if line.get_gid() in (plan_figure.POSE_LEG, plan_figure.SWING_PATH, plan_figure.BASE_PATH):
+                        drawn = line.get_transform().transform_path(line.get_path())
+                        assert not drawn.intersects_bbox(box, filled=False), (text.get_text(), line.get_gid())
+                labels.append((ax, box, text.get_text()))
+    for i, (ax, box, _) in enumerate(labels):
+        assert not any(ax is other and box.overlaps(b) for other, b, _ in labels[i + 1:])
+    assert sorted({t for _, _, t in labels}) == sorted({f"lift leg {leg}" for leg in liftoffs})
+
+
+def test_lift_labels_are_readable_above_the_robot():
+    plan = solved("zigzag_30")[1]
+    fig, ax = _drawn(plan)
+    try:
+        _check_lift_labels(fig, [ax], [plan.phases[p].swing_leg for p, _, k in plan.knots if k.liftoff])
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.slow
+def test_a_long_plan_is_thinned_to_liftoff_poses(tmp_path):
+    plan = solved("long_zigzag")[1]
+    assert not plan_figure.is_detailed(plan)
+    liftoffs = [g for g, (_, _, k) in enumerate(plan.knots) if k.liftoff]
+    assert [g for g, _, _ in plan_figure.key_poses(plan)] == [0, *liftoffs, len(plan.knots) - 1]
+    windows = plan_figure.row_windows(plan)
+    fig, axes = plt.subplots(len(windows), 1, figsize=(10, 3.5 * len(windows)), squeeze=False)
+    try:
+        for ax, (xlim, ylim) in zip(axes[:, 0], windows):
+            draw_plan(plan, ax, xlim, ylim, legend=False)
+        fig.canvas.draw()
+        bases = [line.get_xydata()[0] for line in axes[0, 0].lines if line.get_gid() == plan_figure.POSE_BASE]
+        ghosts = [line for line in axes[0, 0].lines if line.get_gid() == "ghost_leg"]
+        _check_lift_labels(fig, axes[:, 0], [plan.phases[plan.knots[g][0]].swing_leg for g in liftoffs])
+    finally:
+        plt.close(fig)
+    assert len(bases) == len(liftoffs) + 2
+    air_knots = sum(len(phase.knots) - 1 for phase in plan.phases if phase.kind == "swing")
+    assert len(ghosts) == air_knots                  # only the swinging leg, at its air knots
+    path = write_plan_figure(plan, tmp_path / "long.png")
+    assert png_dpi(path) >= MIN_DPI

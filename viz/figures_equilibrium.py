@@ -1,17 +1,19 @@
 """Or & Rimon's figures (Sec. II-IV), redrawn from regions computed by models.equilibrium.
 
 Every shaded region comes from `feasible_region` / `robust_region` (the LP);
-the figures only draw. ``FIGURES`` maps a name to ``fn(out_dir) -> path`` of the
-PNG it wrote.
+the figures only draw. ``FIGURES`` maps a name (or_rimon_fig1a, ...) to ``fn(out_dir) -> path`` of
+the PNG it wrote, or_rimon_fig1a.png, ...
 """
 
 import math
+import weakref
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+import matplotlib.patheffects as pe  # noqa: E402  (the backend must be chosen first)
+import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from models import Contact, Wrench, WrenchBox  # noqa: E402
@@ -22,7 +24,13 @@ GROUND = "#7a6a58"
 REGION = "#4c9be8"
 CONE = "#e07b39"
 REFLECTED = "#9b59b6"
-DPI = 120
+DPI = 160
+HALO = [pe.withStroke(linewidth=3, foreground="white")]     # a label stays readable where lines meet it
+LABEL_STEPS = (1.0, 0.8, 1.25, 0.6, 1.5, 0.45, 1.8, 0.3, 2.2)   # tried distances, relative to the first
+
+# label -> (the positions it may take, best first; the point it names or None): `_clear_labels` moves it to the
+# first position that no line crosses
+_CANDIDATES = weakref.WeakKeyDictionary()
 
 
 # ------------------------------------------------------------------ stances
@@ -85,7 +93,47 @@ def _draw_cone(ax, contact, box, sign=1, color=CONE, label=None, alpha=0.15, lab
         ax.plot(*np.array([x, x + span * e]).T, color=color, lw=1.2, ls="-" if sign > 0 else "--")
     if label:
         middle = (ccw + cw) / np.linalg.norm(ccw + cw)
-        ax.annotate(label, x + label_at * middle, color=color, ha="center", va="center", fontsize=11)
+        text = ax.annotate(label, x + label_at * middle, color=color, ha="center", va="center", fontsize=11)
+        _CANDIDATES[text] = ([x + label_at * t * middle for t in LABEL_STEPS], None)
+
+
+def _around(direction):
+    """``direction`` (a unit vector), then turned by +-45, +-90, +-135 and 180 deg: where a label may go."""
+    out = []
+    for degrees in (0, 45, -45, 90, -90, 135, -135, 180):
+        c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+        out.append(np.array([c * direction[0] - s * direction[1], s * direction[0] + c * direction[1]]))
+    return out
+
+
+def crossed_lines(ax, text, renderer, skip=None):
+    """The lines of ``ax`` that pass through the box of ``text`` (display coordinates), but those through the
+    point ``skip`` (a contact label may touch the lines that meet at its contact: they are what it names)."""
+    box = text.get_window_extent(renderer)
+    return [line for line in ax.lines if line.get_visible() and len(line.get_xydata()) >= 2
+            and not (skip is not None and _passes_through(line, skip))
+            and line.get_transform().transform_path(line.get_path()).intersects_bbox(box, filled=False)]
+
+
+def _passes_through(line, point, tol=1e-9):
+    """Whether the polyline ``line`` (data coordinates) has a vertex at ``point``."""
+    return bool(np.any(np.hypot(*(line.get_xydata() - np.asarray(point)).T) < tol))
+
+
+def _clear_labels(ax):
+    """Move every label with candidate positions to the first one that no line crosses (else the first)."""
+    ax.figure.canvas.draw()            # the final limits and aspect, so that boxes are where they will be drawn
+    renderer = ax.figure.canvas.get_renderer()
+    for text in ax.texts:
+        if text not in _CANDIDATES:
+            continue
+        candidates, own_point = _CANDIDATES[text]
+        for xy in candidates:
+            text.xy = text.xyann = tuple(xy)           # no arrow: the text sits on the point
+            if not crossed_lines(ax, text, renderer, skip=own_point):
+                break
+        else:
+            text.xy = text.xyann = tuple(candidates[0])
 
 
 def _draw_contact(ax, contact, label, pad=0.35):
@@ -94,7 +142,8 @@ def _draw_contact(ax, contact, label, pad=0.35):
     ax.plot(*np.array([x - pad * t, x + pad * t]).T, color=GROUND, lw=3, solid_capstyle="round")
     ax.plot(*x, "o", color="k", ms=5, zorder=5)
     n = np.array(contact.normal)
-    ax.annotate(label, x - 0.18 * n, ha="center", va="center", fontsize=11)
+    text = ax.annotate(label, x - 0.18 * n, ha="center", va="center", fontsize=11, path_effects=HALO)
+    _CANDIDATES[text] = ([x + r * d for r in (0.18, 0.26, 0.34) for d in _around(-n)], contact.point)
 
 
 def _draw_strip(ax, strip, box, color=REGION, alpha=0.25, label=None, edges=True, ls="-", hatch=None):
@@ -122,16 +171,21 @@ def _finish(ax, box, title):
     ax.set_title(title, fontsize=11)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
+    _clear_labels(ax)
 
 
 def _save(fig, out_dir, name):
-    return save_png(fig, Path(out_dir) / f"{name}.png", DPI, tight=True)
+    """Write the figure of Or & Rimon's figure ``name`` (e.g. "fig2a") as ``or_rimon_<name>.png``."""
+    return save_png(fig, Path(out_dir) / f"or_rimon_{name}.png", DPI, tight=True)
 
 
 # ------------------------------------------------------------------ figures
 
 def fig1a(out_dir):
-    """Fig. 1(a): R(w) of two contacts under gravity, the vertical strip spanned by C1 n C2."""
+    """Or & Rimon Fig. 1(a): the equilibrium region of two frictional contacts under gravity, a vertical strip.
+
+    R(w) is the vertical strip spanned by the polygon C1 n C2 (Example 1).
+    """
     contacts = two_contact_stance()
     box = (-2.2, 2.2, -0.6, 3.2)
     strip = feasible_region(contacts)
@@ -150,7 +204,7 @@ def fig1a(out_dir):
 
 
 def fig1b(out_dir):
-    """Fig. 1(b): six contacts; R(w) is bounded by the leftmost and rightmost pairwise strips."""
+    """Or & Rimon Fig. 1(b): six contacts, whose region is bounded by the outermost pairwise strips (Example 2)."""
     contacts = six_contact_stance()
     box = (-3.4, 3.4, -0.6, 3.6)
     strip = feasible_region(contacts)
@@ -184,7 +238,10 @@ def fig1b(out_dir):
 
 
 def fig2a(out_dir):
-    """Fig. 2(a): Lemma II.2's construction, R = ((S++ u S--) n S2) u ((S+- u S-+) n not S2)."""
+    """Or & Rimon Fig. 2(a): the graphical construction from the friction cones and their reflections.
+
+    Lemma II.2: R = ((S++ u S--) n S2) u ((S+- u S-+) n not S2).
+    """
     contacts = asymmetric_stance()
     box = (-2.0, 3.2, -2.0, 3.4)
     strip = feasible_region(contacts)
@@ -210,13 +267,16 @@ def fig2a(out_dir):
         _draw_cone(ax, contact, box, label=rf"$\mathcal{{C}}_{i}$", alpha=0.08)
         _draw_cone(ax, contact, box, sign=-1, color=REFLECTED, label=rf"$\mathcal{{C}}_{i}^-$", alpha=0.05)
         _draw_contact(ax, contact, rf"$x_{i}$")
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), fontsize=8, ncol=2)    # below: never over the regions
     _finish(ax, box, "Or & Rimon Fig. 2(a): Lemma II.2, $\\mathcal{R}(w_o) = (S_1^{++}\\cap S_2) \\cup (S_1^{+-}\\cap\\bar S_2)$")
     return _save(fig, out_dir, "fig2a")
 
 
 def fig2b(out_dir):
-    """Fig. 2(b): a general wrench tilts the strips along f_ext and shifts them by d = tau_ext / |f_ext|."""
+    """Or & Rimon Fig. 2(b): a general wrench tilts the strip along the force and shifts it by the torque.
+
+    The shift is d = tau_ext / |f_ext| (Sec. III).
+    """
     contacts = two_contact_stance()
     wrench = Wrench((0.35, -1.0), 0.25)
     box = (-2.2, 2.6, -0.6, 3.2)
@@ -240,7 +300,10 @@ def fig2b(out_dir):
 
 
 def fig3(out_dir):
-    """Fig. 3: the robust parallelogram R(W), mu = 0.4, kappa = 0.3, nu = |x2 - x1| / 8."""
+    """Or & Rimon Fig. 3: the robust region of a box of wrenches, the parallelogram cut by four strips.
+
+    Example 3: mu = 0.4, kappa = 0.3, nu = |x2 - x1| / 8 (Thm. 2).
+    """
     contacts, box_w = example_3_stance()
     region = robust_region(contacts, box_w)
     vertices = region.vertices
@@ -273,7 +336,10 @@ def critical_p(contacts, h, upper, steps=40):
 
 
 def fig6(out_dir):
-    """Fig. 6 (theory): cot(beta) vs h on the V (alpha = 26.7 deg, mu = 0.25), LP against beta1, beta2."""
+    """Or & Rimon Fig. 6 (theory only): the critical tilt cot(beta) against the height h of the push on a V.
+
+    The V of the experiment (alpha = 26.7 deg, mu = 0.25): the LP against the closed forms beta1, beta2.
+    """
     alpha, mu = math.radians(26.7), 0.25
     gamma = math.atan(mu)
     # The spacing that puts the tip/slide switch at the paper's h = 517 mm: h* = l / (2 tan(alpha - gamma)).
@@ -294,7 +360,7 @@ def fig6(out_dir):
     ax.axvline(517, color="tab:red", lw=0.8)
     ax.annotate("h = 517 mm", (525, 1.0), color="tab:red", fontsize=9)
     ax.set_xlabel("h [mm]")
-    ax.set_ylabel(r"$\cot\beta$")
+    ax.set_ylabel(r"$\cot\beta$ [-]")
     ax.set_ylim(0, max(lp.max(), cot2.max()) * 1.05)
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(f"Or & Rimon Fig. 6 (theory): V at 26.7 deg, mu = 0.25, l = {spacing * 1e3:.0f} mm", fontsize=11)
@@ -302,4 +368,5 @@ def fig6(out_dir):
     return _save(fig, out_dir, "fig6")
 
 
-FIGURES = {"fig1a": fig1a, "fig1b": fig1b, "fig2a": fig2a, "fig2b": fig2b, "fig3": fig3, "fig6": fig6}
+FIGURES = {f"or_rimon_{fn.__name__}": fn for fn in (fig1a, fig1b, fig2a, fig2b, fig3, fig6)}
+"""Figure name -> ``fn(out_dir) -> path``; the name says the paper, the first docstring line is the help text."""

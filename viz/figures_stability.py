@@ -1,6 +1,7 @@
 """The SMT paper's stability figures, recomputed from `models.stability` (Rimon et al. Figs. 5, 7, 8, 9).
 
-Each entry of `FIGURES` is ``fn(out_dir: pathlib.Path) -> pathlib.Path`` and writes one PNG.
+Each entry of `FIGURES` (rimon_fig5, ...) is ``fn(out_dir: pathlib.Path) -> pathlib.Path`` and writes one PNG
+(rimon_fig5.png, ...).
 Everything drawn (lines, points, regions) comes from the model functions; only the stances
 are chosen here.
 """
@@ -25,7 +26,7 @@ TERRAIN = "#6b4f2a"
 NORMAL = "#1f77b4"
 STABLE = "#2ca02c"
 EQUIL = "#ff7f0e"
-DPI = 130
+DPI = 160
 
 
 def _contact(x, angle, radius=0.0, mu=0.0):
@@ -53,13 +54,23 @@ def _draw_contact(ax, c, half=0.6, normal_len=None, label=None):
                     ha="center", va="center")
 
 
+def _world_axes(ax, xlim, ylim):
+    """Limits, equal aspect and the world-frame axis labels of a physical-stance panel."""
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m] (gravity down)")
+
+
 def _normal_line(ax, c, lo=-1.0, hi=6.0, **kw):
     (x, y), (nx, ny) = c.point, c.normal
     ax.plot([x + lo * nx, x + hi * nx], [y + lo * ny, y + hi * ny], ls="--", color=NORMAL, lw=0.9, **kw)
 
 
 def _save(fig, out_dir, name):
-    return save_png(fig, Path(out_dir) / f"{name}.png", DPI, tight=True)
+    """Write the figure of Rimon et al.'s figure ``name`` (e.g. "fig7") as ``rimon_<name>.png``."""
+    return save_png(fig, Path(out_dir) / f"rimon_{name}.png", DPI, tight=True)
 
 
 def _wrench(c):
@@ -67,8 +78,9 @@ def _wrench(c):
 
 
 def fig5(out_dir):
-    """Fig. 5: the line L of gravity wrenches and the normal cone N, as the slice v_y = 1 of T_q R^3.
+    """Rimon et al. Fig. 5: the line of gravity wrenches and the normal cone, for one, two and three contacts.
 
+    Both are drawn as the slice v_y = 1 of T_q R^3.
     In the plane v_y = 1 (coordinates v_x, omega) a cone generator eta_i with eta_y > 0 is the
     point eta_i / eta_y, N is the convex hull of those points, and L (all (0, 1, x_cm)) is the
     vertical line v_x = 0; L meets N where omega = x_cm is an equilibrium.
@@ -93,9 +105,7 @@ def fig5(out_dir):
         else:
             ax.text(0, 2.3, "E empty: $\\hat n_1 \\neq e$", ha="center", color="0.3")
         ax.set_title(f"{title}: physical stance")
-        ax.set_xlim(-2, 2)
-        ax.set_ylim(-0.8, 2.8)
-        ax.set_aspect("equal")
+        _world_axes(ax, (-2, 2), (-0.8, 2.8))
         if not region.is_empty:
             ax.legend(loc="upper left", fontsize=8)
 
@@ -116,17 +126,17 @@ def fig5(out_dir):
                 ax.plot(0, lo, "o", color=EQUIL, ms=10, mec="k", label="$L \\cap N$")
             else:
                 ax.plot([0, 0], [lo, hi], color=EQUIL, lw=5, solid_capstyle="round", label="$L \\cap N$")
-        ax.set_xlabel("$v_x$ (slice $v_y = 1$)")
-        ax.set_ylabel("$\\omega$  (= $x_{cm}$ on L)")
+        ax.set_xlabel("$v_x$ [-] (slice $v_y = 1$)")
+        ax.set_ylabel("$\\omega$ [m] (= $x_{cm}$ on L)")
         ax.set_xlim(-1.2, 1.2)
         ax.set_ylim(-1.5, 2.5)
         ax.grid(alpha=0.3)
         ax.legend(loc="lower left", fontsize=8)
         ax.set_title({0: "a point: generically misses L", 1: "a segment: meets L at one point",
                       2: "a triangle: meets L on an interval"}[col], fontsize=10)
-    fig.suptitle("Fig. 5 - line L of gravity wrenches and the normal cone N(q) (Rimon et al. Sec. V-A)")
+    fig.suptitle("Rimon et al. Fig. 5 (Sec. V-A): line L of gravity wrenches and the normal cone N(q)")
     fig.tight_layout()
-    return _save(fig, out_dir, "fig5_normal_cone")
+    return _save(fig, out_dir, "fig5")
 
 
 def _two_flat_stance():
@@ -134,7 +144,10 @@ def _two_flat_stance():
 
 
 def fig7(out_dir):
-    """Fig. 7: two flat supports, the vertical l' through p, the points z_i (eq. 23), the stable half-line."""
+    """Rimon et al. Fig. 7: the stable lower half-line of a two-contact stance with curved pads, and its top.
+
+    Two flat supports, the vertical l' through p, the points z_i and the top (eq. 23).
+    """
     contacts = _two_flat_stance()
     p, _ = normal_intersection(contacts)
     z1, z2, top = stability_points_z(contacts)
@@ -158,14 +171,12 @@ def fig7(out_dir):
     ax.plot(*top, "v", color=STABLE, ms=11, mec="k", label="top: $z_1 + w_2 (z_2 - z_1)$ (eq. 23)")
     ax.plot([p[0], p[0]], [region.y_max, p[1] + 2.5], color="r", lw=2, alpha=0.4, ls="-",
             label="unstable part of E")
-    ax.set_xlim(-2.6, 2.6)
-    ax.set_ylim(-2.6, 3.3)
-    ax.set_aspect("equal")
+    _world_axes(ax, (-2.6, 2.6), (-2.6, 3.3))
     ax.legend(loc="upper left", fontsize=9)
-    ax.set_title("Fig. 7 - stability lower half-line for two flat supports\n"
+    ax.set_title("Rimon et al. Fig. 7: stability lower half-line for two flat supports\n"
                  f"pad radii {contacts[0].pad_radius:g} m, {contacts[1].pad_radius:g} m; "
                  f"top at y = {region.y_max:.3f} m")
-    return _save(fig, out_dir, "fig7_two_flat_supports")
+    return _save(fig, out_dir, "fig7")
 
 
 def _three_contact_figure(contacts, title, name, out_dir):
@@ -196,30 +207,35 @@ def _three_contact_figure(contacts, title, name, out_dir):
             lam = frictionless_multipliers(contacts, (bound, 0.0))
             ax.annotate(f"$\\lambda_{int(np.argmin(np.abs(lam))) + 1} = 0$", (bound, ylim[0] + 0.15), (3, 0),
                         textcoords="offset points", fontsize=10, rotation=90, va="bottom")
-    ax.set_xlim(*xlim)
-    ax.set_ylim(*ylim)
-    ax.set_aspect("equal")
+    _world_axes(ax, xlim, ylim)
     ax.legend(loc="lower right", fontsize=9)
     ax.set_title(title)
     return _save(fig, out_dir, name)
 
 
 def fig8a(out_dir):
-    """Fig. 8(a): three normals spanning a portion of the plane: a vertical strip bounded by l'_ij."""
+    """Rimon et al. Fig. 8(a): three contacts whose normals span part of the plane: a stable vertical strip.
+
+    The strip is bounded by the verticals l'_ij.
+    """
     contacts = [_contact((-1.6, 0.0), -0.5), _contact((1.6, 0.4), 0.65), _contact((-0.4, -0.3), 1.1)]
     return _three_contact_figure(
-        contacts, "Fig. 8(a) - normals span a portion of the plane: stable vertical strip", "fig8a_strip", out_dir)
+        contacts, "Rimon et al. Fig. 8(a): normals span a portion of the plane: stable vertical strip", "fig8a",
+        out_dir)
 
 
 def fig8b(out_dir):
-    """Fig. 8(b): three normals spanning the entire plane (an overhang contact): a vertical half-plane."""
+    """Rimon et al. Fig. 8(b): three contacts whose normals span the whole plane: a stable vertical half-plane.
+
+    One contact is an overhang.
+    """
     contacts = [_contact((-1.6, 0.0), -0.5), _contact((1.6, 0.4), 0.65), _contact((-0.8, 2.5), math.pi - 0.2)]
     return _three_contact_figure(
-        contacts, "Fig. 8(b) - normals span the entire plane: stable vertical half-plane", "fig8b_half_plane", out_dir)
+        contacts, "Rimon et al. Fig. 8(b): normals span the entire plane: stable vertical half-plane", "fig8b", out_dir)
 
 
 def fig9(out_dir, theta_max=0.5):
-    """Fig. 9: the bounded-sliding cone A(theta_max) below the top of the stable half-line (Lemma 6.2)."""
+    """Rimon et al. Fig. 9: the bounded-sliding cone below the top of the stable half-line (Lemma 6.2)."""
     contacts = _two_flat_stance()
     p, _ = normal_intersection(contacts)
     region = stable_region(contacts)
@@ -248,18 +264,17 @@ def fig9(out_dir, theta_max=0.5):
     ax.plot([], [], "X", color="r", label="shift outside A")
     ax.plot(*p, "o", color=NORMAL)
     ax.annotate("p", p, (8, 4), textcoords="offset points", fontsize=12, color=NORMAL)
-    ax.set_xlim(-2.6, 2.6)
-    ax.set_ylim(-3.6, 2.4)
-    ax.set_aspect("equal")
+    _world_axes(ax, (-2.6, 2.6), (-3.6, 2.4))
     ax.legend(loc="upper left", fontsize=8)
     slide = theta_max * max(sliding_lever_arms(contacts))
-    ax.set_title("Fig. 9 - bounded sliding region (Lemma 6.2): "
+    ax.set_title("Rimon et al. Fig. 9: bounded sliding region (Lemma 6.2): "
                  "$|\\Delta x| \\leq \\frac{1}{2}\\theta_{max}(y_{max} - y_{cm})$\n"
                  f"worst footprint slide for $\\theta_{{max}}$: {slide:.2f} m (first order)", fontsize=11)
-    return _save(fig, out_dir, "fig9_sliding_cone")
+    return _save(fig, out_dir, "fig9")
 
 
-FIGURES = {"fig5": fig5, "fig7": fig7, "fig8a": fig8a, "fig8b": fig8b, "fig9": fig9}
+FIGURES = {f"rimon_{fn.__name__}": fn for fn in (fig5, fig7, fig8a, fig8b, fig9)}
+"""Figure name -> ``fn(out_dir) -> path``; the name says the paper, the first docstring line is the help text."""
 
 
 def main(out_dir="figures"):

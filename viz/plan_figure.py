@@ -17,6 +17,12 @@ interpolation are here (`_at`).
 Long plans are drawn in rows, consecutive windows of x (`ROW_ASPECT`), each with its own y range, so
 the picture keeps a readable scale; the legend sits below the axes, never over the robot.
 Regions come from `viz.regions` (recomputed with `models` from the plan's contacts).
+
+The key poses are the legs and the base (a square) at liftoffs (the lifting leg dotted), at the first
+knot of every stance phase (its touchdown) and at the ends. A plan of more than `DETAILED_SWINGS` swings
+is thinned so that poses do not pile up: only the liftoff poses and the ends, and the swinging leg's
+ghosts at its knots only. The legend names every leg (Okabe-Ito colours, `viz.palette`), the dotted
+lifting leg and the base squares; the "lift leg N" labels sit along the top of the axes, above the robot.
 """
 
 import math
@@ -26,23 +32,28 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.patheffects as pe  # noqa: E402  (the backend must be chosen first)
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.colors import to_rgba  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
-from matplotlib.transforms import offset_copy  # noqa: E402
+from matplotlib.transforms import blended_transform_factory, offset_copy  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import regions as R  # noqa: E402
+from .palette import BASE_HEX, COM_HEX, ROBUST_EDGE_HEX, ROBUST_HEX, leg_hex  # noqa: E402
 from .png import save_png  # noqa: E402
-from .recording import (BASE_COLOR, CONE_REGION_COLOR, LEG_COLORS, ROBUST_COLOR, friction_color,  # noqa: E402
-                        swing_knots)
+from .recording import BASE_COLOR, friction_color, swing_knots  # noqa: E402
 
-DPI = 130
-ROW_ASPECT = 3.5          # widest width/height of one row; a wider plan is split into rows (x windows)
+DPI = 160
+ROW_ASPECT = 3.0          # widest width/height of one row; a wider plan is split into rows (x windows)
 ROW_OVERLAP = 0.04        # fraction of a row's width repeated on either side of it
 MAX_ROW_HEIGHT = 6.0      # [in] tallest axes of one row
 AXES_WIDTH = 9.8          # [in] widest axes
+DETAILED_SWINGS = 4       # a plan with more swings is thinned (module doc)
+HALO = [pe.withStroke(linewidth=2.5, foreground="white")]    # keeps a label readable over lines
 
-# gid of the motion artists (tests and later tools find them by gid)
-SWING_PATH, BASE_PATH, GHOST_LEG = "swing_path", "base_path", "ghost_leg"
+# gid of the artists that tests and later tools find
+SWING_PATH, BASE_PATH, GHOST_LEG, POSE_LEG, POSE_BASE, LIFT_LABEL = (
+    "swing_path", "base_path", "ghost_leg", "pose_leg", "pose_base", "lift_label")
 
 
 def _rgb(color):
@@ -66,7 +77,12 @@ def _swings(plan):
             for leg, along in swing_knots(plan) if len(along) >= 2]
 
 
-def _draw_motion(plan, ax):
+def is_detailed(plan):
+    """Whether the plan is short enough for every key pose and ghost leg (module doc)."""
+    return len(swing_knots(plan)) <= DETAILED_SWINGS
+
+
+def _draw_motion(plan, ax, detailed):
     """Base path, swing paths and ghost legs (module doc)."""
     bases = np.array([k.base for _, _, k in plan.knots], dtype=float)
     ax.plot(*bases.T, "-", color=_rgb(BASE_COLOR), lw=0.8, alpha=0.55, marker=".", ms=2.5, zorder=5,
@@ -74,16 +90,60 @@ def _draw_motion(plan, ax):
     first_ghost = True
     for n, (leg, base, pads) in enumerate(_swings(plan)):
         intervals = len(base) - 1
-        ghosts = [(leg, s) for s in np.arange(0.5, intervals, 0.5)]            # air knots and midpoints
-        ghosts += [(other, s) for s in (intervals / 3, 2 * intervals / 3)
-                   for other in range(pads.shape[1]) if other != leg]            # the loaded legs
+        if detailed:
+            ghosts = [(leg, s) for s in np.arange(0.5, intervals, 0.5)]            # air knots and midpoints
+            ghosts += [(other, s) for s in (intervals / 3, 2 * intervals / 3)
+                       for other in range(pads.shape[1]) if other != leg]            # the loaded legs
+        else:
+            ghosts = [(leg, s) for s in range(1, intervals)]                         # the air knots
         for which, s in ghosts:
             b, q = _at(base, s), _at(pads[:, which], s)
-            ax.plot([b[0], q[0]], [b[1], q[1]], "-", color=_rgb(LEG_COLORS[which % 3]), lw=0.7, alpha=0.3,
-                    zorder=3.5, gid=GHOST_LEG, label="legs between knots" if first_ghost else None)
+            ax.plot([b[0], q[0]], [b[1], q[1]], "-", color=leg_hex(which), lw=0.7, alpha=0.3,
+                    zorder=3.5, gid=GHOST_LEG, label="legs between knots (thin)" if first_ghost else None)
             first_ghost = False
-        ax.plot(*pads[:, leg].T, "-", color=_rgb(LEG_COLORS[leg % 3]), lw=1.1, alpha=0.85, marker="o", ms=2.5,
-                zorder=6, gid=SWING_PATH, label="swing path (colour: leg)" if n == 0 else None)
+        ax.plot(*pads[:, leg].T, "-", color=leg_hex(leg), lw=1.1, alpha=0.85, marker="o", ms=2.5,
+                zorder=6, gid=SWING_PATH, label="swing path of the pad (leg colour)" if n == 0 else None)
+
+
+def draw_terrain(plan, ax, floor):
+    """The terrain of ``plan``: solid ground down to y = ``floor`` [m], each segment coloured by its friction."""
+    vertices = np.asarray(plan.scenario["terrain"]["vertices"], dtype=float)
+    ax.fill(np.r_[vertices[:, 0], vertices[-1, 0], vertices[0, 0]], np.r_[vertices[:, 1], floor, floor],
+            color="#e8e2d8", zorder=0)
+    for i, m in enumerate(plan.scenario["terrain"]["mu"]):
+        ax.plot(*vertices[i:i + 2].T, color=_rgb(friction_color(m)), lw=3, zorder=2,
+                label="terrain (colour: friction)" if i == 0 else None)
+
+
+def draw_pose(ax, knot, lifted=None, alpha=1.0, lw=1.6):
+    """The legs of ``knot`` (base to pad, in the leg's colour; leg ``lifted`` dotted) and its base square."""
+    for leg, pad in enumerate(knot.pads):
+        ax.plot([knot.base[0], pad[0]], [knot.base[1], pad[1]], ":" if leg == lifted else "-",
+                color=leg_hex(leg), lw=lw, alpha=alpha, zorder=4, gid=POSE_LEG)
+    ax.plot(*knot.base, "s", color=BASE_HEX, ms=6, alpha=alpha, zorder=5, gid=POSE_BASE)
+
+
+def key_poses(plan):
+    """``[(g, knot, lifted leg or None)]``: the poses `draw_plan` draws, in plan order (module doc)."""
+    detailed, last = is_detailed(plan), len(plan.knots) - 1
+    out = []
+    for g, (p, i, knot) in enumerate(plan.knots):
+        if knot.liftoff:
+            out.append((g, knot, plan.phases[p].swing_leg))
+        elif g in (0, last) or (detailed and i == 0):
+            out.append((g, knot, None))
+    return out
+
+
+def legend_handles(plan):
+    """Legend entries that no drawn artist carries: one per leg, the dotted lifting leg, the base squares."""
+    legs = len(plan.knots[0][2].pads)
+    handles = [Line2D([], [], color=leg_hex(leg), lw=1.6, label=f"leg {leg}") for leg in range(legs)]
+    handles.append(Line2D([], [], color="0.25", lw=1.6, ls=":", label="lifting leg, at its liftoff (dotted)"))
+    pale = "touchdowns and ends" if is_detailed(plan) else "start and end"
+    handles.append(Line2D([], [], color=BASE_HEX, ls="none", marker="s", ms=6,
+                          label=f"base: at liftoff (dark), at {pale} (pale)"))
+    return handles
 
 
 def draw_plan(plan, ax, xlim=None, ylim=None, title=True, legend=True):
@@ -93,53 +153,40 @@ def draw_plan(plan, ax, xlim=None, ylim=None, title=True, legend=True):
     of the axes (`write_plan_figure` puts one below the figure instead).
     """
     bounds = R.plan_bounds(plan)
-    vertices = np.asarray(plan.scenario["terrain"]["vertices"], dtype=float)
-    mu = plan.scenario["terrain"]["mu"]
-    floor = bounds.ymin - 1.0
-    ax.fill(np.r_[vertices[:, 0], vertices[-1, 0], vertices[0, 0]], np.r_[vertices[:, 1], floor, floor],
-            color="#e8e2d8", zorder=0)
-    for i, m in enumerate(mu):
-        ax.plot(*vertices[i:i + 2].T, color=_rgb(friction_color(m)), lw=3, zorder=2,
-                label="terrain (colour: friction)" if i == 0 else None)
+    xlim, ylim = xlim or (bounds.xmin, bounds.xmax), ylim or (bounds.ymin, bounds.ymax)
+    draw_terrain(plan, ax, bounds.ymin - 1.0)
     box = R.box_of(plan)
-    knots = plan.knots
+    top = blended_transform_factory(ax.transData, ax.transAxes)
     first_liftoff = True
-    for p, i, knot in knots:
-        liftoff = knot.liftoff
-        if not (i == 0 or liftoff or (p == len(plan.phases) - 1 and i == len(plan.phases[p].knots) - 1)):
+    for _, knot, lifted in key_poses(plan):
+        draw_pose(ax, knot, lifted, alpha=1.0 if knot.liftoff else 0.45)
+        if not knot.liftoff:
             continue
-        lifted = plan.phases[p].swing_leg if liftoff else None
-        alpha = 1.0 if liftoff else 0.45
-        for leg, pad in enumerate(knot.pads):
-            style = ":" if leg == lifted else "-"
-            ax.plot([knot.base[0], pad[0]], [knot.base[1], pad[1]], style, color=_rgb(LEG_COLORS[leg % 3]),
-                    lw=1.6, alpha=alpha, zorder=4)
-        ax.plot(*knot.base, "s", color=_rgb(BASE_COLOR), ms=6, alpha=alpha, zorder=5)
-        if liftoff:
-            polygon = R.robust_polygon(knot, box, bounds)
-            if len(polygon):
-                label = "robust region at liftoff" if first_liftoff else None
-                ax.add_patch(Polygon(polygon, closed=True, fc=(*_rgb(ROBUST_COLOR), 0.18), ec=_rgb(ROBUST_COLOR),
-                                     lw=1.2, zorder=3, gid="robust", label=label))
-            ax.annotate(f"lift leg {lifted}", knot.base, textcoords="offset points", xytext=(0, 9), ha="center",
-                        fontsize=8, color=_rgb(CONE_REGION_COLOR), zorder=9,
-                        path_effects=[pe.withStroke(linewidth=2.5, foreground="white")])
-            first_liftoff = False
-    _draw_motion(plan, ax)
+        polygon = R.robust_polygon(knot, box, bounds)
+        if len(polygon):
+            ax.add_patch(Polygon(polygon, closed=True, fc=to_rgba(ROBUST_HEX, 0.25), ec=ROBUST_EDGE_HEX, lw=1.0,
+                                 zorder=3, gid="robust", label="robust region at liftoff" if first_liftoff else None))
+        where = (knot.base[0] - xlim[0]) / (xlim[1] - xlim[0])
+        if 0.0 <= where <= 1.0:         # a pose of another row is labelled there
+            align = "left" if where < 0.05 else "right" if where > 0.95 else "center"    # never cut at an edge
+            ax.text(knot.base[0], 0.97, f"lift leg {lifted}", transform=top, ha=align, va="top", fontsize=8,
+                    color=leg_hex(lifted), zorder=20, gid=LIFT_LABEL, path_effects=HALO)
+        first_liftoff = False
+    _draw_motion(plan, ax, is_detailed(plan))
     footholds = np.array([f["point"] for f in plan.footholds], dtype=float)
     ax.plot(*footholds.T, "o", mfc="white", mec="black", ms=6, zorder=6, label="footholds")
-    com = np.array([k.com for _, _, k in knots], dtype=float)
-    ax.plot(*com.T, "-", color="#e74c3c", lw=1.5, zorder=7, label="COM path")
-    ax.plot(*com.T, ".", color="#e74c3c", ms=4, zorder=7)
-    ax.set_xlim(*(xlim or (bounds.xmin, bounds.xmax)))
-    ax.set_ylim(*(ylim or (bounds.ymin, bounds.ymax)))
+    com = np.array([k.com for _, _, k in plan.knots], dtype=float)
+    ax.plot(*com.T, "-", color=COM_HEX, lw=1.8, zorder=7, marker=".", ms=4, label="COM path")
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m] (gravity down)")
     if title:
         ax.set_title(_title(plan), fontsize=10)
     if legend:
-        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8, framealpha=0.9)
+        ax.legend(handles=legend_handles(plan) + ax.get_legend_handles_labels()[0], loc="upper left",
+                  bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8, framealpha=0.9)
     return ax
 
 
@@ -182,7 +229,9 @@ def write_plan_figure(plan, path):
         for r, (ax, (xlim, ylim)) in enumerate(zip(axes[:, 0], windows)):
             draw_plan(plan, ax, xlim, ylim, title=r == 0, legend=False)
         below = offset_copy(axes[-1, 0].transAxes, fig=fig, y=-36, units="points")    # under the x label
-        axes[-1, 0].legend(*axes[0, 0].get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+        drawn = {h.get_label(): h for ax in axes[:, 0] for h in ax.get_legend_handles_labels()[0]}
+        handles = legend_handles(plan) + list(drawn.values())
+        axes[-1, 0].legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0),
                            bbox_transform=below, ncol=4, fontsize=8, frameon=False)
     except BaseException:
         plt.close(fig)
