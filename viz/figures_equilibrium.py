@@ -358,7 +358,8 @@ def fig6(out_dir):
     ax.plot(dense * 1e3, printed, color="0.6", ls=":", label=r"$\cot\beta_2$ as printed ($\sin2\gamma$ for $\sin2\alpha$)")
     ax.plot(hs * 1e3, lp, "o", color=REGION, ms=5, label=r"LP (Thm. 1): $1/p_{crit}$, COM at $(0, h)$")
     ax.axvline(517, color="tab:red", lw=0.8)
-    ax.annotate("h = 517 mm", (525, 1.0), color="tab:red", fontsize=9)
+    ax.annotate("h = 517 mm", (517, 0.02), xycoords=("data", "axes fraction"), xytext=(4, 0),
+                textcoords="offset points", color="tab:red", fontsize=9, va="bottom")   # right of its line, under the others
     ax.set_xlabel("h [mm]")
     ax.set_ylabel(r"$\cot\beta$ [-]")
     ax.set_ylim(0, max(lp.max(), cot2.max()) * 1.05)

@@ -14,6 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import matplotlib.patheffects as pe  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from models import Contact  # noqa: E402
@@ -27,6 +28,7 @@ NORMAL = "#1f77b4"
 STABLE = "#2ca02c"
 EQUIL = "#ff7f0e"
 DPI = 160
+HALO = [pe.withStroke(linewidth=3, foreground="white")]     # a label stays readable over the lines it meets
 
 
 def _contact(x, angle, radius=0.0, mu=0.0):
@@ -51,7 +53,7 @@ def _draw_contact(ax, c, half=0.6, normal_len=None, label=None):
                     arrowprops=dict(arrowstyle="->", color=NORMAL, lw=1.5))
     if label:
         ax.annotate(label, (x, y), (x - 0.25 * tx - 0.25 * nx, y - 0.25 * ty - 0.25 * ny), fontsize=9,
-                    ha="center", va="center")
+                    ha="center", va="center", path_effects=HALO)
 
 
 def _world_axes(ax, xlim, ylim):
@@ -118,7 +120,7 @@ def fig5(out_dir):
         ax.plot(pts[:, 0], pts[:, 1], "o", color=NORMAL)
         for i, (px, py) in enumerate(pts):
             ax.annotate(f"$\\eta_{i + 1}/\\eta_{{{i + 1},y}}$", (px, py), (6, 4), textcoords="offset points",
-                        fontsize=9)
+                        fontsize=9, path_effects=HALO)
         ax.axvline(0, color="k", lw=1.2, label="L: $(0, 1, x_{cm})$")
         if not region.is_empty:
             lo, hi = region.x_interval
@@ -160,12 +162,12 @@ def fig7(out_dir):
         z = (z1, z2)[i]
         ax.plot([centre[0], z[0]], [centre[1], z[1]], ":", color="0.35", lw=1.2)
         ax.plot(*centre, "+", color="0.3", ms=8)
-        ax.annotate(f"$z_{i + 1}$", z, (8, -4 if i else 6), textcoords="offset points", fontsize=12)
+        ax.annotate(f"$z_{i + 1}$", z, (8, -4 if i else 6), textcoords="offset points", fontsize=12, path_effects=HALO)
         ax.plot(*z, "s", color="k", ms=6)
     ax.axvline(p[0], color="0.5", lw=0.8)
     ax.plot(*p, "o", color=NORMAL, ms=7)
-    ax.annotate("p", p, (8, 4), textcoords="offset points", fontsize=12, color=NORMAL)
-    ax.annotate("$l'$", (p[0], 1.6), (6, 0), textcoords="offset points", fontsize=12, color="0.4")
+    ax.annotate("p", p, (8, 4), textcoords="offset points", fontsize=12, color=NORMAL, path_effects=HALO)
+    ax.annotate("$l'$", (p[0], 1.6), (6, 0), textcoords="offset points", fontsize=12, color="0.4", path_effects=HALO)
     ax.plot([p[0], p[0]], [region.y_max, -3.0], color=STABLE, lw=5, alpha=0.7,
             label="stable half-line $E^S$ ($\\kappa_G < 0$, eq. 20)")
     ax.plot(*top, "v", color=STABLE, ms=11, mec="k", label="top: $z_1 + w_2 (z_2 - z_1)$ (eq. 23)")
@@ -199,14 +201,14 @@ def _three_contact_figure(contacts, title, name, out_dir):
             active = frictionless_multipliers(pair, pij).min() > 0
             ax.plot(*pij, "o", color="k" if active else "0.6", ms=5)
             ax.annotate(f"$p_{{{i + 1}{j + 1}}}$", pij, (5, 5), textcoords="offset points", fontsize=10,
-                        color="k" if active else "0.5")
+                        color="k" if active else "0.5", path_effects=HALO)
             if active:
                 ax.axvline(pij[0], color="k", lw=0.8, ls="-.")
     for bound in (lo, hi):
         if math.isfinite(bound):
             lam = frictionless_multipliers(contacts, (bound, 0.0))
             ax.annotate(f"$\\lambda_{int(np.argmin(np.abs(lam))) + 1} = 0$", (bound, ylim[0] + 0.15), (3, 0),
-                        textcoords="offset points", fontsize=10, rotation=90, va="bottom")
+                        textcoords="offset points", fontsize=10, rotation=90, va="bottom", path_effects=HALO)
     _world_axes(ax, xlim, ylim)
     ax.legend(loc="lower right", fontsize=9)
     ax.set_title(title)
@@ -259,11 +261,11 @@ def fig9(out_dir, theta_max=0.5):
         ax.plot(*point, "P" if inside else "X", color=STABLE if inside else "r", ms=8)
         if inside:
             ax.annotate(f"{math.degrees(cone.delta_theta(shift)):+.1f}°", point, (0, 7),
-                        textcoords="offset points", fontsize=7, ha="center")
+                        textcoords="offset points", fontsize=7, ha="center", path_effects=HALO)
     ax.plot([], [], "P", color=STABLE, label="shift inside A (label: $\\Delta\\theta$, eq. 25)")
     ax.plot([], [], "X", color="r", label="shift outside A")
     ax.plot(*p, "o", color=NORMAL)
-    ax.annotate("p", p, (8, 4), textcoords="offset points", fontsize=12, color=NORMAL)
+    ax.annotate("p", p, (8, 4), textcoords="offset points", fontsize=12, color=NORMAL, path_effects=HALO)
     _world_axes(ax, (-2.6, 2.6), (-3.6, 2.4))
     ax.legend(loc="upper left", fontsize=8)
     slide = theta_max * max(sliding_lever_arms(contacts))
