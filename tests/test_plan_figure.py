@@ -122,6 +122,7 @@ def test_swing_paths_base_path_and_ghost_legs_follow_the_motion_model():
                 or min(_distance_to_polyline(pad, path) for *_, path, _ in swings) < 1e-9)
 
 
+@pytest.mark.filterwarnings("error")          # e.g. constrained layout giving up under a legend wider than the figure
 def test_a_wide_plan_is_drawn_in_rows_that_cover_it(tmp_path, monkeypatch):
     plan = solved("zigzag_30")[1]
     assert len(plan_figure.row_windows(plan)) == 1

@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import to_rgba  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
-from matplotlib.transforms import blended_transform_factory, offset_copy  # noqa: E402
+from matplotlib.transforms import blended_transform_factory  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import regions as R  # noqa: E402
@@ -217,22 +217,27 @@ def row_windows(plan, margin=0.4):
     return out
 
 
+LEGEND_COLUMN = 2.6       # [in] width of one legend column at 8 pt
+LEGEND_ROW = 0.2          # [in] height of one legend row at 8 pt
+
+
 def write_plan_figure(plan, path):
     """Write the plan picture as a PNG at ``path``, atomically; returns the path."""
     windows = row_windows(plan)
     ratios = [(y1 - y0) / (x1 - x0) for (x0, x1), (y0, y1) in windows]
     axes_width = min(AXES_WIDTH, MAX_ROW_HEIGHT / max(ratios))
-    height = sum(axes_width * r for r in ratios) + 0.75 * len(windows) + 1.2   # labels, title, legend
-    fig, axes = plt.subplots(len(windows), 1, figsize=(axes_width + 1.2, height), squeeze=False,
+    width = axes_width + 1.2                                     # the y label
+    columns = max(1, min(4, int(width // LEGEND_COLUMN)))        # as many legend columns as fit the width
+    height = sum(axes_width * r for r in ratios) + 0.75 * len(windows) + 0.5     # the axes, their labels, title
+    fig, axes = plt.subplots(len(windows), 1, figsize=(width, height), squeeze=False,
                              height_ratios=ratios, layout="constrained")
     try:
         for r, (ax, (xlim, ylim)) in enumerate(zip(axes[:, 0], windows)):
             draw_plan(plan, ax, xlim, ylim, title=r == 0, legend=False)
-        below = offset_copy(axes[-1, 0].transAxes, fig=fig, y=-36, units="points")    # under the x label
         drawn = {h.get_label(): h for ax in axes[:, 0] for h in ax.get_legend_handles_labels()[0]}
         handles = legend_handles(plan) + list(drawn.values())
-        axes[-1, 0].legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0),
-                           bbox_transform=below, ncol=4, fontsize=8, frameon=False)
+        fig.set_figheight(height + LEGEND_ROW * -(-len(handles) // columns))
+        fig.legend(handles=handles, loc="outside lower center", ncol=columns, fontsize=8, frameon=False)
     except BaseException:
         plt.close(fig)
         raise
