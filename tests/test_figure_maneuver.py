@@ -1,6 +1,8 @@
 """Rimon et al. Fig. 10 (viz.figure_maneuver): the 3-2-3 maneuver of the default scenario, drawn from a real
 plan: one panel per key posture, each from the plan's own knot, and `climb figures` writes it."""
 
+import dataclasses
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -81,3 +83,12 @@ def test_climb_figures_plans_the_default_scenario_and_writes_fig10(tmp_path, cap
     assert png_dpi(path) >= MIN_DPI
     width, height = png_size(path)
     assert width >= 1500 and height >= 1500
+
+
+def test_a_plan_cut_off_in_a_swing_ends_with_that_swing():
+    plan = solved("zigzag_30")[1]
+    cut = dataclasses.replace(plan, phases=plan.phases[:2])          # stance, then the first swing
+    panels = maneuver_panels(cut)
+    assert [p.kind for p in panels] == ["stance", "liftoff", "swing"]
+    assert panels[-1].knots[-1] == len(cut.knots) - 1
+    plt.close(maneuver_figure(cut))

@@ -46,6 +46,8 @@ SLIDING_EDGE_HEX = "#8C8200"
 CONE_HEX = "0.55"
 FORCE_HEX = "black"
 
+CONE = r"cone $A(\theta_{max})$"
+
 # gid of the artists that tests find
 COM, COM_PATH, SWING_GHOST = "com", "com_path", "swing_ghost"
 
@@ -74,15 +76,15 @@ def maneuver_panels(plan):
         if phase.kind != "swing":
             continue
         leg, liftoff = phase.swing_leg, int(starts[p])
-        touchdown = int(starts[p + 1]) if p + 1 < len(plan.phases) else liftoff + len(phase.knots) - 1
+        lands = p + 1 < len(plan.phases)                  # a plan cut off in a swing has no touchdown
+        touchdown = int(starts[p + 1]) if lands else last
         along = tuple(range(liftoff, touchdown + 1))
-        air = along[1:-1] or along
-        highest = max(air, key=lambda g: knots[g][2].pads[leg][1])
-        cone = r"cone $A(\theta_{max})$"
-        raw += [("liftoff", liftoff, (liftoff,), leg, f"liftoff of leg {leg}: COM on the two-leg line, {cone}"),
-                ("swing", highest, along, leg, f"swing of leg {leg}: bounded sliding, COM path"),
-                ("touchdown", touchdown, (touchdown,), leg, f"touchdown of leg {leg}: new three-legged stance")]
-    if raw[-1][1] != last:
+        highest = max(along[1:-1] or along, key=lambda g: knots[g][2].pads[leg][1])
+        raw += [("liftoff", liftoff, (liftoff,), leg, f"liftoff of leg {leg}: COM on the two-leg line, {CONE}"),
+                ("swing", highest, along, leg, f"swing of leg {leg}: bounded sliding, COM path")]
+        if lands:
+            raw.append(("touchdown", touchdown, (touchdown,), leg, f"touchdown of leg {leg}: new three-legged stance"))
+    if raw[-1][0] != "swing" and raw[-1][1] != last:
         raw.append(("stance", last, (last,), None, "final three-legged stance, COM moved forward"))
     panels = []
     for n, (kind, g, covered, leg, caption) in enumerate(raw):
