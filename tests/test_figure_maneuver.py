@@ -64,7 +64,7 @@ def test_every_panel_draws_the_plans_com_legs_and_swing():
             paths = [line.get_xydata() for line in ax.lines if line.get_gid() == figure_maneuver.COM_PATH]
             if panel.kind == "swing":
                 np.testing.assert_allclose(paths, [[knots[g].com for g in panel.knots]], atol=1e-12)
-                assert any("slides up to" in t.get_text() for t in ax.texts)
+                assert any(t.get_text().startswith("slide ≤ ") for t in ax.texts)
             else:
                 assert paths == []
     finally:

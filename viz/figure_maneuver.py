@@ -139,7 +139,7 @@ def _draw_excursions(ax, knots, along):
         return
     for c, contact in enumerate(knots[along[0]][2].contacts):
         worst = max(abs(k.predicted_sliding["excursion"][c]) for k in shown)
-        ax.annotate(f"slides up to {100 * worst:.1f} cm", contact.point, xytext=(0, -14), textcoords="offset points",
+        ax.annotate(f"slide ≤ {100 * worst:.1f} cm", contact.point, xytext=(0, -14), textcoords="offset points",
                     ha="center", va="top", fontsize=7, zorder=20, path_effects=HALO)
 
 
