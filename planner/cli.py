@@ -1,11 +1,14 @@
-"""The `climb` command line: one subcommand per module in planner/commands.
+"""The climb command line: one subcommand per module in planner/commands.
 
 Errors the user can fix end with one line on stderr and the exit code of
 planner.errors (2: bad input file, 3: no plan); never a traceback.
 """
 
 import argparse
+import os
+import signal
 import sys
+from importlib.metadata import PackageNotFoundError, version
 
 from models.errors import ClimbError, ModelInputError
 
@@ -13,11 +16,25 @@ from .commands import export, figures, plan, region, replay, verify
 from .errors import EXIT_BAD_INPUT
 
 COMMANDS = (plan, replay, verify, export, region, figures)
+EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE   # the shell's status of a tool ended by SIGPIPE
+EPILOG = """exit status: 0 done; 1 a plan fails verification (verify, export) or, in batch mode, not every
+scenario was planned; 2 bad input (a file, an option, an output path); 3 no plan found; 130 interrupted.
+climb COMMAND --help describes each command and its exit status."""
+
+
+def _version():
+    """The installed distribution's version ("climb 0.1.0"); a source tree that was never installed says so."""
+    try:
+        return f"climb {version('climb')}"
+    except PackageNotFoundError:
+        return "climb (not installed: no version)"
 
 
 def build_parser():
     parser = argparse.ArgumentParser(
-        prog="climb", description="Plan quasi-static climbs of a multi-legged robot and inspect them.")
+        prog="climb", description="Plan quasi-static climbs of a multi-legged robot and inspect them.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=_version())
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
         command.register(subparsers)
@@ -38,6 +55,11 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("climb: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader of stdout left (climb verify PLAN | head): stop quietly, as a shell tool does on SIGPIPE;
+        # stdout goes to /dev/null so that Python's flush at exit does not fail again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

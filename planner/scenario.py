@@ -372,7 +372,19 @@ def load_scenario(path, swings=None):
     return scenario
 
 
+TOP_LEVEL_KEYS = ("name", "description", "gravity", "terrain", "robot", "start", "gait", "disturbance", "stability",
+                  "knots", "cost", "solver", "timing")
+TERRAIN_KEYS = ("vertices", "segments", "start", "repeat", "mu")
+DISTURBANCE_KEYS = ("p", "q", "external_p", "external_q")
+
+
+def _field_names(cls):
+    """The keys of a TOML table read field by field into the dataclass ``cls``."""
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
 def _scenario(root, path):
+    root.allow(*TOP_LEVEL_KEYS)
     name = root.string("name", default=path.stem)
     description = root.string("description", default="")
     gravity = root.number("gravity", positive=True, default=9.81)
@@ -393,6 +405,7 @@ def _scenario(root, path):
 
 
 def _terrain(table):
+    table.allow(*TERRAIN_KEYS)
     if table.has("vertices") == table.has("segments"):
         raise table.error("segments", "give exactly one of 'vertices' ([[x, y], ...] in m) or "
                                       "'segments' ([[length m, angle deg], ...])")
@@ -445,6 +458,7 @@ def _pairs(table, key, what):
 
 
 def _robot(table):
+    table.allow(*_field_names(Robot))
     robot = Robot(
         legs=table.integer("legs", default=LEGS),
         base_mass=table.number("base_mass", positive=True),
@@ -462,7 +476,9 @@ def _robot(table):
 
 def _start(table):
     footholds = []
+    table.allow("footholds")
     for item in table.tables("footholds"):
+        item.allow(*_field_names(Foothold))
         footholds.append(Foothold(segment=item.integer("segment", minimum=0), s=item.number("s")))
         item.finish()
     table.finish()
@@ -470,6 +486,7 @@ def _start(table):
 
 
 def _gait(table):
+    table.allow(*_field_names(Gait))
     swings = table.integer("swings", minimum=1, maximum=MAX_SWINGS)
     order = tuple(_integers(table, "order", default=(0, 1, 2)))
     targets = _integers(table, "targets", default=None)
@@ -490,6 +507,7 @@ def _disturbance(table):
     """(the box, its external part) of ``[disturbance]``."""
     if table is None:
         return WrenchBox(), WrenchBox()
+    table.allow(*DISTURBANCE_KEYS)
     box = WrenchBox(p=table.interval("p", default=(0.0, 0.0)), q=table.interval("q", default=(0.0, 0.0)))
     external = WrenchBox(p=table.interval("external_p", default=(0.0, 0.0)),
                          q=table.interval("external_q", default=(0.0, 0.0)))
@@ -500,6 +518,7 @@ def _disturbance(table):
 def _timing(table):
     if table is None:
         return TimingOptions()
+    table.allow(*_field_names(TimingOptions))
     defaults = TimingOptions()
     timing = TimingOptions(**{f.name: table.number(f.name, positive=True, default=getattr(defaults, f.name))
                               for f in dataclasses.fields(TimingOptions)})
@@ -508,6 +527,7 @@ def _timing(table):
 
 
 def _stability(table):
+    table.allow(*_field_names(Stability))
     stability = Stability(
         sliding_tolerance=table.number("sliding_tolerance", positive=True),
         lambda_margin=table.number("lambda_margin", minimum=0.0, default=0.02),
@@ -520,6 +540,7 @@ def _stability(table):
 
 
 def _knots(table):
+    table.allow(*_field_names(Knots))
     knots = Knots(stance=table.integer("stance", minimum=2, maximum=MAX_KNOTS),
                   swing=table.integer("swing", minimum=2, maximum=MAX_KNOTS))
     table.finish()
@@ -529,6 +550,7 @@ def _knots(table):
 def _cost(table):
     if table is None:
         return CostWeights()
+    table.allow(*_field_names(CostWeights))
     defaults = CostWeights()
     cost = CostWeights(**{f.name: table.number(f.name, minimum=0.0, default=getattr(defaults, f.name))
                           for f in dataclasses.fields(CostWeights)})
@@ -539,6 +561,7 @@ def _cost(table):
 def _solver(table):
     if table is None:
         return SolverOptions()
+    table.allow(*_field_names(SolverOptions))
     defaults = SolverOptions()
     solver = SolverOptions(max_iter=table.integer("max_iter", minimum=1, default=defaults.max_iter),
                            tol=table.number("tol", positive=True, default=defaults.tol),

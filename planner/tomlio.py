@@ -178,11 +178,18 @@ class Table:
             raise self.error(key, f"must be a non-empty array of tables ([[{self.key_path(key)}]])")
         return [Table(item, self.path, f"{self.key_path(key)}[{i}]") for i, item in enumerate(value)]
 
+    def allow(self, *keys):
+        """Declare every key this table may hold, and raise for the first other one now, before any value is
+        read: a misspelt key (``segmens``) is named with the nearest valid one, never reported as the valid
+        key being missing."""
+        self._known.update(keys)
+        self.finish()
+
     def finish(self):
         """Raise for the first key of this table that no reader asked for, suggesting the nearest valid one."""
         for key in self._data:
             if key not in self._known:
                 known = sorted(self._known)
-                close = difflib.get_close_matches(key, known, n=1)
+                close = difflib.get_close_matches(str(key), known, n=1)
                 hint = f"did you mean '{close[0]}'?" if close else f"allowed keys: {', '.join(known) or 'none'}"
                 raise self.error(key, f"is not a known key; {hint}")

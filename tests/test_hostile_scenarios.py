@@ -336,19 +336,54 @@ def test_directory_and_missing_file(tmp_path, capsys):
         assert not (tmp_path / "plan.json").exists()
 
 
-def test_misspelt_keys_get_the_nearest_valid_key(tmp_path, capsys):
-    text = (ROOT / "scenarios" / "zigzag_30.toml").read_text().replace("pad_clearance", "pad_clarance")
+MISSPELT = [   # (valid key, its misspelling, the dotted key reported): every table of a scenario file
+    pytest.param("pad_clearance", "pad_clarance", "robot.pad_clarance", id="robot, close"),
+    pytest.param("reach", "reech", "robot.reech", id="robot, far"),
+    pytest.param("foothold_margin", "foothold_margn", "robot.foothold_margn", id="robot, optional"),
+    pytest.param("sliding_tolerance", "sliding_tolerence", "stability.sliding_tolerence", id="stability"),
+    pytest.param("swings", "swngs", "gait.swngs", id="gait"),
+    pytest.param("stance", "stanse", "knots.stanse", id="knots"),
+    pytest.param("footholds", "foothols", "start.foothols", id="start"),
+]
+
+
+@pytest.mark.parametrize("valid, typo, reported", MISSPELT)
+def test_misspelt_keys_are_named_first_with_the_nearest_valid_key(tmp_path, capsys, valid, typo, reported):
+    text = (ROOT / "scenarios" / "zigzag_30.toml").read_text()
+    assert len(re.findall(rf"^{valid} = ", text, flags=re.M)) == 1
     path = tmp_path / "typo.toml"
-    path.write_text(text)
+    path.write_text(re.sub(rf"^{valid} = ", f"{typo} = ", text, flags=re.M))
     assert cli.main(["plan", str(path), "-o", str(tmp_path / "p.json")]) == 2
     assert capsys.readouterr().err.strip() == (
-        f"climb: {path}: key 'robot.pad_clearance': is missing; expected a number >= 0 "
-        f"(is 'pad_clarance' a misspelling of it?)")
-    text = (ROOT / "scenarios" / "zigzag_30.toml").read_text().replace("foothold_margin", "foothold_margn")
-    path.write_text(text)
+        f"climb: {path}: key '{reported}': is not a known key; did you mean '{valid}'?")
+
+
+def test_a_misspelt_segments_key_is_named_not_reported_as_missing_segments(tmp_path, capsys):
+    """The terrain needs exactly one of two keys: a typo of one used to read as both missing."""
+    text = (ROOT / "scenarios" / "zigzag_30.toml").read_text()
+    path = tmp_path / "segmens.toml"
+    path.write_text(re.sub(r"^segments = ", "segmens = ", text, flags=re.M))
     assert cli.main(["plan", str(path), "-o", str(tmp_path / "p.json")]) == 2
     assert capsys.readouterr().err.strip() == (
-        f"climb: {path}: key 'robot.foothold_margn': is not a known key; did you mean 'foothold_margin'?")
+        f"climb: {path}: key 'terrain.segmens': is not a known key; did you mean 'segments'?")
+
+
+def test_a_misspelt_table_is_named_before_anything_else(tmp_path, capsys):
+    text = (ROOT / "scenarios" / "zigzag_30.toml").read_text()
+    path = tmp_path / "terain.toml"
+    # also a bad value further down: the unknown table name comes first
+    path.write_text(text.replace("[terrain]", "[terain]").replace("base_mass = 10.0", "base_mass = -1"))
+    assert cli.main(["plan", str(path), "-o", str(tmp_path / "p.json")]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"climb: {path}: key 'terain': is not a known key; did you mean 'terrain'?")
+
+
+def test_an_unknown_key_without_a_near_one_lists_the_allowed_keys(tmp_path, capsys):
+    path = tmp_path / "extra.toml"
+    path.write_text((ROOT / "scenarios" / "zigzag_30.toml").read_text().replace("[knots]", "[knots]\nzzz = 1"))
+    assert cli.main(["plan", str(path), "-o", str(tmp_path / "p.json")]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"climb: {path}: key 'knots.zzz': is not a known key; allowed keys: stance, swing")
 
 
 def test_missing_key_says_what_is_expected(tmp_path, capsys):

@@ -1,35 +1,44 @@
-"""`climb export PLAN --csv FILE`: the plan's dense trajectory as CSV, for a robot controller.
+"""climb export PLAN --csv FILE: the plan's dense trajectory as CSV, for a robot controller.
 
-One row per trajectory sample (`planner.timing.trajectory`), in time order, at the rate the plan states
-(at least ``timing.rate`` samples per second). The header names every column with its unit::
+One row per trajectory sample, in time order, at the rate the plan states (at least
+timing.rate samples per second). The header names every column with its unit:
 
     t [s], phase, base_x [m], base_y [m], com_x [m], com_y [m], pad0_x [m], pad0_y [m], ...,
     loaded0, loaded1, loaded2, inertial_p [-], inertial_q [m]
 
-``loadedN`` is 1 while leg N's pad rests on its foothold and carries load, 0 while it swings;
-``inertial_p, inertial_q`` are gravity plus the inertial wrench of the moving masses in the box's
-homogeneous coordinates (`models.inertial`), without the external part. The plan is verified first
-(`climb verify`: a controller must not run a plan that fails it) and the file is written atomically.
-
-Exit 0 when written, 1 when the plan fails verification (nothing written), 2 when the plan file is
-unreadable, has no trajectory (untimed, or a climb.plan/1 file) or the CSV cannot be written.
+loadedN is 1 while leg N's pad rests on its foothold and carries load, 0 while it
+swings; inertial_p, inertial_q are gravity plus the inertial wrench of the moving
+masses in the box's homogeneous coordinates (weight-relative force, torque over
+weight), without the external part. The plan is re-checked first, as by climb
+verify (a controller must not run a plan that fails it); the CSV file must be in an
+existing directory you can write in (checked before that), and it is written
+atomically (no half-written file, ever).
 """
 
+import argparse
 import csv
 import io
+import sys
 
 from ..atomic import write_atomically
 from ..errors import PlanFileError
 from ..plan_reader import read_plan
 from ..verify import verify_plan
-from .verify import EXIT_VIOLATIONS
+from .outputs import CSV_SUFFIX, check_output_file, written
+from .verify import EXIT_VIOLATIONS, format_report
+
+
+EXIT_STATUS = """exit status: 0 written; 1 the plan fails the re-check (its report on stdout, nothing written); 2 the
+plan file is unreadable or has no trajectory (untimed, or a climb.plan/1 file), or the CSV path is not a
+.csv file in an existing directory you can write in; 130 interrupted."""
 
 
 def register(subparsers):
     parser = subparsers.add_parser("export", help="write a plan's timed trajectory as CSV for a controller",
-                                   description=__doc__)
-    parser.add_argument("plan", help="plan file written by `climb plan` (.json)")
-    parser.add_argument("--csv", required=True, metavar="FILE", help="CSV file to write")
+                                   description=__doc__, epilog=EXIT_STATUS,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("plan", help="plan file (.json) written by climb plan")
+    parser.add_argument("--csv", required=True, metavar="FILE", help="CSV file to write (.csv)")
     parser.set_defaults(run=run)
 
 
@@ -39,15 +48,16 @@ def run(args):
         why = (f"it is a {plan.schema} plan, from before timing" if plan.timing is None
                else f"it is untimed: {plan.timing['untimed']}")
         raise PlanFileError(f"{args.plan}: has no trajectory to export ({why}); plan the scenario again with "
-                            f"`climb plan`")
+                            f"climb plan")
+    check_output_file(args.csv, "--csv", CSV_SUFFIX)
     report = verify_plan(plan)
     if not report.ok:
-        print(report.format(f"{args.plan} ({report.name})"))
-        print(f"nothing written: {args.plan} fails verification")
+        print(format_report(report, args.plan), flush=True)
+        print(f"climb: nothing written: {args.plan} fails verification", file=sys.stderr)
         return EXIT_VIOLATIONS
     write_atomically(args.csv, trajectory_csv(plan))
     samples = plan.trajectory["samples"]
-    print(f"{len(samples)} samples, {samples[-1]['t']:.4g} s, written to {args.csv}")
+    written(f"{len(samples)} samples, {samples[-1]['t']:.4g} s,", args.csv)
     return 0
 
 

@@ -1,45 +1,52 @@
-"""`climb plan SCENARIO... [-o FILE|DIR] [--steps N] [--keep-failed] [--rrd FILE | --spawn | --serve] [--figure PNG]`.
+"""climb plan SCENARIO... [-o FILE|DIR] [--steps N] [--keep-failed] [--rrd FILE | --spawn | --serve] [--figure PNG]
 
 Plans a climb with the 3-2-3 gait.
 
-One scenario: prints a live progress line (iteration, objective, infeasibility) on
-stderr and a summary (status, cost and its terms, iterations, times) on stdout, then
-writes the plan file, once `planner.verify` (what `climb verify` runs) has
-re-checked it independently of the NLP. Solve attempts run in a fixed order until
-one verifies (`planner.strategy`); a verified iterate is a plan whatever Ipopt's
-status (marked "feasible" when Ipopt did not converge). When no attempt verifies:
-exit 3 with a diagnosis of the first attempt (the phase, knot and constraint
-family with the largest violation, or the failed verification) and the list of
+One scenario: shows a live progress line (iteration, objective, infeasibility) on
+stderr, prints a summary (status, cost and its terms, iterations, times, smallest
+margins) on stdout and writes the plan file, but only after the plan passed the
+same independent re-check as climb verify. Several solve attempts (different
+initial guesses) run in a fixed order until one passes; a plan that passes is kept
+whatever Ipopt reported (marked "feasible" when Ipopt did not converge). When no
+attempt passes: exit 3 with a diagnosis of the first attempt (the phase, knot and
+constraint family with the largest violation, or the failed check) and the list of
 attempts, and no plan file unless --keep-failed writes it marked "failed".
+
+Output files: -o FILE, --rrd FILE and --figure PNG must name a file in an existing
+directory you can write in (climb never creates folders for them); they are checked
+before solving, and each is written atomically (no half-written file, ever).
 
 Several scenarios (batch mode; also one scenario when -o names an existing directory
 or ends with "/"): plans them one after the other in this one process, reusing the
 solver of scenarios with the same problem structure, each into its own file
-DIR/<scenario file stem>.plan.json (DIR is created if missing; two scenarios with one
-stem are refused). A failing scenario never stops the others. --steps and
---keep-failed apply to every scenario; --rrd, --spawn, --serve and --figure are
-refused: show a plan of the batch afterwards with `climb replay`. At the end, a
-summary table on stdout: per scenario its status (planned, infeasible, not solved,
-bad input, not written, error), cost, Ipopt iterations over all attempts and wall
-time, and a total line (`planner.commands.plan_batch`).
+DIR/<scenario file stem>.plan.json. DIR is created if missing, but only inside an
+existing directory; two scenarios with one stem are refused. A failing scenario
+never stops the others. --steps and --keep-failed apply to every scenario; --rrd,
+--spawn, --serve and --figure are refused: show a plan of the batch afterwards with
+climb replay. At the end, a summary table on stdout: per scenario its status
+(planned, infeasible, not solved, bad input, not written, error), cost, Ipopt
+iterations over all attempts and wall time, and a total line.
 """
 
 import argparse
-import sys
 
 from viz.options import add_viewer_arguments, wants_viewer
 
 from ..scenario import load_scenario
 from ..strategy import plan_scenario
+from ..verify import TOL
+from .outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
 from .plan_batch import is_batch, run_batch
 from .progress import ProgressLine
 
 DEFAULT_OUTPUT = "plan.json"   # the plan file of a single scenario without -o
-EXIT_STATUS = """exit status, one scenario: 0 planned; 2 bad input (a scenario file, the options, an output file that
-cannot be written); 3 no plan (certified infeasible, or no attempt found one); 130 interrupted.
+EXIT_STATUS = """exit status, one scenario: 0 planned; 2 bad input (the scenario file, the options, or an output path
+that is not a file in an existing directory you can write in); 3 no plan (certified infeasible, or no
+attempt found one); 130 interrupted.
 exit status, batch mode: 0 every scenario planned; 2 some scenario file was bad input (or, before any
-planning: options refused in batch mode, two scenarios with one stem, DIR not a writable directory);
-1 otherwise (some scenario infeasible, not solved, not written or an error); 130 interrupted."""
+planning: options refused in batch mode, two scenarios with one stem, DIR neither a writable directory
+nor a new one inside an existing directory); 1 otherwise (some scenario infeasible, not solved, not
+written or an error); 130 interrupted."""
 
 
 def register(subparsers):
@@ -73,6 +80,7 @@ def run(args):
         return run_batch(args)
     output = args.output or DEFAULT_OUTPUT
     scenario = load_scenario(args.scenario[0], swings=args.steps)
+    check_plan_outputs(args, output)
     recorder = None
     if wants_viewer(args):
         from viz.live import LiveRecorder  # rerun only when a recording is asked for
@@ -89,33 +97,44 @@ def run(args):
             diagnosis, error = outcome.failure()
             if args.keep_failed:
                 outcome.failed_plan(diagnosis).write(output)
-                print(f"failed plan written to {output}", file=sys.stderr)
+                written("failed plan", output)
             if recorder is not None:
                 # the iterates of a failed solve show why it failed; --serve keeps the viewer up until Ctrl-C
                 live, recorder = recorder, None
                 live.finish(None, ipopt_history=solution.ipopt_history)
             raise error
         plan.write(output)
-        print(summary(plan))
-        print(f"plan written to {output}")
+        print(summary(plan), flush=True)
+        written("plan", output)
         if args.figure:
             from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
 
-            print(f"figure written to {write_plan_figure(plan, args.figure)}")
+            written("figure", write_plan_figure(plan, args.figure))
         if recorder is not None:
             live, recorder = recorder, None   # finish cleans up after itself if it fails
             live.finish(plan, ipopt_history=solution.ipopt_history)
+        if not (args.spawn or args.serve):    # a viewer was shown already
+            open_hint(args.rrd, output)
     finally:
         if recorder is not None:
             recorder.abort()   # no half-written recording after an error or Ctrl-C
     return 0
 
 
+def check_plan_outputs(args, output):
+    """Every file one plan will write, checked before the solve (planner/commands/outputs.py)."""
+    check_output_file(output, "-o", JSON_SUFFIX)
+    if args.rrd:
+        check_output_file(args.rrd, "--rrd", RRD_SUFFIX)
+    if args.figure:
+        check_output_file(args.figure, "--figure", PNG_SUFFIX)
+
+
 def summary(plan):
     """The lines printed after a solve: status, cost and its terms, iterations, times, smallest margins."""
     solver = plan.solver
     terms = ", ".join(f"{name} {t['value']:.6g} x {t['weight']:g}" for name, t in plan.cost_terms.items())
-    margins = ", ".join(f"{name} {entry['value']:.3g}" for name, entry in plan.worst_margins().items())
+    margins = ", ".join(f"{name} {margin_text(entry['value'])}" for name, entry in plan.worst_margins().items())
     return "\n".join([
         f"{plan.scenario['name']}: {plan.status}, cost {plan.cost:.10g} = {terms}",
         f"  attempt {len(solver['attempts'])} of {plan.scenario['solver']['attempts']} "
@@ -123,9 +142,16 @@ def summary(plan):
         f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",
-        f"  smallest margins (>= 0 holds; see planner.plan.MARGINS): {margins}",
+        f"  smallest margins (>= 0: the condition holds; 0 at its bound: within the check tolerance {TOL:g} of 0): "
+        f"{margins}",
         timing_line(plan),
     ])
+
+
+def margin_text(value):
+    """A margin for the summary: within `TOL` of 0 it is at its bound (the solver's accuracy, the tolerance of
+    climb verify), so a -9.9e-09 that holds does not read as a violation; otherwise its value."""
+    return "0 at its bound" if abs(value) <= TOL else f"{value:.3g}"
 
 
 def _phase_name(phase):

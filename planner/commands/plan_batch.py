@@ -1,6 +1,7 @@
-"""Batch mode of `climb plan`: ``climb plan A.toml B.toml ... -o DIR`` (README, "Batch planning").
+"""Batch mode of climb plan: ``climb plan A.toml B.toml ... -o DIR`` (README, "Batch planning").
 
 Runs when more than one scenario is given, or when ``-o`` names an existing directory or ends with "/".
+DIR is created when missing, but only inside an existing directory (checked before planning anything).
 Every scenario is planned in this one process by `planner.batch.plan_many` into ``DIR/<stem>.plan.json``;
 one failing scenario never stops the others. On stderr: a header per scenario, its progress line and
 its result (with the full message of a failure). On stdout at the end: the summary table, one line per
@@ -15,6 +16,7 @@ from pathlib import Path
 
 from ..batch import BAD_INPUT, PLANNED, STATUSES, plan_many
 from ..errors import EXIT_BAD_INPUT, UsageError
+from .outputs import check_batch_directory
 from .progress import ProgressLine
 
 EXIT_NOT_ALL_PLANNED = 1
@@ -35,10 +37,11 @@ def run_batch(args):
     if refused:
         raise UsageError(f"{', '.join(refused)}: a per-plan option, not available in batch mode ({count} scenario(s) "
                          f"into the directory {args.output or '?'}); plan one scenario with -o FILE to use it, "
-                         f"or show a plan of the batch afterwards with `climb replay DIR/<stem>.plan.json "
-                         f"[--rrd FILE | --spawn | --serve] [--figure PNG]`")
+                         f"or show a plan of the batch afterwards with: climb replay DIR/<stem>.plan.json "
+                         f"[--rrd FILE | --spawn | --serve] [--figure PNG]")
     if args.output is None:
         raise UsageError(f"{count} scenarios need -o DIR: each plan is written to DIR/<scenario file stem>.plan.json")
+    check_batch_directory(args.output)
     progress = BatchProgress(count)
     try:
         plan_many(args.scenario, args.output, swings=args.steps, keep_failed=args.keep_failed, keep_plans=False,

@@ -1,12 +1,19 @@
-"""`climb region STANCE.toml [--json]`: every region of one stance, as a table or JSON.
+"""climb region STANCE.toml [--json]: every region of the center of mass for one stance, as a table or JSON.
 
-Frictional strip and robust polygon (Or & Rimon Thm. 1-2), frictionless
-equilibrium and stable regions (Rimon et al. Prop. 5.1, Sec. V). With a [com]
-in the stance file, also whether that COM is in strong equilibrium for every
-vertex of the box: only the static response from rest is consistent (Pang &
-Trinkle), or only weak: another contact mode (separate, slide) can start too.
+For the contacts of a stance file: the frictional strip and the robust polygon
+(Or & Rimon Thm. 1-2), the frictionless equilibrium region and the stable region
+(Rimon et al. Prop. 5.1, Sec. V). With a [com] table in the stance file, also
+whether that COM is in strong equilibrium for every corner of the disturbance box:
+only the static response from rest can start (strong), or another contact mode
+(separate, slide) can start too (weak only; Pang & Trinkle).
+
+The table describes each region in words (a vertical strip, line or half-line, a
+half-plane, a polygon); --json prints the same numbers for programs, infinite
+bounds as null and each region's kind as one of: empty, line, half_line, strip,
+half_plane, plane.
 """
 
+import argparse
 import json
 import math
 
@@ -15,11 +22,15 @@ from models.strong_equilibrium import strong_equilibrium
 
 from ..stance import load_stance
 
+EXIT_STATUS = "exit status: 0 done; 2 the stance file is not readable or invalid."
+ZERO = 1e-12   # [m] / [-] a printed number this close to 0 is 0: rounding noise, never a "-0"
+
 
 def register(subparsers):
     parser = subparsers.add_parser("region", help="regions of the center of mass for one stance",
-                                   description=__doc__)
-    parser.add_argument("stance", help="stance file (.toml): contacts, optional [wrench] and [box]")
+                                   description=__doc__, epilog=EXIT_STATUS,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("stance", help="stance file (.toml): [[contacts]], optional [wrench], [box] and [com]")
     parser.add_argument("--json", action="store_true", help="print JSON (infinite bounds as null)")
     parser.set_defaults(run=run)
 
@@ -56,11 +67,12 @@ def compute_regions(stance):
         "robust": {"empty": robust.is_empty, "bounded": robust.is_bounded,
                    "vertices": robust.vertices.tolist() if robust.is_bounded and not robust.is_empty else None,
                    "halfplanes": [{"a": list(map(float, a)), "b": float(b)} for a, b in zip(robust.A, robust.b)]},
-        "equilibrium": {"kind": frictionless.kind, "empty": frictionless.is_empty,
-                        "x_interval": None if frictionless.is_empty else _interval(frictionless.x_interval)},
-        "stable": {"kind": stable.kind, "empty": stable.is_empty,
+        "equilibrium": {"kind": frictionless.kind, "empty": frictionless.is_empty, "closed": frictionless.closed,
+                        "x_interval": None if frictionless.is_empty else _interval(frictionless.x_interval),
+                        "note": frictionless.note},
+        "stable": {"kind": stable.kind, "empty": stable.is_empty, "closed": stable.closed,
                    "x_interval": None if stable.is_empty else _interval(stable.x_interval),
-                   "y_max": _finite_or_none(getattr(stable, "y_max", math.nan))},
+                   "y_max": _finite_or_none(getattr(stable, "y_max", math.nan)), "note": stable.note},
     }
     if stance.com is not None:
         regions["strong_equilibrium"] = _strong(stance)
@@ -77,55 +89,101 @@ def _strong(stance):
     return out
 
 
-def _text_interval(pair):
-    return "[" + ", ".join("-inf" if v is None and i == 0 else "+inf" if v is None else f"{v:.6g}"
-                           for i, v in enumerate(pair)) + "]"
+def _num(value, digits=6):
+    """A number for the table: rounding noise near 0 printed as 0 (never "-0"), infinities as -inf / +inf."""
+    if value is None:
+        return "inf"
+    text = "0" if abs(value) < ZERO else f"{value:.{digits}g}"
+    return _unsigned_zero(text)
+
+
+def _unsigned_zero(text):
+    """``text`` without the sign of a number that reads as zero ("-0", "-0.0000")."""
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
+
+
+def _pair(values, digits=6):
+    return "(" + ", ".join(_num(v, digits) for v in values) + ")"
+
+
+def _interval_text(pair, closed=True):
+    lo, hi = pair
+    left, right = ("[", "]") if closed else ("(", ")")
+    return (f"{'(' if lo is None else left}{'-inf' if lo is None else _num(lo)}, "
+            f"{'+inf' if hi is None else _num(hi)}{')' if hi is None else right}")
+
+
+def _linear(a, b):
+    """The half-plane ``a . (x, y) <= b`` as an inequality in x and y: ``-x <= 0.387``, ``0.5 x - 2 y <= 1``."""
+    terms = []
+    for coefficient, variable in zip(a, "xy"):
+        if abs(coefficient) < ZERO:
+            continue
+        size = "" if abs(abs(coefficient) - 1) < ZERO else f"{_num(abs(coefficient), 4)} "
+        sign = ("-" if coefficient < 0 else "") if not terms else (" - " if coefficient < 0 else " + ")
+        terms.append(f"{sign}{size}{variable}")
+    return f"{''.join(terms) or '0'} <= {_num(b)}"
+
+
+def describe_region(region):
+    """A frictionless equilibrium or stable region (the JSON entry) in words, e.g. "a vertical half-line x = 1.1,
+    y < 3.02": every such region is a vertical set of COM positions (Rimon et al. Prop. 5.1, Sec. V)."""
+    if region["empty"]:
+        return "empty: no COM position" + (f" ({region['note']})" if region.get("note") else "")
+    lo, hi = region["x_interval"]
+    closed = region.get("closed", True)
+    kind = region["kind"]
+    if kind in ("line", "half_line"):
+        if kind == "half_line":
+            return f"a vertical half-line, COM x = {_num(lo)} m and y < {_num(region['y_max'])} m"
+        return f"a vertical line, COM x = {_num(lo)} m"
+    if kind == "plane":
+        return "the whole plane: any COM position"
+    if kind == "half_plane":
+        bound, below = (hi, True) if lo is None else (lo, False)
+        relation = ("<" if below else ">") + ("=" if closed else "")
+        return f"a half-plane, COM x {relation} {_num(bound)} m"
+    return f"a vertical strip, COM x in {_interval_text((lo, hi), closed)} m"
 
 
 def format_table(path, regions):
-    """The human-readable report of `climb region`."""
+    """The human-readable report of climb region."""
     lines = [f"stance {path}: {len(regions['contacts'])} contact(s)",
              f"  {'#':>2}  {'point':>20}  {'normal':>20}  {'mu':>6}  pad"]
     for i, c in enumerate(regions["contacts"]):
         pad = "point" if c["pad_curvature"] is None else f"r = {1 / c['pad_curvature']:.4g} m"
-        lines.append(f"  {i:>2}  ({c['point'][0]:8.4f}, {c['point'][1]:8.4f})  "
-                     f"({c['normal'][0]:8.4f}, {c['normal'][1]:8.4f})  {c['mu']:6.3f}  {pad}")
+        point, normal = (", ".join(_unsigned_zero(f"{v:.4f}").rjust(8) for v in c[key]) for key in ("point", "normal"))
+        lines.append(f"  {i:>2}  ({point})  ({normal})  {c['mu']:6.3f}  {pad}")
     strip, robust = regions["strip"], regions["robust"]
-    wrench = regions["wrench"]
-    lines.append(f"frictional strip R(w), Or & Rimon Thm. 1 (force {wrench['force']}, torque {wrench['torque']:g}):")
+    wrench, box = regions["wrench"], regions["box"]
+    lines.append(f"frictional strip R(w), Or & Rimon Thm. 1 (weight-relative force {_pair(wrench['force'])}, "
+                 f"torque {_num(wrench['torque'])}):")
     if strip["empty"]:
         lines.append("  empty: these contacts cannot hold the wrench anywhere")
     else:
-        lines.append(f"  tau range   {_text_interval([strip['tau_min'], strip['tau_max']])}")
+        lines.append(f"  tau range   {_interval_text([strip['tau_min'], strip['tau_max']])}")
         if strip["x_interval"] is not None:
-            lines.append(f"  COM x in    {_text_interval(strip['x_interval'])} m")
-    box = regions["box"]
-    lines.append(f"robust region R(W), Or & Rimon Thm. 2 (box p {box['p']}, q {box['q']}):")
+            lines.append(f"  COM x in    {_interval_text(strip['x_interval'])} m")
+    lines.append(f"robust region R(W), Or & Rimon Thm. 2 (box p {_interval_text(box['p'])}, "
+                 f"q {_interval_text(box['q'])}):")
     if robust["empty"]:
         lines.append("  empty: no COM resists the whole box")
     elif robust["vertices"] is None:
         lines.append("  unbounded: the COM may be anywhere with " + " and ".join(
-            f"{h['a'][0]:.4g} x + {h['a'][1]:.4g} y <= {h['b']:.6g}" for h in robust["halfplanes"]))
+            _linear(h["a"], h["b"]) for h in robust["halfplanes"]))
     else:
-        lines.append("  vertices (ccw): " + ", ".join(f"({x:.4g}, {y:.4g})" for x, y in robust["vertices"]))
-    frictionless, stable = regions["equilibrium"], regions["stable"]
-    lines.append(f"frictionless equilibrium E, Rimon et al. Prop. 5.1: {frictionless['kind']}"
-                 + ("" if frictionless["empty"] else f", COM x in {_text_interval(frictionless['x_interval'])} m"))
-    stable_text = f"stable region E^S, Rimon et al. Sec. V: {stable['kind']}"
-    if not stable["empty"]:
-        stable_text += f", COM x in {_text_interval(stable['x_interval'])} m"
-        if stable["y_max"] is not None:
-            stable_text += f", COM y < {stable['y_max']:.6g} m"
-    lines.append(stable_text)
+        lines.append("  a polygon, vertices (counter-clockwise): "
+                     + ", ".join(_pair(vertex, 4) for vertex in robust["vertices"]))
+    lines.append(f"frictionless equilibrium E, Rimon et al. Prop. 5.1: {describe_region(regions['equilibrium'])}")
+    lines.append(f"stable region E^S, Rimon et al. Sec. V: {describe_region(regions['stable'])}")
     strong = regions.get("strong_equilibrium")
     if strong is not None:
-        com = strong["com"]
-        lines.append(f"strong equilibrium at COM ({com[0]:.6g}, {com[1]:.6g}), Pang & Trinkle, per box vertex:")
+        lines.append(f"strong equilibrium at COM {_pair(strong['com'])}, Pang & Trinkle, per box vertex:")
         for v in strong["vertices"]:
             verdict = ("strong: only the static response can start" if v["strong"] else
                        "not in equilibrium" if not v["weak"] else
                        "weak only: also " + "; ".join("(" + ", ".join(mode) + ")" for mode in v["modes"]))
-            lines.append(f"  p = {v['p']:+g}, q = {v['q']:+g}: {verdict}")
+            lines.append(f"  p = {_num(v['p'])}, q = {_num(v['q'])}: {verdict}")
     return "\n".join(lines)
 
 
