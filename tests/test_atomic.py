@@ -126,14 +126,17 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask
 
 
-@pytest.mark.parametrize("flag", ["-o", "--rrd", "--figure"])
-def test_unwritable_output_is_exit_2_naming_the_file(tmp_path, capsys, flag):
+@pytest.mark.parametrize("flag, suffix", [("-o", ".json"), ("--rrd", ".rrd"), ("--figure", ".png")])
+def test_unwritable_output_is_exit_2_naming_the_file(tmp_path, capsys, flag, suffix):
     blocked = tmp_path / "not_a_dir"
     blocked.write_text("a file, so nothing can be created below it")
-    target = blocked / "out.file"
+    target = blocked / f"out{suffix}"
     args = ["plan", str(Path(__file__).parents[1] / "scenarios" / "zigzag_30.toml"), "-o", str(tmp_path / "p.json")]
     args += ["-o", str(target)] if flag == "-o" else [flag, str(target)]
-    assert cli.main(args) == 2
+    assert cli.main(args) == 2        # checked before the solve (tests/test_cli_outputs.py)
     err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert err.startswith(f"climb: {target}: cannot be written"), err
+    assert err == f"climb: {flag} {target}: {blocked} is not a directory; choose another path", err
+    with pytest.raises(OSError) as info:    # and the writer itself, for API callers
+        write_atomically(target, "x")
+    assert str(info.value).startswith(f"{target}: cannot be written")
     assert not target.exists() and sorted(p.name for p in blocked.parent.iterdir() if p.name.startswith(".")) == []

@@ -141,7 +141,7 @@ def test_one_failing_scenario_never_stops_the_others(tmp_path, monkeypatch):
 
 
 def test_without_bad_input_a_failure_exits_1_and_a_directory_means_batch_mode(tmp_path):
-    out = tmp_path / "new" / "dir"
+    out = tmp_path / "new"          # created: its parent exists
     code, stdout, stderr = run_climb(["plan", str(certified_infeasible(tmp_path)), "-o", f"{out}/"])
     assert code == 1 and out.is_dir() and not any(out.iterdir())     # one scenario, -o ending in "/"
     assert stdout.splitlines()[1].split()[:2] == ["icy", INFEASIBLE] and "0 of 1 planned" in stdout
@@ -190,6 +190,16 @@ def test_batch_mode_needs_a_writable_directory(tmp_path):
     file.write_text("{}")
     code, _, stderr = run_climb(["plan", str(DEFAULT), str(heavier(tmp_path)), "-o", str(file)])
     assert code == 2 and f"{file}: exists and is not a directory" in stderr
+
+
+def test_batch_mode_creates_dir_only_inside_an_existing_directory(tmp_path, monkeypatch):
+    """-o DIR may be new, but a missing parent is a typo more often than a wish: exit 2 before any work."""
+    monkeypatch.setattr(batch, "plan_one", lambda *args, **kwargs: pytest.fail("planned despite a bad -o DIR"))
+    out = tmp_path / "missing" / "plans"
+    code, stdout, stderr = run_climb(["plan", str(DEFAULT), str(heavier(tmp_path)), "-o", str(out)])
+    assert code == 2 and stdout == "" and not (tmp_path / "missing").exists()
+    assert stderr == (f"climb: -o {out}: the directory {out.parent} does not exist; create it first "
+                      f"(mkdir -p {out.parent}) or choose another path\n")
 
 
 def test_ctrl_c_stops_the_batch_with_the_summary_so_far(tmp_path, monkeypatch):

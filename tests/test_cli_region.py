@@ -1,7 +1,8 @@
-"""`climb region`: the table and JSON carry the models' regions; bad stances exit 2 with one line."""
+"""climb region: the table (in words) and JSON carry the models' regions; bad stances exit 2 with one line."""
 
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -11,9 +12,11 @@ import pytest
 
 from models import equilibrium, stability
 from planner.cli import main
+from planner.commands.region import _linear, compute_regions, describe_region
 from planner.stance import load_stance
 
-STANCES = sorted((Path(__file__).parents[1] / "scenarios" / "stances").glob("*.toml"))
+STANCES_DIR = Path(__file__).parents[1] / "scenarios" / "stances"
+STANCES = sorted(STANCES_DIR.glob("*.toml"))
 
 
 @pytest.mark.parametrize("path", STANCES, ids=lambda p: p.stem)
@@ -95,3 +98,59 @@ def test_a_block_on_the_floor_is_strongly_held(tmp_path, capsys):
     assert main(["region", str(stance)]) == 0
     out = capsys.readouterr().out
     assert out.count("strong: only the static response can start") == 4
+
+
+# --- the table in words ---------------------------------------------------------------------------------------
+
+NEGATIVE_ZERO = re.compile(r"(?<![\w.])-0(\.0*)?(?![\w.])")        # "-0", "-0.0000", not "-0.5" or "-0.05"
+INTERNAL_NAMES = ("half_line", "half_plane", "x_interval", "y_max", "None")
+
+
+@pytest.mark.parametrize("path", STANCES, ids=lambda p: p.stem)
+def test_table_has_no_negative_zero_and_no_internal_names(path, capsys):
+    assert main(["region", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert NEGATIVE_ZERO.search(out) is None, out
+    for name in INTERNAL_NAMES:
+        assert name not in out, name
+    report = compute_regions(load_stance(path))
+    for region, heading in ((report["equilibrium"], "frictionless equilibrium E"), (report["stable"], "stable region")):
+        [line] = [line for line in out.splitlines() if line.startswith(heading)]
+        assert line.endswith(describe_region(region))
+
+
+def test_the_two_pads_stance_reads_as_a_half_line_and_plain_inequalities(capsys):
+    """two_pads_flat used to print "-1 x + -0 y <= 0.387081" and "half_line"."""
+    assert main(["region", str(STANCES_DIR / "two_pads_flat.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "unbounded: the COM may be anywhere with -x <= 0.387081 and x <= 0.163378" in out
+    assert "stable region E^S, Rimon et al. Sec. V: a vertical half-line, COM x = -0.133976 m and y < 0.633726 m" in out
+    assert "frictionless equilibrium E, Rimon et al. Prop. 5.1: a vertical line, COM x = -0.133976 m" in out
+
+
+def test_a_symmetric_v_prints_zero_not_rounding_noise(capsys):
+    assert main(["region", str(STANCES_DIR / "v_terrain.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "(0, -0.4663)" in out and "e-17" not in out and "COM x = 0 m" in out
+
+
+@pytest.mark.parametrize("a, b, text", [((-1.0, -0.0), 0.387081, "-x <= 0.387081"), ((0.5, -2.0), 1.0, "0.5 x - 2 y <= 1"),
+                                        ((0.0, 1.0), -0.0, "y <= 0"), ((-0.25, 1.0), 2.0, "-0.25 x + y <= 2"),
+                                        ((1e-15, 0.0), 3.0, "0 <= 3")])
+def test_half_planes_as_inequalities(a, b, text):
+    assert _linear(a, b) == text
+
+
+@pytest.mark.parametrize("region, text", [
+    ({"kind": "empty", "empty": True, "note": "the normals do not span"}, "empty: no COM position (the normals do not span)"),
+    ({"kind": "line", "empty": False, "x_interval": [-0.0, -0.0]}, "a vertical line, COM x = 0 m"),
+    ({"kind": "half_line", "empty": False, "x_interval": [1.1, 1.1], "y_max": 3.0},
+     "a vertical half-line, COM x = 1.1 m and y < 3 m"),
+    ({"kind": "strip", "empty": False, "closed": True, "x_interval": [0.5, 1.5]}, "a vertical strip, COM x in [0.5, 1.5] m"),
+    ({"kind": "strip", "empty": False, "closed": False, "x_interval": [0.5, 1.5]}, "a vertical strip, COM x in (0.5, 1.5) m"),
+    ({"kind": "half_plane", "empty": False, "closed": True, "x_interval": [None, 2.0]}, "a half-plane, COM x <= 2 m"),
+    ({"kind": "half_plane", "empty": False, "closed": False, "x_interval": [-1.0, None]}, "a half-plane, COM x > -1 m"),
+    ({"kind": "plane", "empty": False, "x_interval": [None, None]}, "the whole plane: any COM position"),
+], ids=lambda value: value["kind"] + str(value.get("closed", "")) if isinstance(value, dict) else "")
+def test_every_kind_of_region_in_words(region, text):
+    assert describe_region(region) == text

@@ -123,6 +123,7 @@ def test_cli_plan_writes_the_plan_and_a_summary(climb, tmp_path, capsys):
     captured = capsys.readouterr()
     assert "zigzag_30: optimal, cost" in captured.out and "Ipopt iterations" in captured.out
     assert "objective" in captured.err and "infeasibility" in captured.err     # the progress line
+    assert f"plan written to {out}" in captured.err.splitlines() and "written" not in captured.out   # a notice
     assert load_plan(out).status == "optimal"
 
 

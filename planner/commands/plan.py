@@ -142,8 +142,8 @@ def summary(plan):
         f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",
-        f"  smallest margins (>= 0: the condition holds; 0 at its bound: within the check tolerance {TOL:g} of 0): "
-        f"{margins}",
+        f"  smallest margins (a margin >= 0 means its condition holds; \"0 at its bound\" means within {TOL:g} of 0, "
+        f"the tolerance of climb verify): {margins}",
         timing_line(plan),
     ])
 

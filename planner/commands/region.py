@@ -90,9 +90,7 @@ def _strong(stance):
 
 
 def _num(value, digits=6):
-    """A number for the table: rounding noise near 0 printed as 0 (never "-0"), infinities as -inf / +inf."""
-    if value is None:
-        return "inf"
+    """A number for the table: rounding noise near 0 printed as 0, never "-0"."""
     text = "0" if abs(value) < ZERO else f"{value:.{digits}g}"
     return _unsigned_zero(text)
 
