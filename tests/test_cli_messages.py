@@ -1,6 +1,7 @@
 """What a newcomer reads: the version, help texts in plain words, results on stdout and every notice, hint and
 error on stderr, one hint on how to open a recording, margins that do not read as violations."""
 
+import json
 import re
 import subprocess
 import sys
@@ -66,7 +67,7 @@ def test_a_single_plan_prints_results_on_stdout_and_every_notice_and_one_hint_on
         assert notice in err, captured.err
     hints = [line for line in err if "rerun --web-viewer" in line or "open it with" in line]
     assert hints == [err[-1]], captured.err          # one hint, the last line
-    assert hints[0].startswith(f"open it with: rerun --web-viewer {rrd}")
+    assert hints[0].startswith(f"open it with: rerun --web-viewer --bind 127.0.0.1 {rrd}")
     assert plan.exists() and rrd.stat().st_size > 0 and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -86,7 +87,8 @@ def test_replay_writes_its_notices_and_the_hint_on_stderr(tmp_path, capsys):
     assert captured.out == ""
     assert captured.err.splitlines() == [
         f"figure written to {figure}", f"rerun recording written to {rrd}",
-        f"open it with: rerun --web-viewer {rrd}   (in a browser, also without a display; with one: rerun {rrd})"]
+        f"open it with: rerun --web-viewer --bind 127.0.0.1 {rrd}   (in a browser, also without a display; "
+        f"with one: rerun {rrd})"]
     assert rrd.stat().st_size > 0 and figure.stat().st_size > 0
 
 
@@ -98,6 +100,18 @@ def test_export_writes_its_notice_on_stderr(tmp_path, capsys):
     rows = len(csv.read_text().splitlines()) - 1
     assert captured.out == "" and re.fullmatch(rf"{rows} samples, [\d.]+ s, written to {re.escape(str(csv))}\n",
                                                captured.err)
+
+
+def test_export_of_a_failing_plan_prints_the_report_on_stdout_and_writes_nothing(tmp_path, capsys):
+    plan, csv = tmp_path / "plan.json", tmp_path / "plan.csv"
+    solved("zigzag_30")[1].write(plan)
+    data = json.loads(plan.read_text())
+    data["phases"][0]["knots"][1]["base"][0] += 0.5
+    plan.write_text(json.dumps(data))
+    assert cli.main(["export", str(plan), "--csv", str(csv)]) == 1
+    captured = capsys.readouterr()
+    assert captured.out.startswith(f"{plan} (zigzag_30): ") and "violation(s)" in captured.out
+    assert captured.err == f"climb: nothing written: {plan} fails verification\n" and not csv.exists()
 
 
 # --- the summary's margins ------------------------------------------------------------------------------------

@@ -10,6 +10,8 @@ import os
 import sys
 from pathlib import Path
 
+from viz.viewer import HOST
+
 from ..errors import OutputError
 
 RRD_SUFFIX, PNG_SUFFIX, JSON_SUFFIX, CSV_SUFFIX = ".rrd", ".png", ".json", ".csv"
@@ -60,9 +62,11 @@ def written(what, path):
 
 def open_hint(rrd=None, plan_path=None):
     """The one hint on how to look at what was written, on stderr. rerun's web viewer works on a machine
-    without a display too (README, "Viewing from a remote or headless machine")."""
+    without a display too (README, "Viewing from a remote or headless machine"); bound to 127.0.0.1 like
+    every viewer climb starts (rerun's own default is every interface)."""
     if rrd is not None:
-        hint = f"open it with: rerun --web-viewer {rrd}   (in a browser, also without a display; with one: rerun {rrd})"
+        hint = (f"open it with: rerun --web-viewer --bind {HOST} {rrd}   (in a browser, also without a display; "
+                f"with one: rerun {rrd})")
     else:
         hint = f"show it with: climb replay {plan_path} --serve   (or --rrd FILE.rrd, or --figure FILE.png)"
     print(hint, file=sys.stderr, flush=True)
