@@ -46,13 +46,16 @@ def test_a_single_plan_refuses_an_output_in_a_missing_directory_before_solving(t
     assert not (tmp_path / "missing").exists() and not (tmp_path / "plan.json").exists()
 
 
-@pytest.mark.parametrize("option, name, suffix", [("-o", "plan.txt", ".json"), ("--rrd", "plan.rr", ".rrd"),
+@pytest.mark.parametrize("option, name, suffix", [("-o", "plan.txt", ".json"), ("-o", "plans", ".json"),
+                                                  ("--rrd", "plan.rr", ".rrd"),
                                                   ("--figure", "plan.jpg", ".png"), ("--figure", "plan", ".png")])
 def test_a_single_plan_refuses_a_wrong_suffix_before_solving(tmp_path, capsys, no_solve, option, name, suffix):
     path = tmp_path / name
     got = repr(path.suffix) if path.suffix else "no suffix"
     argv = ["plan", SCENARIO, option, str(path)] + ([] if option == "-o" else ["-o", str(tmp_path / "p.json")])
-    _refused(capsys, argv, f"{option} {path}: must name a {suffix} file (got {got}); e.g. {path.with_suffix(suffix)}")
+    batch = f", or {path}/ to plan into that directory (batch mode)" if option == "-o" else ""
+    _refused(capsys, argv, f"{option} {path}: must name a {suffix} file (got {got}); e.g. {path.with_suffix(suffix)}"
+                           f"{batch}")
     assert list(tmp_path.iterdir()) == []
 
 

@@ -17,12 +17,14 @@ from ..errors import OutputError
 RRD_SUFFIX, PNG_SUFFIX, JSON_SUFFIX, CSV_SUFFIX = ".rrd", ".png", ".json", ".csv"
 
 
-def check_output_file(path, option, suffix):
-    """Raise `OutputError` (exit 2) naming ``option``, ``path`` and the fix unless a file can be written there."""
+def check_output_file(path, option, suffix, otherwise=""):
+    """Raise `OutputError` (exit 2) naming ``option``, ``path`` and the fix unless a file can be written there;
+    ``otherwise`` ends the message of a wrong suffix (another way to use the option)."""
     path = Path(path)
     if path.suffix.lower() != suffix:
         raise OutputError(f"{option} {path}: must name a {suffix} file (got "
-                          f"{repr(path.suffix) if path.suffix else 'no suffix'}); e.g. {path.with_suffix(suffix)}")
+                          f"{repr(path.suffix) if path.suffix else 'no suffix'}); e.g. {path.with_suffix(suffix)}"
+                          f"{otherwise}")
     if path.is_dir():
         raise OutputError(f"{option} {path}: is a directory; name a file inside it, e.g. {path / ('out' + suffix)}")
     _check_directory(path.parent, option, path)

@@ -55,8 +55,9 @@ def register(subparsers):
     parser.add_argument("scenario", nargs="+", metavar="SCENARIO",
                         help="scenario file (.toml), e.g. scenarios/zigzag_30.toml; several: batch mode")
     parser.add_argument("-o", "--output", metavar="FILE|DIR",
-                        help=f"plan file to write (default: {DEFAULT_OUTPUT}); in batch mode the directory of the "
-                             f"plan files DIR/<stem>.plan.json (required)")
+                        help=f"plan file to write (.json, in an existing directory; default: {DEFAULT_OUTPUT}); in "
+                             f"batch mode the directory of the plan files DIR/<stem>.plan.json (required; created "
+                             f"if missing, inside an existing directory)")
     parser.add_argument("--steps", type=_positive, metavar="N",
                         help="number of swings (overrides gait.swings; of every scenario in batch mode)")
     parser.add_argument("--keep-failed", action="store_true", help="write the plan file, marked failed, "
@@ -123,7 +124,7 @@ def run(args):
 
 def check_plan_outputs(args, output):
     """Every file one plan will write, checked before the solve (planner/commands/outputs.py)."""
-    check_output_file(output, "-o", JSON_SUFFIX)
+    check_output_file(output, "-o", JSON_SUFFIX, otherwise=f", or {output}/ to plan into that directory (batch mode)")
     if args.rrd:
         check_output_file(args.rrd, "--rrd", RRD_SUFFIX)
     if args.figure:
