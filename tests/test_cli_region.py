@@ -134,7 +134,8 @@ def test_a_symmetric_v_prints_zero_not_rounding_noise(capsys):
     assert "(0, -0.4663)" in out and "e-17" not in out and "COM x = 0 m" in out
 
 
-@pytest.mark.parametrize("a, b, text", [((-1.0, -0.0), 0.387081, "-x <= 0.387081"), ((0.5, -2.0), 1.0, "0.5 x - 2 y <= 1"),
+@pytest.mark.parametrize("a, b, text", [((-1.0, -0.0), 0.387081, "-x <= 0.387081"),
+                                        ((0.5, -2.0), 1.0, "0.5 x - 2 y <= 1"),
                                         ((0.0, 1.0), -0.0, "y <= 0"), ((-0.25, 1.0), 2.0, "-0.25 x + y <= 2"),
                                         ((1e-15, 0.0), 3.0, "0 <= 3")])
 def test_half_planes_as_inequalities(a, b, text):
@@ -142,14 +143,19 @@ def test_half_planes_as_inequalities(a, b, text):
 
 
 @pytest.mark.parametrize("region, text", [
-    ({"kind": "empty", "empty": True, "note": "the normals do not span"}, "empty: no COM position (the normals do not span)"),
+    ({"kind": "empty", "empty": True, "note": "the normals do not span"},
+     "empty: no COM position (the normals do not span)"),
     ({"kind": "line", "empty": False, "x_interval": [-0.0, -0.0]}, "a vertical line, COM x = 0 m"),
     ({"kind": "half_line", "empty": False, "x_interval": [1.1, 1.1], "y_max": 3.0},
      "a vertical half-line, COM x = 1.1 m and y < 3 m"),
-    ({"kind": "strip", "empty": False, "closed": True, "x_interval": [0.5, 1.5]}, "a vertical strip, COM x in [0.5, 1.5] m"),
-    ({"kind": "strip", "empty": False, "closed": False, "x_interval": [0.5, 1.5]}, "a vertical strip, COM x in (0.5, 1.5) m"),
-    ({"kind": "half_plane", "empty": False, "closed": True, "x_interval": [None, 2.0]}, "a half-plane, COM x <= 2 m"),
-    ({"kind": "half_plane", "empty": False, "closed": False, "x_interval": [-1.0, None]}, "a half-plane, COM x > -1 m"),
+    ({"kind": "strip", "empty": False, "closed": True, "x_interval": [0.5, 1.5]},
+     "a vertical strip, COM x in [0.5, 1.5] m"),
+    ({"kind": "strip", "empty": False, "closed": False, "x_interval": [0.5, 1.5]},
+     "a vertical strip, COM x in (0.5, 1.5) m"),
+    ({"kind": "half_plane", "empty": False, "closed": True, "x_interval": [None, 2.0]},
+     "a half-plane, COM x <= 2 m"),
+    ({"kind": "half_plane", "empty": False, "closed": False, "x_interval": [-1.0, None]},
+     "a half-plane, COM x > -1 m"),
     ({"kind": "plane", "empty": False, "x_interval": [None, None]}, "the whole plane: any COM position"),
 ], ids=lambda value: value["kind"] + str(value.get("closed", "")) if isinstance(value, dict) else "")
 def test_every_kind_of_region_in_words(region, text):

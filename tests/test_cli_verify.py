@@ -44,7 +44,8 @@ def test_violations_are_grouped_by_condition_and_phase_with_the_worst_of_each(ta
     assert lines[0] == (f"{tampered} (zigzag_30): {len(violations)} violation(s) in {report['checks']} checks at "
                         f"{report['knots']} knots (tolerance 1e-06), in {len(groups)} group(s) by condition and phase:")
     listed = lines[1:1 + len(groups)]
-    assert lines[1 + len(groups)] == f"  (every violation on its own line: climb verify {tampered} --all; as JSON: --json)"
+    assert lines[1 + len(groups)] == (f"  (every violation on its own line: climb verify {tampered} --all; "
+                                      f"as JSON: --json)")
     for (condition, phase), members in groups.items():
         where = "plan" if phase is None else f"phase {phase} ({members[0]['phase_kind']})"
         worst = max(members, key=lambda v: v["amount"])
@@ -67,9 +68,11 @@ def test_all_lists_every_violation_on_its_own_line(tampered, capsys):
 
 def test_a_group_without_amounts_shows_its_first_violation():
     group = [Violation(0, "stance", k, "robust_equilibrium", None, f"vertex {k}") for k in (0, 1, 2, 3)]
-    assert group_line(group) == "phase 0 (stance), knots 0-3: robust_equilibrium (4 violations; the first, at knot 0): vertex 0"
+    assert group_line(group) == ("phase 0 (stance), knots 0-3: robust_equilibrium (4 violations; the first, at knot 0): "
+                                 "vertex 0")
     assert group_line(group[:1]) == group[0].line() == "phase 0 (stance), knot 0: robust_equilibrium: vertex 0"
-    at_one_knot = [Violation(2, "stance", 0, "touchdown_equilibrium", a, f"vertex {i}") for i, a in enumerate((1, 3, 2))]
+    at_one_knot = [Violation(2, "stance", 0, "touchdown_equilibrium", amount, f"vertex {i}")
+                   for i, amount in enumerate((1, 3, 2))]
     assert group_line(at_one_knot) == "phase 2 (stance), knot 0: touchdown_equilibrium by 3 (the worst of 3): vertex 1"
 
 
