@@ -36,8 +36,8 @@ bench-record: bench
 	cp $(BENCH_REPORT) bench/REPORT.md.tmp && mv bench/REPORT.md.tmp bench/REPORT.md
 
 plan: $(STAMP)
+	mkdir -p out
 	$(BIN)/climb plan $(DEFAULT_SCENARIO) -o out/zigzag_30.plan.json --rrd out/zigzag_30.rrd --figure out/zigzag_30.png
-	@echo "open the plan in rerun with: $(BIN)/rerun out/zigzag_30.rrd   (or: $(BIN)/climb replay out/zigzag_30.plan.json --serve)"
 
 golden: $(STAMP)
 	$(BIN)/python -m planner.golden --update

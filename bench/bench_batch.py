@@ -67,6 +67,7 @@ def run() -> list[Result]:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         paths = variants(tmp / "shared", shared_structure)
+        (tmp / "alone").mkdir()
         alone = [climb_process(["plan", p, "-o", tmp / "alone" / f"{p.stem}.plan.json"], cwd=ROOT) for p in paths]
         batch = climb_process(["plan", *paths, "-o", tmp / "batch"], cwd=ROOT)
         mixed_paths = variants(tmp / "own", own_structures)

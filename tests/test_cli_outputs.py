@@ -101,3 +101,15 @@ def test_export_refuses_a_csv_path_before_verifying(tmp_path, capsys, monkeypatc
     _refused(capsys, ["export", str(plan_file), "--csv", str(wrong)],
              f"--csv {wrong}: must name a .csv file (got '.txt'); e.g. {tmp_path / 'plan.csv'}")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json"]
+
+
+def test_figures_refuse_a_missing_parent_or_a_file_before_drawing(tmp_path, capsys, monkeypatch):
+    from planner.commands import figures as figures_command
+    monkeypatch.setattr(figures_command, "catalogue", lambda: {"or_rimon_fig3": lambda *a: pytest.fail("drawn")})
+    deep = tmp_path / "missing" / "figures"
+    _refused(capsys, ["figures", "-o", str(deep), "--only", "or_rimon_fig3"], _missing("-o", deep))
+    occupied = tmp_path / "taken"
+    occupied.write_text("")
+    _refused(capsys, ["figures", "-o", str(occupied), "--only", "or_rimon_fig3"],
+             f"-o {occupied}: exists and is not a directory; it is to hold DIR/NAME.png, so name a directory")
+    assert not deep.parent.exists()

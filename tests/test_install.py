@@ -109,9 +109,8 @@ def test_installed_climb_helps_and_reports_its_version(installed, tmp_path):
     help_text = _run([climb, "--help"], tmp_path, env).stdout
     for command in ("plan", "replay", "verify", "export", "region", "figures"):
         assert command in help_text
-    if "--version" in help_text:
-        version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
-        assert version in _run([climb, "--version"], tmp_path, env).stdout
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert _run([climb, "--version"], tmp_path, env).stdout == f"climb {version}\n"
 
 
 def test_installed_climb_plans_and_verifies_the_default_scenario(installed, tmp_path):

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from ..errors import UsageError
+from .outputs import check_batch_directory
 
 ALL_FIGURES_HINT = "figures (all of them unless --only):"
 
@@ -90,7 +91,8 @@ def run(args):
     if args.scenario is not None and MANEUVER not in names:
         raise UsageError("--scenario: only rimon_fig10 plans a scenario; add it to --only (or drop --only)")
     options = {MANEUVER: {"scenario": _maneuver_scenario(args.scenario)}} if MANEUVER in names else {}
-    args.output.mkdir(parents=True, exist_ok=True)
+    check_batch_directory(args.output, writes="DIR/NAME.png")
+    args.output.mkdir(exist_ok=True)
     for name in names:
         print(f"{name} written to {figures[name](args.output, **options.get(name, {}))}", file=sys.stderr)
     return 0

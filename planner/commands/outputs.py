@@ -30,13 +30,14 @@ def check_output_file(path, option, suffix, otherwise=""):
     _check_directory(path.parent, option, path)
 
 
-def check_batch_directory(path, option="-o"):
-    """Batch mode's DIR: an existing writable directory, or a new one whose parent exists (created later)."""
+def check_batch_directory(path, option="-o", writes="DIR/<stem>.plan.json"):
+    """An output DIR (batch mode's, the figures'): an existing writable directory, or a new one whose parent
+    exists (created later). ``writes`` names what goes into it, for the message."""
     path = Path(path)
     if path.exists():
         if not path.is_dir():
-            raise OutputError(f"{option} {path}: exists and is not a directory; batch mode writes "
-                              f"DIR/<stem>.plan.json, so name a directory")
+            raise OutputError(f"{option} {path}: exists and is not a directory; it is to hold "
+                              f"{writes}, so name a directory")
         _writable(path, option, path)
         return
     _check_directory(path.parent, option, path)
