@@ -1,4 +1,4 @@
-"""Plans: the result of a solve as plain data, and the plan file (JSON, ``"schema": "climb.plan/2"``).
+"""Plans: the result of a solve as plain data, and the plan file (JSON, ``"schema": "climb.plan/3"``).
 
 A `Plan` never holds CasADi objects: `plan_from_solution` evaluates the
 transcription's report function once and keeps floats. The file holds the
@@ -11,13 +11,15 @@ the timing with the dense trajectory (`planner.timing`). Files are written atomi
 (temporary file, then rename), so a reader never sees half a plan.
 
 Units: metres, newtons, radians; ``lambdas`` are weight-relative (M g = 1).
-Reading a plan file back, trusting nothing in it, is `planner.plan_reader.read_plan`.
+Reading a plan file back, trusting nothing in it, is `planner.plan_reader.read_plan`; the file's JSON Schema
+is `schema_path`.
 """
 
 import json
 import math
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -29,24 +31,51 @@ from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
 from .timing import collector_paused, time_plan
 
-SCHEMA = "climb.plan/2"
-READABLE_SCHEMAS = ("climb.plan/1", SCHEMA)   # /1: plans from before timing (no timing, no trajectory)
-MARGINS = ("force", "strong", "lambda", "kappa_G", "sliding", "footprint", "reach", "clearance")
-"""Per-knot margins, each positive when its condition holds with room to spare:
+SCHEMA = "climb.plan/3"
+READABLE_SCHEMAS = ("climb.plan/1", "climb.plan/2", SCHEMA)
+# /1: plans from before timing (no timing, no trajectory); /1 and /2: margins under their old names
+# (`planner.plan_reader.LEGACY_MARGINS`), one combined clearance margin
+MARGINS = ("robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "liftoff_curvature", "bounded_sliding",
+           "footprint_on_segment", "reach", "base_clearance", "pad_clearance")
+"""Per-knot margins, each named after the `climb verify` condition it measures (`planner.verify.CONDITIONS`),
+each positive when its condition holds with room to spare, null where the condition does not apply:
 
-force       [-] the smallest cone-edge multiplier over the box vertices (weight-relative), the touchdown
-            instant's two-leg forces included; the NLP's sigma bounds it from below
-strong      [-] the closed-form strong-equilibrium margin (`models.contact_modes.strong_margin`) over the box
-            vertices, the touchdown instant included, minus stability.strong_margin (strong plans only)
-lambda      [-] min_i lambda_i - stability.lambda_margin (stance knots)
-kappa_G     [m] -kappa_G - stability.kappa_margin (liftoff knots)
-sliding     [m] horizontal room left in the Lemma 6.2 cone (swing and touchdown knots)
-footprint   [m] room left on its segment for the footprint at the far end of the excursion, the nearer
-            end of the segment and the worse of the two loaded contacts (swing and touchdown knots)
-reach       [m] distance of the nearest pad to the ends of the reach annulus
-clearance   [m] signed distance to the terrain minus the clearance, base and swinging pad
-A margin that does not apply at a knot is null.
+====================  ====  ==========================================================  ======================
+margin                unit  value (paper)                                               where (null elsewhere)
+====================  ====  ==========================================================  ======================
+robust_equilibrium    [-]   the smallest cone-edge multiplier of the knot's forces over every knot
+                            the box vertices, weight-relative (M g = 1), the touchdown
+                            instant's two-leg forces included; the NLP's sigma bounds
+                            it from below (Or & Rimon eq. 1); verify's slack of this
+                            condition is the COM's distance into the strips [m]
+strong_equilibrium    [-]   the closed-form strong-equilibrium margin over the box      every knot of a strong
+                            vertices (`models.contact_modes.strong_margin`, Pang &      plan
+                            Trinkle), the touchdown instant included, minus
+                            stability.strong_margin
+three_leg_lambda      [-]   min_i lambda_i - stability.lambda_margin, the frictionless  stance knots
+                            multipliers (Rimon et al. eq. 1, Thm. 1)
+liftoff_curvature     [m]   -kappa_G - stability.kappa_margin, kappa_G the relative     liftoff knots
+                            curvature of the two-leg stance (Rimon et al. eq. 20)
+bounded_sliding       [m]   room left for the COM shift from the liftoff COM in the     swing knots after
+                            cone A(theta_max) (Rimon et al. Lemma 6.2)                  liftoff, touchdown
+footprint_on_segment  [m]   room left on its segment by each loaded footprint at the    as bounded_sliding
+                            far end of the bounded-sliding excursion (Lemmas 6.1-6.2),
+                            the worse contact and segment end (the NLP's constraint;
+                            verify's condition also bounds the travel in between and
+                            between knots, so its slack is at most this)
+reach                 [m]   distance of the nearest pad to the ends of robot.reach      every knot
+base_clearance        [m]   terrain signed distance of the base - robot.base_clearance  every knot
+pad_clearance         [m]   terrain signed distance of the swinging pad -               swing knots after
+                            robot.pad_clearance                                         liftoff
+====================  ====  ==========================================================  ======================
+
+The value kappa_G itself is the knot field ``kappa_G`` (liftoff knots).
 """
+
+
+def schema_path():
+    """The JSON Schema (draft 2020-12) of the plan file `SCHEMA`, installed with the package."""
+    return Path(__file__).resolve().parent / "schemas" / f"{SCHEMA.replace('/', '-')}.schema.json"
 
 
 @dataclass(frozen=True)
@@ -230,7 +259,7 @@ def plan_from_solution(solution, diagnosis=None, status=None):
     if strong:
         margins = stance_strong_margins([(stances, radius) for _, _, stances, radius in drafts], vertices)
         for (_, values, _, _), margin in zip(drafts, margins):
-            values["margins"]["strong"] = margin - scenario.stability.strong_margin
+            values["margins"]["strong_equilibrium"] = margin - scenario.stability.strong_margin
     knots = [[] for _ in schedule.phases]
     for (p, values, _, _), force in zip(drafts, internal):
         knots[p].append(PlanKnot(**values, internal_force=force))
@@ -323,19 +352,18 @@ def _margins(scenario, knot, k, smallest_multiplier, blocks, report, per_knot, d
     base = blocks["base"][:, k]
     pads = report["pads"][:, k].reshape(-1, 2)
     distance = np.hypot(*(pads - base).T)
-    clearance = distances[0] - robot.base_clearance
-    if knot.air is not None:
-        clearance = min(clearance, distances[1] - robot.pad_clearance)
     kappa = _scalar(per_knot, "kappa_G", k)
     sides = per_knot.get("sliding_side", {}).get(k)
     room = per_knot.get("footprint_room", {}).get(k)
     return {
-        "force": smallest_multiplier,
-        "strong": None,      # filled by plan_from_solution in strong plans
-        "lambda": float(min(per_knot["lambda"][k]) - stability.lambda_margin) if knot.kind == STANCE else None,
-        "kappa_G": None if kappa is None else -kappa - stability.kappa_margin,
-        "sliding": None if sides is None else float(min(sides)),
-        "footprint": None if room is None else float(min(room)),
+        "robust_equilibrium": smallest_multiplier,
+        "strong_equilibrium": None,      # filled by plan_from_solution in strong plans
+        "three_leg_lambda": (float(min(per_knot["lambda"][k]) - stability.lambda_margin)
+                             if knot.kind == STANCE else None),
+        "liftoff_curvature": None if kappa is None else -kappa - stability.kappa_margin,
+        "bounded_sliding": None if sides is None else float(min(sides)),
+        "footprint_on_segment": None if room is None else float(min(room)),
         "reach": float(min(distance.min() - robot.reach[0], robot.reach[1] - distance.max())),
-        "clearance": float(clearance),
+        "base_clearance": float(distances[0] - robot.base_clearance),
+        "pad_clearance": None if knot.air is None else float(distances[1] - robot.pad_clearance),
     }

@@ -1,6 +1,10 @@
-"""Reading plan files (``"schema": "climb.plan/2"``, written by `planner.plan.Plan.write`) for `climb verify`
-and `climb replay`, trusting nothing in them. Files of ``climb.plan/1`` (before timing) are read too: they
-have no timing and no trajectory.
+"""Reading plan files (``"schema": "climb.plan/3"``, written by `planner.plan.Plan.write`) for `climb verify`
+and `climb replay`, trusting nothing in them. Older files are read too: ``climb.plan/1`` (before timing) has no
+timing and no trajectory; ``climb.plan/1`` and ``/2`` store the margins under their old names
+(`LEGACY_MARGINS`), read as their `planner.plan.MARGINS` names, and one combined clearance margin, the smaller
+of base_clearance and pad_clearance: which one it was is not in the file, so it is checked for its shape and
+dropped, and those two margins read as not stored (`margins_not_stored`; `climb verify` recomputes them and
+says so).
 
 `read_plan` turns a file into the `planner.plan` dataclasses; `plan_from_dict`
 does the same for already parsed JSON. Every problem is one `PlanFileError`
@@ -30,6 +34,12 @@ from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, K
 from .textfile import read_user_text
 
 STATUSES = ("optimal", "feasible", "failed")
+LEGACY_MARGINS = {          # the margin names of climb.plan/1 and /2 files -> their MARGINS name (None: dropped)
+    "force": "robust_equilibrium", "strong": "strong_equilibrium", "lambda": "three_leg_lambda",
+    "kappa_G": "liftoff_curvature", "sliding": "bounded_sliding", "footprint": "footprint_on_segment",
+    "reach": "reach", "clearance": None}
+LEGACY_SCHEMAS = ("climb.plan/1", "climb.plan/2")
+UNTIMED_SCHEMA = "climb.plan/1"   # before timing: no timing, no trajectory, no foothold_fraction in attempts
 PHASE_KINDS = ("stance", "swing")
 BOX_VERTICES = 4     # WrenchBox.vertices()
 
@@ -188,15 +198,16 @@ def plan_from_dict(data, source="<plan>"):
                    "solve_time_s": solver["solve_time_s"].number(allow_null=True),
                    "build_time_s": solver["build_time_s"].number(allow_null=True),
                    "selection_rounds": solver["selection_rounds"].integer(lo=1),
-                   "attempts": [_attempt(a, old=schema.value != SCHEMA) for a in solver["attempts"].items()]}
+                   "attempts": [_attempt(a, old=schema.value == UNTIMED_SCHEMA) for a in solver["attempts"].items()]}
     phases_node = root["phases"]
     phase_nodes = phases_node.items(minimum=1)
     swings = sum(1 for node in phase_nodes if node["kind"].string(PHASE_KINDS) == "swing")
     footholds = _footholds(root["footholds"], scenario, legs + swings)
-    phases = tuple(_phase(node, legs) for node in phase_nodes)
+    margin_names = _margin_names(schema.value)
+    phases = tuple(_phase(node, legs, margin_names) for node in phase_nodes)
     diagnosis = root.get("diagnosis")
     root["motion"].string((MODEL,))
-    timed = schema.value == SCHEMA and root.get("timing") is not None
+    timed = schema.value != UNTIMED_SCHEMA and root.get("timing") is not None
     timing = _timing(root["timing"], len(phases)) if timed else None
     trajectory = root.get("trajectory") if timed else None
     if timed and (trajectory is None) != (timing["total"] is None):
@@ -208,6 +219,18 @@ def plan_from_dict(data, source="<plan>"):
                 disturbance=disturbance, solver=solver_info, scenario=data["scenario"], footholds=footholds,
                 phases=phases, diagnosis=None if diagnosis is None else diagnosis.obj().value,
                 timing=timing, trajectory=trajectory, schema=schema.value)
+
+
+def _margin_names(schema):
+    """``{name in the file: name in MARGINS or None}`` of the margins a file of ``schema`` stores."""
+    return LEGACY_MARGINS if schema in LEGACY_SCHEMAS else {name: name for name in MARGINS}
+
+
+def margins_not_stored(schema):
+    """The `MARGINS` a plan file of ``schema`` does not store (read as null): climb.plan/1 and /2 files store
+    one combined clearance margin instead of base_clearance and pad_clearance."""
+    stored = set(_margin_names(schema).values())
+    return tuple(name for name in MARGINS if name not in stored)
 
 
 def _timing(node, phases):
@@ -256,7 +279,7 @@ def _footholds(node, scenario, count):
     return tuple(out)
 
 
-def _phase(node, legs):
+def _phase(node, legs, margin_names):
     kind = node["kind"].string(PHASE_KINDS)
     if kind == "swing":
         swing_leg = node["swing_leg"].integer(0, legs - 1)
@@ -265,7 +288,7 @@ def _phase(node, legs):
         if swing_leg is not None:
             raise node["swing_leg"].error(f"must be null in a stance phase, got {swing_leg}")
     loaded = legs if kind == "stance" else legs - 1
-    knots = tuple(_knot(k, legs, loaded) for k in node["knots"].items(minimum=1))
+    knots = tuple(_knot(k, legs, loaded, margin_names) for k in node["knots"].items(minimum=1))
     for k, knot in zip(node["knots"].items(), knots):
         if (knot.touchdown_forces is None) == knot.touchdown:
             raise k.error("must be a list of per-vertex forces at a touchdown knot and null elsewhere",
@@ -273,15 +296,17 @@ def _phase(node, legs):
     return PlanPhase(kind, swing_leg, knots)
 
 
-def _knot(node, legs, loaded):
+def _knot(node, legs, loaded, margin_names):
     contacts = tuple(_contact(c, legs) for c in node["contacts"].items(length=loaded))
     forces = []
     for vertex in node["forces"].items(length=BOX_VERTICES):
         forces.append(tuple(f.vector(2) for f in vertex.items(length=loaded)))
     margins_node = node["margins"].obj()
-    margins = {}
-    for name in MARGINS:
-        margins[name] = margins_node[name].number(allow_null=True)
+    margins = dict.fromkeys(MARGINS)          # in MARGINS order; a margin the file does not store is null
+    for stored, name in margin_names.items():
+        value = margins_node[stored].number(allow_null=True)
+        if name is not None:
+            margins[name] = value
     sliding = node.get("predicted_sliding")
     predicted = None
     if sliding is not None:

@@ -37,7 +37,7 @@ three_leg_lambda       frictionless lambda_i >= lambda_margin (Rimon et al.     
                        Thm. 1, `frictionless_multipliers`)
 two_leg_lambda         both two-leg lambda_i > 0 (eq. 21: normals span e)         liftoff, swing knots
 equilibrium_line       COM on the vertical through p (eqs. 20-22)                 liftoff knots
-kappa_G                kappa_G <= -kappa_margin (eq. 20, `relative_curvature`)    liftoff knots
+liftoff_curvature      kappa_G <= -kappa_margin (eq. 20, `relative_curvature`)    liftoff knots
 bounded_sliding        COM shift from the liftoff COM inside A(theta_max)         swing knots after
                        (Lemma 6.2, `sliding_cone`; theta_max from the sliding     liftoff, touchdown
                        tolerance, `theta_max_from_tolerance`)                     knots
@@ -47,7 +47,8 @@ pad_clearance          signed distance of the swinging pad >= pad_clearance     
                                                                                   liftoff
 stored_values          the stored forces balance every box vertex inside the      every knot
                        friction cones; lambdas, kappa_G, margins and predicted
-                       sliding equal their recomputation (`verify_stored`)
+                       sliding equal their recomputation (`verify_stored`;
+                       margins a climb.plan/1 or /2 file does not store: none)
 evaluation             the knot's numbers can be evaluated at all (finite)        every knot
 =====================  =========================================================  ======================
 
@@ -73,7 +74,7 @@ from models.sliding import sliding_cone, theta_max_from_tolerance
 from models.stability import frictionless_multipliers, normal_intersection, relative_curvature
 
 from .errors import SolverError
-from .plan_reader import scenario_from_dict
+from .plan_reader import margins_not_stored, scenario_from_dict
 from .scenario_diff import differences, format_difference
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion, equilibrium_ranges
 from .verify_stored import check_stored, knot_clearances, stored_knots, strong_stances
@@ -84,8 +85,9 @@ TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this 
 MATCH_TOL = 1e-6  # [m] / [-] a stored copy of a derived number must match its recomputed value to this
 
 CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "contact", "com",
-              "robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line", "kappa_G",
-              "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values", "evaluation",
+              "robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line",
+              "liftoff_curvature", "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values",
+              "evaluation",
               *MOTION_CONDITIONS, *TIMING_CONDITIONS)
 
 
@@ -120,6 +122,8 @@ class Report:
     scenario_source: str = "embedded"           # "embedded": the plan's copy was trusted; "file": a scenario file
     differences: list = field(default_factory=list)   # [{"key", "plan", "file"}]: embedded copy vs the file
     timing: str = ""                            # what was timed: "19.08 s, 1919 samples", or why nothing was
+    schema: str = ""                            # the plan file's format
+    margins_not_stored: tuple = ()              # the MARGINS its format does not store (not compared)
 
     @property
     def ok(self):
@@ -128,7 +132,7 @@ class Report:
     def to_dict(self):
         return {"plan": self.name, "ok": self.ok, "knots": self.knots, "checks": self.checks,
                 "tolerance": TOL, "scenario_source": self.scenario_source, "differences": self.differences,
-                "timing": self.timing,
+                "timing": self.timing, "margins_not_stored": list(self.margins_not_stored),
                 "violations": [_finite(asdict(v)) for v in self.violations],
                 "worst": {k: _finite(v) for k, v in self.worst.items()}}
 
@@ -149,7 +153,14 @@ class Report:
             lines = [f"{label}: {len(self.violations)} violation(s) in {self.checks} checks at {self.knots} knots "
                      f"(tolerance {TOL:g}):"]
             lines += [f"  {v.line()}" for v in self.violations]
-        return "\n".join(lines + [f"timing: {self.timing}"] + self._scenario_lines())
+        return "\n".join(lines + [f"timing: {self.timing}"] + self._stored_lines() + self._scenario_lines())
+
+    def _stored_lines(self):
+        if not self.margins_not_stored:
+            return []
+        return [f"stored margins: {' and '.join(self.margins_not_stored)} are not in this {self.schema} file (it "
+                f"stores one combined clearance margin, which is not compared); their conditions were checked at "
+                f"every knot"]
 
     def _scenario_lines(self):
         if self.scenario_source == "embedded":
@@ -218,7 +229,8 @@ def verify_plan(plan, tol=TOL, scenario=None):
     """
     embedded = scenario_from_dict(plan.scenario)
     report = Report(name=(embedded if scenario is None else scenario).name,
-                    knots=sum(len(phase.knots) for phase in plan.phases))
+                    knots=sum(len(phase.knots) for phase in plan.phases), schema=plan.schema,
+                    margins_not_stored=margins_not_stored(plan.schema))
     if scenario is None:
         scenario = embedded
     else:
@@ -449,7 +461,7 @@ def _check_liftoff(contacts, com, stability, check):
     check.match("equilibrium_line", abs(off), lambda: (
         f"COM x = {com[0]:.6g} m is {off:+.3g} m off the two-leg equilibrium line x = {p[0]:.6g} m (eqs. 20-22)"))
     kappa = relative_curvature(contacts, com)
-    check.slack("kappa_G", -kappa - stability.kappa_margin, lambda: (
+    check.slack("liftoff_curvature", -kappa - stability.kappa_margin, lambda: (
         f"kappa_G = {kappa:.6g} m > -stability.kappa_margin = {-stability.kappa_margin:g} m (eq. 20): "
         f"the two-leg stance is not stable enough"))
     return contacts, com

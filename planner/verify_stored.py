@@ -8,34 +8,43 @@ transcription), from the contacts rebuilt from the terrain and the knot's COM,
 base and pads (which `planner.verify` checks), and fails ``stored_values`` where
 a stored value disagrees, or is null where a number is expected or vice versa:
 
-===========================  ============================================================  =====================
-stored field                 recomputed as (paper)                                         where (null elsewhere)
-===========================  ============================================================  =====================
-forces                       not recomputed (eq. 1 has many solutions) but checked: per    every knot
-                             box vertex they balance the wrench M g (p, -1) and the
-                             torque M g q about the COM (Or & Rimon eq. 1), and each is
-                             in its friction cone (both `Contact.edges` multipliers >= 0)
-lambdas                      `frictionless_multipliers` (Rimon et al. eq. 1, eq. 21)       every knot
-kappa_G                      `relative_curvature` (eq. 20)                                 liftoff knots
-margins.force                sigma: the smallest cone-edge multiplier of the stored        every knot
-                             forces over box vertices and contacts, / (M g)
-margins.lambda               min_i lambda_i - stability.lambda_margin                      stance knots
-margins.kappa_G              -kappa_G - stability.kappa_margin (eq. 20)                    liftoff knots
-margins.sliding              `SlidingCone.margin` of the COM shift from the liftoff COM    swing knots after
-                             (Lemma 6.2, theta_max from the sliding tolerance)             liftoff, touchdown
-margins.reach                min over pads of the distance to the ends of robot.reach      every knot
-margins.clearance            terrain signed distance minus robot.base_clearance; also     every knot
-                             the swinging pad's minus robot.pad_clearance
-predicted_sliding.rotation   delta_theta of eq. 25 for the shift from the liftoff COM      swing knots after
-                             (`equilibrium_shift`)                                         liftoff, touchdown
-predicted_sliding.footprint  arm_i |delta_theta| per liftoff contact                       as rotation
-                             (`sliding_lever_arms`)
-===========================  ============================================================  =====================
+=============================  ============================================================  =====================
+stored field                   recomputed as (paper)                                         where (null elsewhere)
+=============================  ============================================================  =====================
+forces                         not recomputed (eq. 1 has many solutions) but checked: per    every knot
+                               box vertex they balance the wrench M g (p, -1) and the
+                               torque M g q about the COM (Or & Rimon eq. 1), and each is
+                               in its friction cone (both `Contact.edges` multipliers >= 0)
+lambdas                        `frictionless_multipliers` (Rimon et al. eq. 1, eq. 21)       every knot
+kappa_G                        `relative_curvature` (eq. 20)                                 liftoff knots
+margins.robust_equilibrium     sigma: the smallest cone-edge multiplier of the stored        every knot
+                               forces over box vertices and contacts, / (M g)
+margins.strong_equilibrium     the closed-form strong margin over the box vertices, the      every knot (strong
+                               touchdown instant included, minus stability.strong_margin     plans)
+margins.three_leg_lambda       min_i lambda_i - stability.lambda_margin                      stance knots
+margins.liftoff_curvature      -kappa_G - stability.kappa_margin (eq. 20)                    liftoff knots
+margins.bounded_sliding        `SlidingCone.margin` of the COM shift from the liftoff COM    swing knots after
+                               (Lemma 6.2, theta_max from the sliding tolerance)             liftoff, touchdown
+margins.footprint_on_segment   room left on the segment at the far end of the exact          as bounded_sliding
+                               excursion (`exact_excursion`), worse contact and end
+margins.reach                  min over pads of the distance to the ends of robot.reach      every knot
+margins.base_clearance         terrain signed distance of the base - robot.base_clearance    every knot
+margins.pad_clearance          that of the swinging pad - robot.pad_clearance                swing knots after
+                                                                                             liftoff
+predicted_sliding.rotation     delta_theta of eq. 25 for the shift from the liftoff COM      swing knots after
+                               (`equilibrium_shift`)                                         liftoff, touchdown
+predicted_sliding.footprint    arm_i |delta_theta| per liftoff contact                       as rotation
+                               (`sliding_lever_arms`)
+predicted_sliding.excursion    the exact signed travel of each footprint along its segment   as rotation
+                               at the far end of the excursion (`exact_excursion`)
+=============================  ============================================================  =====================
 
 Per-contact values follow the order of the knot's ``contacts`` (the footprints:
 that of the swing's liftoff knot), as the viewer reads them. The table is
 `VALUES`, one row and one small function per stored number; a new stored field
-is a new row.
+is a new row. The margins a file's schema does not store (climb.plan/1 and /2:
+base_clearance and pad_clearance, `planner.plan_reader.margins_not_stored`) are
+not compared; their conditions are checked from the knots all the same.
 
 Tolerances (measured on the shipped plans). The
 planner writes these numbers from the same solution, so the recomputed ones agree
@@ -43,7 +52,7 @@ to rounding (4e-15); a stored number fails when it is off by more than
 `VALUE_TOL` = 1e-6 (metres, radians or weight-relative units). Stored forces
 balance their vertex wrench to 1e-9 M g: they fail past `BALANCE_TOL` = 1e-6 M g
 (N, and N m per m), or when a cone-edge multiplier is below -tol
-(`planner.verify.TOL`, weight-relative). ``margins.force`` is the smallest cone-edge
+(`planner.verify.TOL`, weight-relative). ``margins.robust_equilibrium`` is the smallest cone-edge
 multiplier; the NLP's sigma bounds it from below and the robustness cost pushes
 sigma up to it, but Ipopt's interior point leaves every excess over sigma
 slightly positive, up to 1.8e-6 on long_zigzag (the gap grows as the cost per
@@ -63,6 +72,7 @@ from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sl
 from models.stability import frictionless_multipliers, relative_curvature
 
 from .body import stance_internal_forces
+from .plan_reader import margins_not_stored
 from .verify_strong import StrongDecisions, knot_radius
 
 CONDITION = "stored_values"
@@ -114,19 +124,22 @@ def check_stored(plan, scenario, points, check, knots=None, decisions=None):
     weight = scenario.robot.total_mass * scenario.gravity
     knots = stored_knots(plan, scenario, points) if knots is None else knots
     _recompute_all(knots, scenario, decisions, check.tol)
+    not_stored = {f"margins.{name}" for name in margins_not_stored(plan.schema)}
+    rows = [row for row in VALUES if row[0] not in not_stored]
     for where, state in knots:
         check.at(*where)
         state.multipliers = check_forces(check, "forces", state.knot.forces, state.contacts, state.com,
                                          vertices, weight)
         if state.knot.touchdown_forces is not None and where[0] > 0:
-            # the touchdown instant's two-leg forces share the knot's force margin (constraints/touchdown.py)
+            # the touchdown instant's two-leg forces share the knot's robust_equilibrium margin
+            # (constraints/touchdown.py)
             swing_leg = plan.phases[where[0] - 1].swing_leg
             carried = tuple(c for c, stored in zip(state.contacts, state.knot.contacts) if stored.leg != swing_leg)
             touchdown = check_forces(check, "touchdown_forces", state.knot.touchdown_forces, carried, state.com,
                                      vertices, weight)
             state.multipliers = (None if state.multipliers is None or touchdown is None
                                  else np.concatenate([state.multipliers.ravel(), touchdown.ravel()]))
-        for path, recompute, limit, source in VALUES:
+        for path, recompute, limit, source in rows:
             try:
                 expected = recompute(state)
             except ModelInputError as error:
@@ -310,17 +323,17 @@ def _kappa_G(k):
     return relative_curvature(k.contacts, k.com) if k.liftoff else None
 
 
-def _force_margin(k):
+def _robust_equilibrium_margin(k):
     if k.multipliers is None:
         raise ModelInputError("the stored forces do not have one (f_x, f_y) per box vertex and loaded contact")
     return float(k.multipliers.min())
 
 
-def _lambda_margin(k):
+def _three_leg_lambda_margin(k):
     return min(_lambdas(k)) - k.scenario.stability.lambda_margin if k.stance else None
 
 
-def _kappa_margin(k):
+def _liftoff_curvature_margin(k):
     return -relative_curvature(k.contacts, k.com) - k.scenario.stability.kappa_margin if k.liftoff else None
 
 
@@ -330,7 +343,7 @@ def _liftoff(k):
     return k.swing
 
 
-def _sliding_margin(k):
+def _bounded_sliding_margin(k):
     if not k.cone:
         return None
     contacts, com0 = _liftoff(k)
@@ -346,14 +359,17 @@ def _reach_margin(k):
     return float(min(distance.min() - lo, hi - distance.max()))
 
 
-def _clearance_margin(k):
-    terrain, robot = k.scenario.terrain_model, k.scenario.robot
-    base, pad = k.clearances or (terrain.signed_distance(k.knot.base), None)
-    clearance = base - robot.base_clearance
-    if k.swinging is not None:
-        pad = terrain.signed_distance(k.knot.pads[k.swinging]) if pad is None else pad
-        clearance = min(clearance, pad - robot.pad_clearance)
-    return clearance
+def _base_clearance_margin(k):
+    base = k.clearances[0] if k.clearances else k.scenario.terrain_model.signed_distance(k.knot.base)
+    return base - k.scenario.robot.base_clearance
+
+
+def _pad_clearance_margin(k):
+    if k.swinging is None:
+        return None
+    pad = k.clearances[1] if k.clearances else None
+    pad = k.scenario.terrain_model.signed_distance(k.knot.pads[k.swinging]) if pad is None else pad
+    return pad - k.scenario.robot.pad_clearance
 
 
 def _rotation(k):
@@ -401,18 +417,21 @@ VALUES = (
     # (stored field, its recomputation from a StoredKnot (None: null here), tolerance, where the number comes from)
     ("lambdas", _lambdas, VALUE_TOL, "the contacts give (Rimon et al. eq. 1)"),
     ("kappa_G", _kappa_G, VALUE_TOL, "the contacts and the COM give (eq. 20)"),
-    ("margins.force", _force_margin, VALUE_TOL, "the stored forces' smallest cone-edge multiplier is"),
-    ("margins.strong", _strong_margin, VALUE_TOL, "the closed-form contact modes give (Pang & Trinkle)"),
+    ("margins.robust_equilibrium", _robust_equilibrium_margin, VALUE_TOL,
+     "the stored forces' smallest cone-edge multiplier is"),
+    ("margins.strong_equilibrium", _strong_margin, VALUE_TOL, "the closed-form contact modes give (Pang & Trinkle)"),
     ("internal_force", _internal_force, INTERNAL_FORCE_TOL, "the least-internal-force QP gives"),
-    ("margins.lambda", _lambda_margin, VALUE_TOL, "the contacts give"),
-    ("margins.kappa_G", _kappa_margin, VALUE_TOL, "the contacts and the COM give (eq. 20)"),
-    ("margins.sliding", _sliding_margin, VALUE_TOL, "the Lemma 6.2 cone of the swing's liftoff gives"),
+    ("margins.three_leg_lambda", _three_leg_lambda_margin, VALUE_TOL, "the contacts give"),
+    ("margins.liftoff_curvature", _liftoff_curvature_margin, VALUE_TOL, "the contacts and the COM give (eq. 20)"),
+    ("margins.bounded_sliding", _bounded_sliding_margin, VALUE_TOL, "the Lemma 6.2 cone of the swing's liftoff gives"),
     ("margins.reach", _reach_margin, VALUE_TOL, "the base and the pads give"),
-    ("margins.clearance", _clearance_margin, VALUE_TOL, "the terrain gives"),
+    ("margins.base_clearance", _base_clearance_margin, VALUE_TOL, "the terrain gives"),
+    ("margins.pad_clearance", _pad_clearance_margin, VALUE_TOL, "the terrain gives"),
     ("predicted_sliding.rotation", _rotation, VALUE_TOL, "eq. 25 from the swing's liftoff COM gives"),
     ("predicted_sliding.footprint", _footprint, VALUE_TOL, "the lever arms and eq. 25 give"),
     ("predicted_sliding.excursion", _excursion, VALUE_TOL, "the exact rolling excursion gives"),
-    ("margins.footprint", _footprint_room, VALUE_TOL, "the exact rolling excursion and the footholds give"),
+    ("margins.footprint_on_segment", _footprint_room, VALUE_TOL,
+     "the exact rolling excursion and the footholds give"),
 )
 
 

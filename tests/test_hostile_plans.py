@@ -158,8 +158,9 @@ def test_corpus_covers_every_kind(corpus):
     ("{\"schema\": \"climb.plan/1\", \"status\": ", "is not valid JSON .*a truncated file"),
     (b"\x89PNG\r\n\x1a\n\x00\xff\xfe", "is not UTF-8"),
     ("[1, 2, 3]", "field '<top level>': a plan file must be a JSON object"),
-    ("{\"status\": \"optimal\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2'"),
-    ("{\"schema\": \"climb.plan/0\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2' .*got \"climb.plan/0\""),
+    ("{\"status\": \"optimal\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3'"),
+    ("{\"schema\": \"climb.plan/0\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3' "
+                                       ".*got \"climb.plan/0\""),
     ("{\"schema\": \"climb.plan/1\"}", "field 'scenario': is missing"),
     ("[" * 100000, r"(is not a plan file \(JSON nested too deeply\)|is not valid JSON)"),
 ])
@@ -179,7 +180,8 @@ def test_directory(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("edit, field, message", [
-    (lambda d: d.update(schema="climb.plan/3"), "schema", "must be one of 'climb.plan/1', 'climb.plan/2'"),
+    (lambda d: d.update(schema="climb.plan/4"), "schema",
+     "must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3'"),
     (lambda d: d["phases"][1]["knots"][2].update(com=[1.0, "x"]), "phases[1].knots[2].com",
      r"must be a list of 2 finite numbers, got \[1.0, \"x\"\]"),
     (lambda d: d["phases"][0]["knots"][0].pop("base"), "phases[0].knots[0].base", "is missing"),
@@ -195,8 +197,10 @@ def test_directory(tmp_path, capsys):
     (lambda d: d["scenario"]["terrain"]["mu"].pop(), "scenario.terrain.mu", "needs one value per segment"),
     (lambda d: d["scenario"]["start"][0].update(s=99.0), "scenario.start.footholds[0].s", "must lie on segment"),
     (lambda d: d.update(status="great"), "status", "must be one of 'optimal', 'feasible', 'failed'"),
-    (lambda d: d["phases"][0]["knots"][0]["margins"].pop("force"), "phases[0].knots[0].margins.force",
-     "is missing"),
+    (lambda d: d["phases"][0]["knots"][0]["margins"].pop("robust_equilibrium"),
+     "phases[0].knots[0].margins.robust_equilibrium", "is missing"),
+    (lambda d: d["phases"][0]["knots"][0]["margins"].pop("base_clearance"),
+     "phases[0].knots[0].margins.base_clearance", "is missing"),
 ])
 def test_named_tampering(good, tmp_path, capsys, edit, field, message):
     data = copy.deepcopy(good)
@@ -222,7 +226,7 @@ def test_json_nan_literal_is_rejected(good, tmp_path, capsys):
                     reason="planner/commands/replay.py is not written yet")
 @pytest.mark.parametrize("content, message", [
     ("", "is empty"),
-    ("{\"schema\": \"climb.plan/3\"}", "schema"),
+    ("{\"schema\": \"climb.plan/4\"}", "schema"),
     ("{\"schema\": \"climb.plan/1\"}", "is missing"),
 ])
 def test_replay_says_what_is_wrong(tmp_path, capsys, monkeypatch, content, message):

@@ -75,15 +75,16 @@ def test_stored_strong_margin_is_the_closed_form_minimum_over_vertices_and_insta
         value = min(strong_margin(contacts, knot.com, w, rho).margin for w in scenario.disturbance.vertices())
         worst[(p, i)] = min(worst.get((p, i), math.inf), value)
     for p, i, knot in plan.knots:
-        assert knot.margins["strong"] == pytest.approx(worst[(p, i)] - scenario.stability.strong_margin, abs=1e-12)
-        assert knot.margins["strong"] >= -1e-9
+        assert knot.margins["strong_equilibrium"] == pytest.approx(worst[(p, i)] - scenario.stability.strong_margin,
+                                                                   abs=1e-12)
+        assert knot.margins["strong_equilibrium"] >= -1e-9
 
 
 def test_stairs_is_weak_and_its_plan_relies_on_internal_forces():
     _, plan = solved("stairs")
     scenario = load_scenario(scenario_path("stairs"))
     assert scenario.stability.equilibrium == "weak"
-    assert all(knot.margins["strong"] is None for _, _, knot in plan.knots)
+    assert all(knot.margins["strong_equilibrium"] is None for _, _, knot in plan.knots)
     weight = scenario.robot.total_mass * scenario.gravity
     # the two-leg liftoff stances (a tread pad and a riser pad) need wedging, up to twice the robot's weight
     liftoffs = [knot.internal_force for _, _, knot in plan.knots if knot.liftoff]
@@ -229,7 +230,8 @@ def test_the_strong_rows_turn_a_weak_only_optimum_into_a_strong_plan(tmp_path):
     report = verify_plan(plan_from_solution(weak), scenario=strong_scenario)
     assert any(v.condition == "strong_equilibrium" for v in report.violations)
     # besides: the weak plan stores no strong margin where the strong scenario expects one
-    assert all(v.condition == "strong_equilibrium" or "margins.strong" in v.detail for v in report.violations)
+    assert all(v.condition == "strong_equilibrium" or "margins.strong_equilibrium" in v.detail
+               for v in report.violations)
     strong = solve(strong_scenario)
     assert strong.success and strong.transcription.structure.strong_modes
     plan = plan_from_solution(strong)

@@ -20,6 +20,7 @@ from planner.plan import _json_ready
 from planner.plan_reader import read_plan, scenario_from_dict
 from planner.timing import profile, time_plan
 from planner.timing.durations import displacement, masses_of
+from legacy_plans import as_old_file
 from planning import scenario_path, solved
 
 G = 9.81
@@ -230,12 +231,7 @@ def test_export_writes_one_row_per_sample_with_units(default, tmp_path, capsys):
 
 def test_an_old_plan_is_read_and_verified_but_has_nothing_to_export(default, tmp_path, capsys):
     _, plan = default
-    data = plan.to_dict()
-    data["schema"] = "climb.plan/1"
-    for key in ("timing", "trajectory"):
-        del data[key]
-    for key in ("timing", "external"):
-        del data["scenario"][key]
+    data = as_old_file(plan.to_dict(), "climb.plan/1")
     path = tmp_path / "old.json"
     path.write_text(json.dumps(data))
     old = read_plan(path)

@@ -163,7 +163,7 @@ def test_rejects_liftoff_off_the_equilibrium_line_and_unstable_kappa(zigzag):
     data = copy.deepcopy(zigzag)
     move_base(data, 1, 0, 0.0, 3.0)                   # far above the top of the stable half-line
     report = verify_data(data)
-    assert "kappa_G" in conditions_at(report, 1, 0)
+    assert "liftoff_curvature" in conditions_at(report, 1, 0)
     # the swing's sliding cone cannot be built on an unstable liftoff: said, not crashed
     assert "bounded_sliding" in conditions_at(report, 1, 1)
 
@@ -181,7 +181,7 @@ def test_rejects_reach_and_clearance(zigzag):
     knot["com"][1] -= 0.5 / 13
     assert "pad_clearance" in conditions_at(verify_data(data), 1, 2)
     data = copy.deepcopy(zigzag)
-    drop = 2 * knot_of(data, 0, 2)["margins"]["clearance"] + 0.1    # [m] the base, well below its clearance
+    drop = 2 * knot_of(data, 0, 2)["margins"]["base_clearance"] + 0.1    # [m] the base, well below its clearance
     move_base(data, 0, 2, 0.0, -drop * 10 / 13)
     assert "base_clearance" in conditions_at(verify_data(data), 0, 2)
     data = copy.deepcopy(zigzag)
@@ -224,7 +224,8 @@ def test_rejects_garbage_stored_values_without_using_them(zigzag):
     knots = [(p, i) for p, phase in enumerate(data["phases"]) for i in range(len(phase["knots"]))]
     assert {(v.phase, v.knot) for v in report.violations} == set(knots)
     details = " ".join(v.detail for v in report.violations)
-    for field in ("stored forces[0][0] = (-1000, 5) N", "stored lambdas[0] = -1 ", "stored margins.lambda = -1 ",
+    for field in ("stored forces[0][0] = (-1000, 5) N", "stored lambdas[0] = -1 ",
+                  "stored margins.three_leg_lambda = -1 ",
                   "stored margins.reach = -1 ", "stored kappa_G = 7 "):
         assert field in details, field
 

@@ -93,19 +93,20 @@ def force_sets(data, knot, phase):
 
 
 def restore_force_margins(data):
-    """Every knot's force margin: the smallest cone-edge multiplier of its stored forces, / (M g); and the
+    """Every knot's robust_equilibrium margin: the smallest cone-edge multiplier of its stored forces, / (M g); and the
     values that follow the embedded scenario's contacts and box: the strong margin and the internal force."""
     weight = weight_of(data)
     scenario = scenario_from_dict(data["scenario"])
     vertices = scenario.disturbance.vertices()
     for p, _, knot, _ in knots(data):
         sets = force_sets(data, knot, p)
-        knot["margins"]["force"] = min(min(cone_multipliers(c, f)) for forces, contacts in sets
-                                       for vertex in forces for c, f in zip(contacts, vertex)) / weight
+        knot["margins"]["robust_equilibrium"] = min(min(cone_multipliers(c, f)) for forces, contacts in sets
+                                                    for vertex in forces for c, f in zip(contacts, vertex)) / weight
         stances = [([Contact(tuple(c["point"]), tuple(c["normal"]), c["mu"]) for c in contacts], knot["com"])
                    for _, contacts in sets]
         radius = radius_of_gyration(knot["com"], knot["base"], knot["pads"], scenario.robot)
-        knot["margins"]["strong"] = stance_strong_margin(stances, radius, vertices) - scenario.stability.strong_margin
+        knot["margins"]["strong_equilibrium"] = (stance_strong_margin(stances, radius, vertices)
+                                                 - scenario.stability.strong_margin)
         knot["internal_force"] = stance_internal_force(stances, vertices, weight)
 
 
@@ -130,9 +131,9 @@ def weaken(data, box=False, mu=None, tolerance=None):
         scale = tolerance / scenario["stability"]["sliding_tolerance"]
         scenario["stability"]["sliding_tolerance"] = tolerance
         for _, _, knot, liftoff in knots(data):
-            if knot["margins"]["sliding"] is not None:
+            if knot["margins"]["bounded_sliding"] is not None:
                 dx = abs(knot["com"][0] - liftoff["com"][0])
-                knot["margins"]["sliding"] = (knot["margins"]["sliding"] + dx) * scale - dx
+                knot["margins"]["bounded_sliding"] = (knot["margins"]["bounded_sliding"] + dx) * scale - dx
     restore_force_margins(data)
     retime(data)
     return data
@@ -178,7 +179,7 @@ def shift_swing_com(data, phase, index, dx):
     com0, shift = liftoff["com"], np.subtract(knot["com"], liftoff["com"])
     theta_max = theta_max_from_tolerance(lifted, com0, scenario["stability"]["sliding_tolerance"])
     rotation = equilibrium_shift(lifted, com0, shift)[0]
-    knot["margins"]["sliding"] = sliding_cone(lifted, com0, theta_max).margin(shift)
+    knot["margins"]["bounded_sliding"] = sliding_cone(lifted, com0, theta_max).margin(shift)
     travel = exact_excursion(lifted, knot["com"]).travel
     knot["predicted_sliding"].update(rotation=rotation, excursion=list(travel),
                                      footprint=[arm * abs(rotation) for arm in sliding_lever_arms(lifted)])
@@ -188,14 +189,14 @@ def shift_swing_com(data, phase, index, dx):
         foothold = min(data["footholds"], key=lambda f: math.dist(f["point"], contact["point"]))
         length = math.dist(vertices[foothold["segment"]], vertices[foothold["segment"] + 1])
         rooms.append(min(foothold["s"] + moved, length - foothold["s"] - moved))
-    knot["margins"]["footprint"] = min(rooms)
+    knot["margins"]["footprint_on_segment"] = min(rooms)
     distances = [math.dist(pad, knot["base"]) for pad in knot["pads"]]
     lo, hi = robot["reach"]
     knot["margins"]["reach"] = min(min(distances) - lo, hi - max(distances))
     terrain = Terrain(scenario["terrain"]["vertices"], scenario["terrain"]["mu"])
     swinging = data["phases"][phase]["swing_leg"]
-    knot["margins"]["clearance"] = min(terrain.signed_distance(knot["base"]) - robot["base_clearance"],
-                                       terrain.signed_distance(knot["pads"][swinging]) - robot["pad_clearance"])
+    knot["margins"]["base_clearance"] = terrain.signed_distance(knot["base"]) - robot["base_clearance"]
+    knot["margins"]["pad_clearance"] = terrain.signed_distance(knot["pads"][swinging]) - robot["pad_clearance"]
     retime(data)
 
 

@@ -164,9 +164,11 @@ def test_rejects_a_changed_kappa_G(zigzag):
     assert violation.amount == pytest.approx(0.1, rel=1e-6)
 
 
-@pytest.mark.parametrize("phase, knot, name", [(0, 1, "force"), (0, 1, "lambda"), (1, 0, "kappa_G"),
-                                               (1, 2, "sliding"), (2, 0, "sliding"), (1, 3, "reach"),
-                                               (1, 3, "clearance"), (2, 3, "clearance")])
+@pytest.mark.parametrize("phase, knot, name", [(0, 1, "robust_equilibrium"), (0, 1, "three_leg_lambda"),
+                                               (1, 0, "liftoff_curvature"), (1, 2, "bounded_sliding"),
+                                               (2, 0, "bounded_sliding"), (1, 3, "reach"), (1, 3, "base_clearance"),
+                                               (2, 3, "base_clearance"), (1, 3, "pad_clearance"),
+                                               (1, 2, "footprint_on_segment")])
 def test_rejects_a_changed_margin(zigzag, phase, knot, name):
     data = copy.deepcopy(zigzag)
     margins = knot_of(data, phase, knot)["margins"]
@@ -191,8 +193,9 @@ def test_rejects_a_changed_predicted_sliding(zigzag):
 
 def test_rejects_null_where_a_value_applies_and_a_value_where_none_does(zigzag):
     data = copy.deepcopy(zigzag)
-    knot_of(data, 2, 1)["margins"]["lambda"] = None
-    assert only_violation(data, 2, 1).detail.startswith("stored margins.lambda is null but the contacts give ")
+    knot_of(data, 2, 1)["margins"]["three_leg_lambda"] = None
+    assert only_violation(data, 2, 1).detail.startswith(
+        "stored margins.three_leg_lambda is null but the contacts give ")
     data = copy.deepcopy(zigzag)
     knot_of(data, 1, 2)["predicted_sliding"] = None
     violations, conditions = stored_violations(data)
@@ -201,8 +204,13 @@ def test_rejects_null_where_a_value_applies_and_a_value_where_none_does(zigzag):
                                                                    "stored predicted_sliding.footprint",
                                                                    "stored predicted_sliding.excursion"}
     data = copy.deepcopy(zigzag)
-    knot_of(data, 0, 3)["margins"]["kappa_G"] = 0.5                    # a stance knot: no kappa_G margin
-    assert only_violation(data, 0, 3).detail == "stored margins.kappa_G = 0.5 but it does not apply at this knot (null)"
+    knot_of(data, 0, 3)["margins"]["liftoff_curvature"] = 0.5          # a stance knot: no liftoff_curvature margin
+    assert only_violation(data, 0, 3).detail == ("stored margins.liftoff_curvature = 0.5 but it does not apply at "
+                                                 "this knot (null)")
+    data = copy.deepcopy(zigzag)
+    knot_of(data, 0, 3)["margins"]["pad_clearance"] = 0.5              # no pad in the air at a stance knot
+    assert only_violation(data, 0, 3).detail == ("stored margins.pad_clearance = 0.5 but it does not apply at "
+                                                 "this knot (null)")
     data = copy.deepcopy(zigzag)
     knot_of(data, 0, 3)["kappa_G"] = -0.5
     assert only_violation(data, 0, 3).detail.startswith("stored kappa_G = -0.5 but it does not apply")
