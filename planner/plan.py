@@ -63,7 +63,9 @@ footprint_on_segment  [m]   room left on its segment by each loaded footprint at
                             the worse contact and segment end (the NLP's constraint;
                             verify's condition also bounds the travel in between and
                             between knots, so its slack is at most this)
-reach                 [m]   distance of the nearest pad to the ends of robot.reach      every knot
+reach                 [m]   room of every leg's |pad - base| inside robot.reach: the    every knot
+                            smaller of min |pad - base| - reach[0] and
+                            reach[1] - max |pad - base|
 base_clearance        [m]   terrain signed distance of the base - robot.base_clearance  every knot
 pad_clearance         [m]   terrain signed distance of the swinging pad -               swing knots after
                             robot.pad_clearance                                         liftoff
@@ -143,13 +145,14 @@ class Plan:
         return [(p, i, knot) for p, phase in enumerate(self.phases) for i, knot in enumerate(phase.knots)]
 
     def worst_margins(self):
-        """``{margin name: {"value", "phase", "knot"}}``: the smallest value of every margin of `MARGINS`."""
+        """``{margin name: {"value", "phase", "knot"}}``: the smallest value of every margin of `MARGINS`, in that
+        order (a margin null at every knot is left out)."""
         worst = {}
         for p, i, knot in self.knots:
             for name, value in knot.margins.items():
                 if value is not None and (name not in worst or value < worst[name]["value"]):
                     worst[name] = {"value": value, "phase": p, "knot": i}
-        return worst
+        return {name: worst[name] for name in MARGINS if name in worst}
 
     def worst_margin(self):
         """The single worst margin ``{"name", "value", "phase", "knot"}`` (all margins are >= 0 when feasible)."""
