@@ -90,5 +90,6 @@ def test_a_current_file_with_old_names_is_refused(current):
     """Old names in a climb.plan/3 file are not guessed at: the first missing margin is named."""
     data = as_old_file(current, "climb.plan/2")
     data["schema"] = current["schema"]
-    with pytest.raises(PlanFileError, match=r"field 'phases\[0\]\.knots\[0\]\.margins\.robust_equilibrium': is missing"):
+    missing = r"field 'phases\[0\]\.knots\[0\]\.margins\.robust_equilibrium': is missing"
+    with pytest.raises(PlanFileError, match=missing):
         plan_from_dict(data)

@@ -175,7 +175,8 @@ MUTATIONS = {
     "a swing phase without its leg": lambda d: d["phases"][1].update(swing_leg=None),
     "a stance phase with a swing leg": lambda d: d["phases"][0].update(swing_leg=1),
     "a touchdown knot without its two-leg forces": lambda d: knot(d, 2, 0).update(touchdown_forces=None),
-    "two-leg forces away from a touchdown": lambda d: knot(d, 2, 1).update(touchdown_forces=knot(d, 2, 0)["touchdown_forces"]),
+    "two-leg forces away from a touchdown": lambda d: knot(d, 2, 1).update(
+        touchdown_forces=knot(d, 2, 0)["touchdown_forces"]),
     "a timed plan without its trajectory": lambda d: d.update(trajectory=None),
     "a negative duration": lambda d: d["timing"]["intervals"][0].update(duration=-0.5),
     "neither a total nor a reason": lambda d: d["timing"].update(total=None),
