@@ -41,6 +41,7 @@ class Stance:
 
 
 def _contact(table):
+    table.allow("point", "normal", "mu", "pad_radius", "pad_curvature", "terrain_curvature")
     point = table.vector("point")
     normal = table.vector("normal")
     mu = table.number("mu", minimum=0.0)
@@ -61,10 +62,12 @@ def _contact(table):
 def load_stance(path):
     """Read and validate a stance file; every problem is a ScenarioError naming file and key."""
     root = load_document(path)
+    root.allow("contacts", "wrench", "box", "com")
     contacts = tuple(_contact(table) for table in root.tables("contacts"))
     wrench = Wrench()
     if root.has("wrench"):
         table = root.table("wrench")
+        table.allow("force", "torque")
         force = table.vector("force", default=(0.0, -1.0))
         if math.hypot(*force) == 0.0:
             raise table.error("force", "must be a non-zero force, got [0, 0]")
@@ -73,11 +76,13 @@ def load_stance(path):
     box = WrenchBox()
     if root.has("box"):
         table = root.table("box")
+        table.allow("p", "q")
         box = WrenchBox(p=table.interval("p", default=(0.0, 0.0)), q=table.interval("q", default=(0.0, 0.0)))
         table.finish()
     com = rho = None
     if root.has("com"):
         table = root.table("com")
+        table.allow("point", "radius_of_gyration")
         com = table.vector("point")
         if table.has("radius_of_gyration"):
             rho = table.number("radius_of_gyration", minimum=0.0)

@@ -160,3 +160,19 @@ def test_half_planes_as_inequalities(a, b, text):
 ], ids=lambda value: value["kind"] + str(value.get("closed", "")) if isinstance(value, dict) else "")
 def test_every_kind_of_region_in_words(region, text):
     assert describe_region(region) == text
+
+
+@pytest.mark.parametrize("text, key, hint", [
+    ("[[contacts]]\npoint = [0, 0]\nnromal = [0, 1]\nmu = 0.5\n", "contacts[0].nromal", "did you mean 'normal'?"),
+    ("[[contact]]\npoint = [0, 0]\nnormal = [0, 1]\nmu = 0.5\n", "contact", "did you mean 'contacts'?"),
+    ("[[contacts]]\npoint = [0, 0]\nnormal = [0, 1]\nmu = 0.5\n[box]\np = [0, 0]\nqq = [0, 0]\n", "box.qq",
+     "did you mean 'q'?"),
+    ("[[contacts]]\npoint = [0, 0]\nnormal = [0, 1]\nmu = 0.5\n[com]\npoint = [0, 1]\nradius = 0.3\n", "com.radius",
+     "allowed keys: point, radius_of_gyration"),
+])
+def test_a_misspelt_stance_key_is_named_not_reported_as_a_missing_one(tmp_path, capsys, text, key, hint):
+    stance = tmp_path / "typo.toml"
+    stance.write_text(text)
+    assert main(["region", str(stance)]) == 2
+    err = capsys.readouterr().err
+    assert f"'{key}'" in err and hint in err and err.count("\n") == 1
