@@ -175,7 +175,7 @@ def liftoff_violation(scenario, schedule, knot, points, strong, placed):
             return LiftoffViolation(math.inf, (
                 f"{where}; strong equilibrium at every box vertex (stability.equilibrium = \"strong\") holds at no "
                 f"COM height there between y = {lowest:.4g} m, the lowest the base allows ({base_bound}), and "
-                f"y = {upper:.4g} m, above which robust equilibrium or kappa_G fails (scanned in "
+                f"y = {upper:.4g} m, above which robust_equilibrium or liftoff_curvature fails (scanned in "
                 f"{SCAN_STEP * 1000:g} mm steps): no plan exists; change the footholds, the robot or the "
                 f"margins, or plan with stability.equilibrium = \"weak\""))
     return None
