@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+from planner.plan import SCHEMA
+
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("models", "planner", "viz")
 SCENARIO = ROOT / "scenarios" / "zigzag_30.toml"
@@ -120,7 +122,7 @@ def test_installed_climb_plans_and_verifies_the_default_scenario(installed, tmp_
     plan = json.loads((tmp_path / "plan.json").read_text())
     golden = json.loads((ROOT / "tests" / "golden_costs.json").read_text())
     expected = golden["scenarios"]["zigzag_30"]
-    assert plan["schema"] == "climb.plan/2"
+    assert plan["schema"] == SCHEMA
     assert plan["status"] == expected["status"]
     assert plan["cost"] == pytest.approx(expected["cost"], rel=golden["rtol"])
     _run([climb, "verify", "plan.json"], tmp_path, env)
