@@ -31,7 +31,7 @@ from viz.live import LiveRecorder, add_viewer_arguments
 
 SPATIAL = (E.TERRAIN, E.BASE, E.BASE_PATH, E.LEGS, E.PADS, E.COM, E.COM_PATH, E.SWING_PATH, E.CONES, E.FORCES,
            E.ROBUST, E.STRIP, E.STABLE, E.SLIDING_CONE)
-STATIC = (E.WORLD, E.TERRAIN, E.SUMMARY, E.COST)
+STATIC = (E.WORLD, E.TERRAIN, E.SUMMARY, E.LEGEND)
 
 
 def read_chunks(path):
@@ -42,6 +42,38 @@ def read_chunks(path):
     for chunk in reader.stream():
         chunks.setdefault(str(chunk.entity_path).lstrip("/"), []).append(chunk)
     return chunks
+
+
+def outline(strips):
+    """The polygon of a region drawn as the parts of its outline off the box's sides (their vertices in order)."""
+    return np.concatenate([np.array(strip, dtype=float) for strip in strips])
+
+
+def blueprint(path):
+    """``{entity path: {component: first value}}`` of the last blueprint of a .rrd file."""
+    reader = rc.RrdReader(str(path))
+    out = {}
+    for chunk in reader.stream(store=reader.blueprints()[-1]):
+        batch = chunk.to_record_batch()
+        entry = out.setdefault(str(chunk.entity_path).lstrip("/"), {})
+        entry.update({name: batch.column(name).to_pylist()[-1] for name in batch.schema.names if ":" in name})
+    return out
+
+
+def views(bp):
+    """``{display name: {"class", "origin", "contents", "range", "legend"}}`` of a blueprint's views."""
+    out = {}
+    for path, entry in bp.items():
+        if path.startswith("view/") and path.count("/") == 1:
+            def part(kind, component):
+                value = bp.get(f"{path}/{kind}", {}).get(component)
+                return value[0] if value else None
+            out[entry["ViewBlueprint:display_name"][0]] = {
+                "class": entry["ViewBlueprint:class_identifier"][0], "origin": entry["ViewBlueprint:space_origin"][0],
+                "contents": part("ViewContents", "ViewContents:query"), "range": part("ScalarAxis", "ScalarAxis:range"),
+                "legend": part("PlotLegend", "PlotLegend:corner"),
+                "bounds": part("VisualBounds2D", "VisualBounds2D:range")}
+    return out
 
 
 def column(chunk, name):
@@ -74,8 +106,8 @@ def plan_rrd(plan, tmp_path_factory):
 
 def test_entity_tree_and_static_parts(plan_rrd):
     chunks = read_chunks(plan_rrd)
-    for entity in SPATIAL + STATIC + (E.PHASE, f"{E.MARGINS}/force", f"{E.LAMBDAS}/leg0", E.KAPPA_G,
-                                      f"{E.SLIDING}/rotation"):
+    for entity in SPATIAL + STATIC + (E.PHASE, f"{E.MARGINS_EQUILIBRIUM}/robust_equilibrium", f"{E.MARGINS_GEOMETRY}/reach", f"{E.LAMBDAS}/leg0", E.KAPPA_G,
+                                      f"{E.CURVATURE}/liftoff_curvature", f"{E.SLIDING}/rotation"):
         assert entity in chunks, entity
     for entity in STATIC:
         assert all(c.is_static for c in chunks[entity]), entity
@@ -137,10 +169,10 @@ def test_sliding_cone_only_during_swings(plan, plan_rrd):
     # the drawn cone (recomputed with models) leaves the COM the horizontal room the planner's CasADi
     # constraint reports as the sliding margin
     for g, (_, _, knot) in enumerate(plan.knots):
-        if knot.margins["sliding"] is not None:
+        if knot.margins["bounded_sliding"] is not None:
             (lx, ly), (ax, ay), _ = np.array(cones[g][0], dtype=float)
             half = (ax - lx) * (ay - knot.com[1]) / (ay - ly)
-            assert half - abs(knot.com[0] - ax) == pytest.approx(knot.margins["sliding"], abs=1e-4), g
+            assert half - abs(knot.com[0] - ax) == pytest.approx(knot.margins["bounded_sliding"], abs=1e-4), g
 
 
 def test_logged_forces_hold_the_weight_inside_the_cones(plan, plan_rrd):
@@ -204,13 +236,21 @@ def test_live_recording_has_every_iterate_then_the_plan(plan, tmp_path):
     chunks = read_chunks(tmp_path / "live.rrd")
     iterations = timeline_values(chunks, E.IPOPT_TIMELINE)
     assert iterations == list(range(recorder.iterates)) and recorder.iterates >= solution.iterations
-    objective = rows_by_time(chunks, f"{E.SOLVE}/objective", E.IPOPT_TIMELINE, "Scalars:scalars")
+    objective = rows_by_time(chunks, E.SOLVE_OBJECTIVE, E.IPOPT_TIMELINE, "Scalars:scalars")
     assert objective[iterations[-1]][0] == pytest.approx(solution.objective, rel=1e-9, abs=1e-12)
     assert f"{E.ITERATE}/com" in chunks and f"{E.ITERATE}/pads" in chunks
-    dual = rows_by_time(chunks, f"{E.SOLVE}/log10_dual_infeasibility", E.IPOPT_TIMELINE, "Scalars:scalars")
+    dual = rows_by_time(chunks, f"{E.SOLVE_INFEASIBILITY}/dual", E.IPOPT_TIMELINE, "Scalars:scalars")
     assert {k: v[0] for k, v in dual.items()} == pytest.approx({0: 0.0, 1: -3.0, 2: -9.0})
     assert timeline_values(chunks, E.KNOT_TIMELINE) == list(range(len(plan.knots)))
     assert [p.name for p in tmp_path.iterdir()] == ["live.rrd"]
+    # the Ipopt tab says its plots are on ipopt_iter; objective and log infeasibilities on separate axes
+    shown = views(blueprint(tmp_path / "live.rrd"))
+    assert shown["Ipopt objective"]["origin"] == E.SOLVE_OBJECTIVE
+    assert shown["Ipopt log10 infeasibility"]["origin"] == E.SOLVE_INFEASIBILITY
+    assert shown["Ipopt: on the ipopt_iter timeline"]["origin"] == E.IPOPT_NOTE
+    (note,) = chunks[E.IPOPT_NOTE]
+    assert note.is_static and E.IPOPT_TIMELINE in column(note, "TextDocument:text")[0][0]
+    assert not any(e.startswith(E.SOLVE_OBJECTIVE + "/") for e in chunks)
 
 
 def test_replay_command_writes_rrd_and_figure(plan, tmp_path, capsys):
@@ -262,21 +302,21 @@ def test_drawn_regions_hold_the_plan_com(plan, plan_rrd):
     shapes = {name: rows_by_time(chunks, name, E.KNOT_TIMELINE, "LineStrips2D:strips")
               for name in (E.ROBUST, E.STRIP, E.STABLE)}
     for g, (_, _, knot) in enumerate(plan.knots):
-        robust, strip, stable = (np.array(shapes[name][g][0], dtype=float) for name in (E.ROBUST, E.STRIP, E.STABLE))
-        assert knot.margins["force"] > 0
+        robust, strip, stable = (outline(shapes[name][g]) for name in (E.ROBUST, E.STRIP, E.STABLE))
+        assert knot.margins["robust_equilibrium"] > 0
         assert MplPath(robust).contains_point(knot.com), g
         assert MplPath(strip).contains_points(robust[:-1], radius=1e-4).all(), g
-        if knot.margins["lambda"] is not None and knot.margins["lambda"] > 0:
+        if knot.margins["three_leg_lambda"] is not None and knot.margins["three_leg_lambda"] > 0:
             assert len(knot.contacts) == 3 and MplPath(stable).contains_point(knot.com), g
         if knot.liftoff:
             assert len(stable) == 2 and np.allclose(stable[:, 0], knot.com[0], atol=1e-5), g
             assert stable[:, 1].min() < knot.com[1] < stable[:, 1].max(), g
     # the logged robust polygon is the robust region of the knot's own stance and the plan's box, by the LP
-    view = regions.plan_bounds(plan).box
+    view = regions.region_box(plan).box
     kinds = {"stance": 0, "liftoff": 4, "swing": 6, "touchdown": 9}
     assert plan.knots[4][2].liftoff and plan.knots[9][2].touchdown and not plan.knots[6][2].liftoff
     for g in kinds.values():
-        assert_drawn_robust_region(shapes[E.ROBUST][g][0], plan.knots[g][2], plan.disturbance, view)
+        assert_drawn_robust_region(outline(shapes[E.ROBUST][g]), plan.knots[g][2], plan.disturbance, view)
 
 
 def test_uncaught_error_leaves_no_temporary_rrd(tmp_path):

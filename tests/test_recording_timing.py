@@ -70,23 +70,26 @@ def test_robot_has_one_row_per_sample_on_time(plan, chunks):
 
 
 def test_swinging_legs_are_drawn_apart_from_the_loaded_ones(plan, chunks):
-    """A pad off its foothold keeps one colour per leg, different from that leg's loaded colour."""
+    """A leg whose pad is off its foothold has one line colour per leg, different from that leg's loaded one; its
+    pad keeps the leg's colour (a readable label, which says "swinging")."""
     samples = plan.trajectory["samples"]
-    colors = [v for _, v in time_rows(chunks, E.PADS, "Points2D:colors")]
+    pads = [v for _, v in time_rows(chunks, E.PADS, "Points2D:colors")]
     labels = [v for _, v in time_rows(chunks, E.PADS, "Points2D:labels")]
-    strips = [v for _, v in time_rows(chunks, E.LEGS, "LineStrips2D:colors")]
-    assert colors == strips
-    by_state = {}
-    for sample, row, text in zip(samples, colors, labels):
-        for leg, (color, label) in enumerate(zip(row, text)):
+    lines = [v for _, v in time_rows(chunks, E.LEGS, "LineStrips2D:colors")]
+    by_state, pad_colors = {}, {}
+    for sample, line_row, pad_row, text in zip(samples, lines, pads, labels):
+        for leg, (line, pad, label) in enumerate(zip(line_row, pad_row, text)):
             loaded = leg in sample["loaded"]
-            by_state.setdefault((leg, loaded), set()).add(color)
+            by_state.setdefault((leg, loaded), set()).add(line)
+            pad_colors.setdefault(leg, set()).add(pad)
             assert label.endswith("(swinging)") != loaded
     swung = {phase.swing_leg for phase in plan.phases if phase.kind == "swing"}
     assert swung and {leg for leg, loaded in by_state if not loaded} == swung
-    assert all(len(c) == 1 for c in by_state.values())
+    assert all(len(c) == 1 for c in by_state.values()) and all(len(c) == 1 for c in pad_colors.values())
     for leg in swung:
         assert by_state[leg, True] != by_state[leg, False]
+        assert pad_colors[leg] == by_state[leg, True]
+    assert len({c for colors in pad_colors.values() for c in colors}) == len(pad_colors)   # legs told apart
 
 
 def test_knots_sit_on_time_where_the_samples_reach_them(plan, chunks):

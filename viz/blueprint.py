@@ -8,40 +8,60 @@ import rerun.blueprint as rrb
 
 from . import entities as E
 
+LEGEND_CORNER = "LeftTop"         # where every plot puts its legend; `viz.recording.series_ranges` leaves it room
+
 
 def view_ranges(bounds):
     """(x_range, y_range) of the spatial view for world ``bounds`` (y negated by the world flip)."""
     return [bounds.xmin, bounds.xmax], [-bounds.ymax, -bounds.ymin]
 
 
-def default_blueprint(bounds, live=False, planned=True, timed=False):
-    """The blueprint: spatial view left; phase text and time series right; time panel expanded.
+def _plot(name, origin, ranges, contents=None, corner=LEGEND_CORNER):
+    """A time-series view of ``origin`` (or ``contents``), its y range from ``ranges`` when given there."""
+    span = (ranges or {}).get(origin)
+    axis = {} if span is None else {"axis_y": rrb.ScalarAxis(range=span)}
+    return rrb.TimeSeriesView(name=name, origin=origin, contents=contents or "$origin/**",
+                              plot_legend=rrb.PlotLegend(corner=corner, visible=True), **axis)
 
-    ``live`` adds the Ipopt panel (objective and infeasibility per iterate); while the solve runs
-    (``planned=False``) it comes first and the `ipopt_iter` timeline is active, then the `knot` one.
-    ``timed`` (a plan with a trajectory) puts the inertial p(t) and q(t) plots first and makes the
-    `time` timeline active, so pressing play runs the climb at real speed; `knot` stays one click away.
+
+def _ipopt_panel():
+    """The Ipopt tab: a note that its data is on `ipopt_iter`, the objective and the log infeasibilities apart."""
+    return rrb.Vertical(rrb.TextDocumentView(name="Ipopt: on the ipopt_iter timeline", origin=E.IPOPT_NOTE),
+                        _plot("Ipopt objective", E.SOLVE_OBJECTIVE, None, corner="RightTop"),
+                        _plot("Ipopt log10 infeasibility", E.SOLVE_INFEASIBILITY, None, corner="RightTop"),
+                        row_shares=[1, 3, 3], name="Ipopt")
+
+
+def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None):
+    """The blueprint: spatial view left; phase text and plots right; time panel collapsed to its controls.
+
+    ``frame`` is the world box the spatial view shows (the regions' box and the colour key above it);
+    ``ranges`` ({plot origin: (lo, hi)}) the y ranges of the per-knot plots. ``live`` adds the Ipopt tab;
+    while the solve runs (``planned=False``) it comes first, the `ipopt_iter` timeline is active and the
+    view follows the newest iterate. A plan opens paused at its first knot; ``timed`` (a plan with a
+    trajectory) puts the inertial p(t) and q(t) plots first and makes the `time` timeline active, so
+    pressing play runs the climb at real speed; `knot` stays one click away in the timeline menu.
     """
-    x_range, y_range = view_ranges(bounds)
+    x_range, y_range = view_ranges(frame)
     world = rrb.Spatial2DView(name="climb (gravity down)", origin="/", contents=[f"{E.WORLD}/**"],
                               visual_bounds=rrb.VisualBounds2D(x_range=x_range, y_range=y_range))
-    plots = [rrb.TimeSeriesView(name="margins", origin=E.MARGINS),
-             rrb.TimeSeriesView(name="lambdas, kappa_G", origin=E.PLOTS,
-                                contents=[f"{E.LAMBDAS}/**", f"{E.KAPPA_G}/**"]),
-             rrb.TimeSeriesView(name="predicted sliding", origin=E.SLIDING)]
+    plots = [_plot("margins [-]", E.MARGINS_EQUILIBRIUM, ranges), _plot("margins [m]", E.MARGINS_GEOMETRY, ranges),
+             _plot("liftoff curvature", E.CURVATURE, ranges),
+             _plot("lambdas", E.LAMBDAS, ranges),
+             _plot("predicted sliding", E.SLIDING, ranges)]
     if live:
-        plots.insert(1 if planned else 0, rrb.TimeSeriesView(name="Ipopt", origin=E.SOLVE))
+        plots.insert(2 if planned else 0, _ipopt_panel())
     if timed:
-        plots[:0] = [rrb.TimeSeriesView(name="inertial p(t) [-]", origin=E.INERTIAL_P),
-                     rrb.TimeSeriesView(name="inertial q(t) [m]", origin=E.INERTIAL_Q)]
+        plots[:0] = [_plot("inertial p(t) [-]", E.INERTIAL_P, ranges), _plot("inertial q(t) [m]", E.INERTIAL_Q, ranges)]
     timeline = E.IPOPT_TIMELINE if not planned else E.TIME_TIMELINE if timed else E.KNOT_TIMELINE
     side = rrb.Vertical(
         rrb.TextDocumentView(name="phase", origin=E.PHASE),
-        rrb.Tabs(*plots, rrb.BarChartView(name="cost terms (weighted)", origin=E.COST),
-                 rrb.TextDocumentView(name="summary", origin=E.SUMMARY)),
-        row_shares=[1, 1])
+        rrb.Tabs(*plots, rrb.BarChartView(name="cost terms (weighted)", origin=E.COST,
+                                          plot_legend=rrb.PlotLegend(corner="RightTop", visible=True)),
+                 rrb.TextDocumentView(name="summary and colour key", origin=E.SUMMARY)),
+        row_shares=[2, 3])
     return rrb.Blueprint(
         rrb.Horizontal(world, side, column_shares=[3, 2]),
-        rrb.TimePanel(state="expanded", timeline=timeline),
+        rrb.TimePanel(state="collapsed", timeline=timeline, play_state="paused" if planned else "following"),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
         collapse_panels=False)

@@ -17,14 +17,21 @@ STRIP = "world/regions/strip"                 # nominal frictional strip (Thm. 1
 STABLE = "world/regions/stable"               # three-leg strip or two-leg stable half-line (Rimon et al. Sec. V)
 SLIDING_CONE = "world/regions/sliding_cone"   # bounded-sliding cone during swings (Lemma 6.2)
 ITERATE = "world/solve"                       # the current Ipopt iterate's geometry (live solves)
+LEGEND = "world/legend"                       # static colour key: one labelled marker per kind of drawing
 
 PLOTS = "plots"
-MARGINS = "plots/margins"                     # per-knot margins, one series per name
+MARGINS = "plots/margins"                     # per-knot margins, one series per name, but the curvature one:
+MARGINS_EQUILIBRIUM = "plots/margins/equilibrium"   # the weight-relative ones [-] (forces, multipliers)
+MARGINS_GEOMETRY = "plots/margins/geometry"   # the lengths [m] (sliding room, footprint, reach, clearances)
+CURVATURE = "plots/curvature"                 # liftoff knots: the value kappa_G and the liftoff-curvature margin
+KAPPA_G = "plots/curvature/kappa_G"           #   (child named after the margin), apart: kappa_G is about 2 m
 LAMBDAS = "plots/lambdas"                     # frictionless multipliers, one series per leg
-KAPPA_G = "plots/kappa_G"                     # relative curvature at liftoff knots
 SLIDING = "plots/sliding"                     # predicted sliding per knot
-COST = "plots/cost"                           # cost terms (per plan, and per Ipopt iterate when live)
-SOLVE = "plots/solve"                         # objective, primal and dual infeasibility per iterate
+COST = "plots/cost"                           # weighted cost terms, one single-bar chart per term (child: its name)
+SOLVE = "plots/solve"                         # live solves, on `ipopt_iter` only:
+SOLVE_OBJECTIVE = "plots/solve/objective"     #   the objective per iterate
+SOLVE_INFEASIBILITY = "plots/solve/log10_infeasibility"   # log10 primal (children primal, ipopt_primal) and dual
+#                                               (child dual) infeasibility per iterate
 INERTIAL = "plots/inertial"                   # timed plans, on `time` only: the trajectory's inertial wrench
 INERTIAL_P = "plots/inertial/p"               # p(t) [-] and q(t) [m] of the samples (child INERTIAL_VALUE), the
 INERTIAL_Q = "plots/inertial/q"               #   disturbance box as constant lines (INERTIAL_BOX children) and, when
@@ -35,7 +42,8 @@ INERTIAL_BOX = ("box_lo", "box_hi")
 INERTIAL_BUDGET = ("budget_lo", "budget_hi")
 
 PHASE = "info/phase"                          # text describing the phase of the current knot
-SUMMARY = "info/summary"                      # static plan summary (status, cost terms, solver)
+SUMMARY = "info/summary"                      # static plan summary (status, cost terms, solver, colour key)
+IPOPT_NOTE = "info/ipopt"                     # live solves: static note that the Ipopt plots are on `ipopt_iter`
 
 KNOT_TIMELINE = "knot"
 TIME_TIMELINE = "time"                        # [s] of a timed plan: BASE, LEGS, PADS and COM at every trajectory

@@ -5,7 +5,7 @@ bases and pads of all knots) and the objective and infeasibilities; iterates are
 only appends) and sent in columns (`RecordingStream.send_columns`) at most every `FLUSH_SECONDS`
 and at the end, so streaming costs the solve little (bench/bench_viz.py). At the end the plan is logged on the
 `knot` timeline of the same recording (`viz.recording.log_plan`). Viewers run on 127.0.0.1 only,
-with rerun's analytics off (`viz.viewer`).
+with rerun's analytics off for those processes only (`viz.viewer`).
 """
 
 import math
@@ -21,9 +21,10 @@ import rerun as rr
 from . import entities as E
 from .blueprint import default_blueprint
 from .options import add_viewer_arguments, wants_viewer  # noqa: F401  (re-exported for callers)
-from .recording import BASE_COLOR, COM_COLOR, AtomicRrd, log_plan, log_world, new_recording
-from .regions import Bounds, plan_bounds
-from .viewer import HOST, ViewerError, WebViewer, disable_analytics, free_port, rerun_binary
+from .recording import (BASE_COLOR, BLACK, BLUE, COM_COLOR, SKY_BLUE, VERMILLION, AtomicRrd, log_plan, log_world,
+                        new_recording, plan_blueprint)
+from .regions import Bounds
+from .viewer import HOST, ViewerError, WebViewer, free_port, rerun_binary, viewer_environment
 
 PAD_COLOR = (127, 140, 141)   # pads of the iterate (legs are not drawn live)
 FLUSH_SECONDS = 0.5       # [s] a batch of iterates is sent when the oldest unsent one is this old
@@ -92,10 +93,10 @@ def _interrupt(signum, frame):
 
 def _spawn_native_viewer(timeout=15.0):
     """Start a detached native viewer listening on 127.0.0.1 and return its gRPC URL."""
-    disable_analytics()
     port = free_port()
     process = subprocess.Popen([rerun_binary(), "--bind", HOST, "--port", str(port), "--expect-data-soon"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=viewer_environment(),
+                               start_new_session=True)
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if process.poll() is not None:
@@ -138,6 +139,7 @@ class LiveRecorder:
                                         ("pads", 0.025, PAD_COLOR)):
                 archetype = rr.LineStrips2D if name == "com" else rr.Points2D
                 self.rec.log(f"{E.ITERATE}/{name}", archetype.from_fields(radii=radius, colors=color), static=True)
+            log_solve_styles(self.rec)
             self.rec.flush()         # the set-up is written now, not by rerun's threads while Ipopt runs
         except BaseException:
             self.sink.abort()
@@ -191,12 +193,12 @@ class LiveRecorder:
         self.rec.send_columns(f"{E.ITERATE}/pads", index,
                               rr.Points2D.columns(positions=np.concatenate([it.pads.reshape(-1, 2) for it in batch]))
                               .partition([knots * legs] * n))
-        self.rec.send_columns(f"{E.SOLVE}/objective", index, rr.Scalars.columns(scalars=[it.objective for it in batch]))
-        self.rec.send_columns(f"{E.SOLVE}/log10_primal_infeasibility", index,
+        self.rec.send_columns(E.SOLVE_OBJECTIVE, index, rr.Scalars.columns(scalars=[it.objective for it in batch]))
+        self.rec.send_columns(f"{E.SOLVE_INFEASIBILITY}/primal", index,
                               rr.Scalars.columns(scalars=[_log10(it.infeasibility) for it in batch]))
         dual = [getattr(it, "dual_infeasibility", None) for it in batch]
         if all(d is not None for d in dual):
-            self.rec.send_columns(f"{E.SOLVE}/log10_dual_infeasibility", index,
+            self.rec.send_columns(f"{E.SOLVE_INFEASIBILITY}/dual", index,
                                   rr.Scalars.columns(scalars=[_log10(d) for d in dual]))
 
     def log_ipopt_history(self, history):
@@ -205,11 +207,11 @@ class LiveRecorder:
         ``history["inf_du"]`` (dual infeasibility) and ``history["inf_pr"]`` (Ipopt's scaled primal
         infeasibility) go on `ipopt_iter`, entry i at iteration i.
         """
-        for key, name in (("inf_du", "log10_dual_infeasibility"), ("inf_pr", "log10_ipopt_primal_infeasibility")):
+        for key, name in (("inf_du", "dual"), ("inf_pr", "ipopt_primal")):
             values = history.get(key) if history else None
             if values:
                 index = [rr.TimeColumn(E.IPOPT_TIMELINE, sequence=range(len(values)))]
-                self.rec.send_columns(f"{E.SOLVE}/{name}", index,
+                self.rec.send_columns(f"{E.SOLVE_INFEASIBILITY}/{name}", index,
                                       rr.Scalars.columns(scalars=[_log10(float(v)) for v in values]))
 
     def finish(self, plan=None, wait=True, ipopt_history=None):
@@ -219,9 +221,8 @@ class LiveRecorder:
             self.flush()
             self.log_ipopt_history(ipopt_history)
             if plan is not None:
-                bounds = plan_bounds(plan)
-                self.rec.send_blueprint(default_blueprint(bounds, live=True, timed=plan.trajectory is not None))
-                log_plan(self.rec, plan, bounds)
+                self.rec.send_blueprint(plan_blueprint(plan, live=True))
+                log_plan(self.rec, plan)
         except BaseException:
             self.sink.abort()
             raise
@@ -230,6 +231,21 @@ class LiveRecorder:
     def abort(self):
         """Drop the recording (an .rrd file is not written)."""
         self.sink.abort()
+
+
+IPOPT_NOTE = ("The Ipopt plots are on the **ipopt_iter** timeline (one step per Ipopt iteration), not on the plan's "
+              "knot or time timeline: pick ipopt_iter in the time panel's timeline menu to see them.")
+SOLVE_SERIES = ((E.SOLVE_OBJECTIVE, BLACK, "objective"),
+                (f"{E.SOLVE_INFEASIBILITY}/primal", BLUE, "log10 primal infeasibility (max constraint violation)"),
+                (f"{E.SOLVE_INFEASIBILITY}/ipopt_primal", SKY_BLUE, "log10 Ipopt's scaled primal infeasibility"),
+                (f"{E.SOLVE_INFEASIBILITY}/dual", VERMILLION, "log10 dual infeasibility"))
+
+
+def log_solve_styles(rec):
+    """Static: the Ipopt panel's note (its plots are on `ipopt_iter`) and the colour and name of each series."""
+    rec.log(E.IPOPT_NOTE, rr.TextDocument(IPOPT_NOTE, media_type=rr.MediaType.MARKDOWN), static=True)
+    for entity, color, name in SOLVE_SERIES:
+        rec.log(entity, rr.SeriesLines(colors=color, names=name, widths=1.5), static=True)
 
 
 def _log10(value):

@@ -28,24 +28,46 @@ import numpy as np
 import rerun as rr
 
 from planner.atomic import temporary_beside
+from planner.plan import MARGINS
 
 from . import entities as E
 from . import regions as R
 from .blueprint import default_blueprint
 
-LEG_COLORS = ((230, 126, 34), (39, 174, 96), (142, 68, 173))    # legs 0, 1, 2
+# Okabe & Ito's colour-blind-safe palette (Color Universal Design, 2002): one hue per kind of drawing
+ORANGE, SKY_BLUE, BLUISH_GREEN, YELLOW = (230, 159, 0), (86, 180, 233), (0, 158, 115), (240, 228, 66)
+BLUE, VERMILLION, REDDISH_PURPLE, BLACK = (0, 114, 178), (213, 94, 0), (204, 121, 167), (0, 0, 0)
+LEG_COLORS = (ORANGE, SKY_BLUE, BLUISH_GREEN)    # legs 0, 1, 2: the robot, the lambda and footprint plots
 BASE_COLOR = (52, 73, 94)
-COM_COLOR = (231, 76, 60)
-CONE_COLOR = (243, 156, 18)
-FORCE_COLOR = (192, 57, 43)
-ROBUST_COLOR = (41, 128, 185)
-STRIP_COLOR = (133, 193, 233)
-STABLE_COLOR = (30, 132, 73)
-CONE_REGION_COLOR = (199, 0, 160)
-INERTIAL_COLOR = (41, 128, 185)
-BOX_COLOR = (192, 57, 43)       # the disturbance box's bounds in the inertial plots
-BUDGET_COLOR = (230, 126, 34)   # the inertial budget's (box minus external part)
+COM_COLOR = BLACK
+CONE_COLOR = (170, 150, 0)      # friction-cone edges at the contacts (a dark yellow)
+FORCE_COLOR = (140, 70, 20)     # nominal contact forces (brown)
+ROBUST_COLOR = BLUE
+STRIP_COLOR = (150, 150, 150)
+STABLE_COLOR = REDDISH_PURPLE
+CONE_REGION_COLOR = VERMILLION
+SERIES_COLORS = (BLUE, VERMILLION, BLUISH_GREEN, REDDISH_PURPLE, ORANGE, SKY_BLUE, BLACK, (170, 150, 0))
+INERTIAL_COLOR = BLUE
+BOX_COLOR = VERMILLION          # the disturbance box's bounds in the inertial plots
+BUDGET_COLOR = ORANGE           # the inertial budget's (box minus external)
 ICE, GRIP = np.array((120, 190, 235)), np.array((110, 80, 50))   # terrain colour at mu = 0 and mu >= 1
+# the colour key drawn in the world view (`log_legend`) and checked in screenshots: (colour, label)
+LEGEND = ((ROBUST_COLOR, "robust region"), (STRIP_COLOR, "frictional strip"), (STABLE_COLOR, "stable region"),
+          (CONE_REGION_COLOR, "sliding cone"), (CONE_COLOR, "friction cones"), (FORCE_COLOR, "contact forces"),
+          (COM_COLOR, "COM"), (BASE_COLOR, "base"),
+          *((color, f"leg {leg}") for leg, color in enumerate(LEG_COLORS)))
+LEGEND_COLUMNS = 4
+KEY = (("robust region", "blue outline", "COM positions held against every wrench of the disturbance box "
+        "(Or & Rimon Thm. 2)"),
+       ("frictional strip", "grey lines", "COM positions the stance holds with friction, nominal wrench (Thm. 1)"),
+       ("stable region", "reddish-purple", "three-leg strip, or the two-leg stable half-line at liftoff "
+        "(Rimon et al. Sec. V)"),
+       ("sliding cone", "vermillion", "where the COM may go during a swing with bounded sliding (Lemma 6.2)"),
+       ("friction cones", "dark yellow", "cone edges at each supporting contact"),
+       ("contact forces", "brown arrows", "forces holding the weight alone"),
+       ("legs", "orange, sky blue, bluish green", "legs 0, 1, 2; a swinging leg's line is pale"))
+CURVATURE_MARGIN = "liftoff_curvature"     # the margin -kappa_G - kappa_margin: plotted beside the value kappa_G
+EQUILIBRIUM_MARGINS = ("robust_equilibrium", "strong_equilibrium", "three_leg_lambda")   # [-]; the others are [m]
 CONE_LENGTH = 0.25        # [m] drawn length of a friction-cone edge
 FORCE_SCALE = 0.5         # [m] arrow length of a force equal to the robot's weight
 
@@ -88,19 +110,20 @@ def _hatch(vertices, spacing=0.08, depth=0.06):
     return strokes
 
 
-def log_plan(rec, plan, bounds=None):
-    """Log ``plan`` (a `planner.plan.Plan`): static summary and cost terms, then every knot (on `knot`, and on
-    `time` at the knot's instant when timed), then a timed plan's trajectory."""
-    bounds = bounds or R.plan_bounds(plan)
-    view = bounds.padded(1.0)          # strips and cones reach a little past the visible box
+def log_plan(rec, plan, box=None):
+    """Log ``plan`` (a `planner.plan.Plan`): static summary, cost terms, colour key and series styles, then every
+    knot (on `knot`, and on `time` at the knot's instant when timed), then a timed plan's trajectory. Regions are
+    clipped to ``box`` (default `viz.regions.region_box`)."""
+    box = box or R.region_box(plan)
     log_world(rec, plan.scenario)
+    log_legend(rec, box)
     rec.log(E.SUMMARY, rr.TextDocument(summary_markdown(plan), media_type=rr.MediaType.MARKDOWN), static=True)
-    terms = plan.cost_terms
-    rec.log(E.COST, rr.BarChart([terms[name]["weighted"] for name in terms]), static=True)
-    for sparse in (E.KAPPA_G, f"{E.MARGINS}/kappa_G"):          # liftoff knots only: markers, no lines
-        rec.log(sparse, rr.SeriesPoints(marker_sizes=4.0), static=True)
-    box, liftoffs = R.box_of(plan), R.swing_liftoffs(plan)
-    robot = plan.scenario["robot"]
+    for i, (name, term) in enumerate(plan.cost_terms.items()):      # one bar per term, named in the legend
+        rec.log(f"{E.COST}/{name}", rr.BarChart([term["weighted"]], abscissa=[i], color=SERIES_COLORS[i % 8]),
+                static=True)
+    _log_series_styles(rec, plan)
+    liftoffs = R.swing_liftoffs(plan)
+    box_of, robot = R.box_of(plan), plan.scenario["robot"]
     weight = (robot["base_mass"] + robot["legs"] * robot["pad_mass"]) * plan.scenario["gravity"]
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
     knots = plan.knots
@@ -119,13 +142,40 @@ def log_plan(rec, plan, bounds=None):
             rec.set_time(E.TIME_TIMELINE, duration=_nanos([times[g]])[0])
         _log_paths(rec, com_path[:g + 1], base_path[:g + 1])
         _log_swing_path(rec, knots, swing_of.get(g))
-        _log_contacts(rec, knot, box, weight)
-        _log_regions(rec, knot, box, view, liftoffs.get(g), tolerance)
+        _log_contacts(rec, knot, box_of, weight)
+        _log_regions(rec, knot, box_of, box, liftoffs.get(g), tolerance)
         _log_series(rec, knot, liftoffs.get(g))
         rec.log(E.PHASE, rr.TextDocument(phase_markdown(plan, g, p, i), media_type=rr.MediaType.MARKDOWN))
     rec.disable_timeline(E.TIME_TIMELINE)     # later rows of the caller (live solves) are no plan instants
     if plan.trajectory is not None:
         log_trajectory(rec, plan)
+
+
+def legend_rows(count=len(LEGEND)):
+    return -(-count // LEGEND_COLUMNS)
+
+
+def view_frame(box):
+    """The world box the view shows: ``box`` (the regions' box) and above it the band of the colour key."""
+    return R.Bounds(box.xmin, box.xmax, box.ymin, box.ymax + _legend_row(box) * (legend_rows() + 0.5))
+
+
+def _legend_row(box):
+    return 0.05 * (box.xmax - box.xmin)      # [m] a marker and its label, at any zoom that fits the box
+
+
+def legend_positions(box):
+    """World positions of the `LEGEND` markers: `LEGEND_COLUMNS` to a row, in the band above ``box``."""
+    row, column = _legend_row(box), (box.xmax - box.xmin) / LEGEND_COLUMNS
+    return np.array([(box.xmin + column * (k % LEGEND_COLUMNS + 0.5), box.ymax + row * (legend_rows() - k // LEGEND_COLUMNS))
+                     for k in range(len(LEGEND))])
+
+
+def log_legend(rec, box):
+    """Static: the colour key, a labelled marker per kind of drawing above the regions' ``box`` (always shown)."""
+    rec.log(E.LEGEND, rr.Points2D(legend_positions(box), radii=0.012 * (box.xmax - box.xmin),
+                                  colors=[color for color, _ in LEGEND], labels=[label for _, label in LEGEND],
+                                  show_labels=True, draw_order=60.0), static=True)
 
 
 def knot_times(plan):
@@ -162,7 +212,8 @@ def _each_row(archetype, n, **style):
 
 
 def _log_sampled_body(rec, samples, index):
-    """Base, legs, pads and COM per sample; a leg whose pad is off its foothold (not ``loaded``) is pale."""
+    """Base, legs, pads and COM per sample; a leg whose pad is off its foothold (not ``loaded``) is drawn pale, its
+    pad keeps the leg's colour (a readable label, "leg i (swinging)")."""
     n = len(samples)
     base = np.array([s["base"] for s in samples], dtype=float)
     pads = np.array([s["pads"] for s in samples], dtype=float).reshape(n, -1, 2)
@@ -170,16 +221,17 @@ def _log_sampled_body(rec, samples, index):
     per_row = [legs] * n                            # pads and legs: one instance per leg in every row
     leg_of = [leg for _ in range(n) for leg in range(legs)]
     lifted = [leg not in s["loaded"] for s in samples for leg in range(legs)]
-    colors = np.array([_pale(LEG_COLORS[leg % 3]) if up else LEG_COLORS[leg % 3] for leg, up in zip(leg_of, lifted)],
-                      dtype=np.uint8)
+    pad_colors = np.array([LEG_COLORS[leg % 3] for leg in leg_of], dtype=np.uint8)
+    leg_colors = np.array([_pale(LEG_COLORS[leg % 3]) if up else LEG_COLORS[leg % 3] for leg, up in zip(leg_of, lifted)],
+                          dtype=np.uint8)
     labels = [f"leg {leg}" + (" (swinging)" if up else "") for leg, up in zip(leg_of, lifted)]
     strips = np.stack([np.repeat(base, legs, axis=0), pads.reshape(-1, 2)], axis=1)      # base -> pad, per leg
     rec.send_columns(E.BASE, index, [*rr.Points2D.columns(positions=base),
                                      *_each_row(rr.Points2D, n, radii=0.06, colors=BASE_COLOR, draw_order=40.0)])
-    rec.send_columns(E.LEGS, index, [*rr.LineStrips2D.columns(strips=strips, colors=colors).partition(per_row),
+    rec.send_columns(E.LEGS, index, [*rr.LineStrips2D.columns(strips=strips, colors=leg_colors).partition(per_row),
                                      *_each_row(rr.LineStrips2D, n, radii=0.012, draw_order=30.0)])
     rec.send_columns(E.PADS, index, [
-        *rr.Points2D.columns(positions=pads.reshape(-1, 2), colors=colors, labels=labels).partition(per_row),
+        *rr.Points2D.columns(positions=pads.reshape(-1, 2), colors=pad_colors, labels=labels).partition(per_row),
         *_each_row(rr.Points2D, n, radii=0.04, draw_order=35.0)])
     rec.send_columns(E.COM, index, [*rr.Points2D.columns(positions=[s["com"] for s in samples]),
                                     *_each_row(rr.Points2D, n, radii=0.05, colors=COM_COLOR, labels="COM",
@@ -237,12 +289,13 @@ def _pale(color):
 
 
 def _log_body(rec, knot, lifted):
+    """The robot at a knot; the ``lifted`` (swinging) leg's line pale, its pad in the leg's colour (readable label)."""
     base, pads = np.asarray(knot.base, dtype=float), np.asarray(knot.pads, dtype=float)
     legs = range(len(pads))
-    colors = [_pale(LEG_COLORS[leg % 3]) if leg == lifted else LEG_COLORS[leg % 3] for leg in legs]
     rec.log(E.BASE, rr.Points2D([base], radii=0.06, colors=[BASE_COLOR], draw_order=40.0))
-    rec.log(E.LEGS, rr.LineStrips2D([[base, pad] for pad in pads], radii=0.012, colors=colors, draw_order=30.0))
-    rec.log(E.PADS, rr.Points2D(pads, radii=0.04, colors=colors, labels=[
+    rec.log(E.LEGS, rr.LineStrips2D([[base, pad] for pad in pads], radii=0.012, draw_order=30.0, colors=[
+        _pale(LEG_COLORS[leg % 3]) if leg == lifted else LEG_COLORS[leg % 3] for leg in legs]))
+    rec.log(E.PADS, rr.Points2D(pads, radii=0.04, colors=[LEG_COLORS[leg % 3] for leg in legs], labels=[
         f"leg {leg}" + (" (swinging)" if leg == lifted else "") for leg in legs], draw_order=35.0))
     rec.log(E.COM, rr.Points2D([knot.com], radii=0.05, colors=[COM_COLOR], labels=["COM"], draw_order=50.0))
 
@@ -268,39 +321,38 @@ def _log_contacts(rec, knot, box, weight):
                                       colors=[FORCE_COLOR], draw_order=25.0))
 
 
-def _closed(polygon):
-    return np.vstack([polygon, polygon[:1]])
-
-
-def _log_polygon(rec, path, polygon, color, radius, label):
-    if len(polygon) == 0:
+def _log_polygon(rec, path, polygon, box, color, radius, label):
+    """A region clipped to ``box``, drawn without the cuts along the box's sides (`viz.regions.outline_parts`)."""
+    parts = R.outline_parts(polygon, box)
+    if not parts:
         rec.log(path, rr.Clear(recursive=False))
     else:
-        rec.log(path, rr.LineStrips2D([_closed(polygon)], radii=radius, colors=[color], labels=[label],
-                                      show_labels=False, draw_order=15.0))
+        rec.log(path, rr.LineStrips2D(parts, radii=radius, colors=[color], labels=[label], show_labels=False,
+                                      draw_order=15.0))
 
 
-def _log_regions(rec, knot, box, view, liftoff, tolerance):
-    _log_polygon(rec, E.ROBUST, R.robust_polygon(knot, box, view), ROBUST_COLOR, 0.01, "robust region")
-    _log_polygon(rec, E.STRIP, R.strip_polygon(knot, view), STRIP_COLOR, 0.005, "frictional strip")
-    kind, shape = R.stable_shape(knot, view)
+def _log_regions(rec, knot, disturbance, box, liftoff, tolerance):
+    """The regions of the knot's stance, clipped to ``box``: their ends inside it are drawn where they are."""
+    _log_polygon(rec, E.ROBUST, R.robust_polygon(knot, disturbance, box), box, ROBUST_COLOR, 0.012, "robust region")
+    _log_polygon(rec, E.STRIP, R.strip_polygon(knot, box), box, STRIP_COLOR, 0.006, "frictional strip")
+    kind, shape = R.stable_shape(knot, box)
     if kind == "line":
         rec.log(E.STABLE, rr.LineStrips2D([shape], radii=0.014, colors=[STABLE_COLOR], labels=["stable half-line"],
                                           show_labels=False, draw_order=16.0))
     else:
-        _log_polygon(rec, E.STABLE, shape, STABLE_COLOR, 0.006, "stable strip")
-    cone = R.EMPTY if liftoff is None else R.sliding_polygon(liftoff, tolerance, view)
-    if len(cone) == 0:
+        _log_polygon(rec, E.STABLE, shape, box, STABLE_COLOR, 0.006, "stable strip")
+    cone = [] if liftoff is None else R.clip_polyline(R.sliding_polygon(liftoff, tolerance, box), box)
+    if not cone:
         rec.log(E.SLIDING_CONE, rr.Clear(recursive=False))
     else:
-        rec.log(E.SLIDING_CONE, rr.LineStrips2D([cone], radii=0.008, colors=[CONE_REGION_COLOR],
+        rec.log(E.SLIDING_CONE, rr.LineStrips2D(cone, radii=0.008, colors=[CONE_REGION_COLOR],
                                                 labels=["sliding cone"], show_labels=False, draw_order=17.0))
 
 
 def _log_series(rec, knot, liftoff):
     for name, value in knot.margins.items():
         if value is not None:
-            rec.log(f"{E.MARGINS}/{name}", rr.Scalars(value))
+            rec.log(margin_entity(name), rr.Scalars(value))
     for contact, value in zip(knot.contacts, knot.lambdas):
         rec.log(f"{E.LAMBDAS}/leg{contact.leg}", rr.Scalars(value))
     if knot.kappa_G is not None:
@@ -312,35 +364,109 @@ def _log_series(rec, knot, liftoff):
             rec.log(f"{E.SLIDING}/footprint/leg{contact.leg}", rr.Scalars(value))
 
 
+def margin_entity(name):
+    """The series of margin ``name``: under `E.CURVATURE` for the liftoff-curvature margin (beside kappa_G),
+    else in the plot of its unit, `E.MARGINS_EQUILIBRIUM` [-] or `E.MARGINS_GEOMETRY` [m]."""
+    if name == CURVATURE_MARGIN:
+        return f"{E.CURVATURE}/{name}"
+    return f"{E.MARGINS_EQUILIBRIUM if name in EQUILIBRIUM_MARGINS else E.MARGINS_GEOMETRY}/{name}"
+
+
+def _series_styles(plan):
+    """``{entity: (archetype, colour, legend name)}`` of every per-knot series ``plan`` has."""
+    legs = range(plan.scenario["robot"]["legs"])
+    styles = {E.KAPPA_G: (rr.SeriesPoints, BLUE, "kappa_G [m], < 0 stable (eq. 20)"),
+              margin_entity(CURVATURE_MARGIN): (rr.SeriesPoints, VERMILLION, f"{CURVATURE_MARGIN} margin [m]"),
+              f"{E.SLIDING}/rotation": (rr.SeriesLines, BLACK, "rotation [rad] (eq. 25)")}
+    others = [name for name in MARGINS if name != CURVATURE_MARGIN]
+    styles.update({margin_entity(name): (rr.SeriesLines, SERIES_COLORS[k % 8], name) for k, name in enumerate(others)})
+    for leg in legs:
+        styles[f"{E.LAMBDAS}/leg{leg}"] = (rr.SeriesLines, LEG_COLORS[leg % 3], f"leg {leg}")
+        styles[f"{E.SLIDING}/footprint/leg{leg}"] = (rr.SeriesLines, LEG_COLORS[leg % 3], f"footprint leg {leg} [m]")
+    return styles
+
+
+def _log_series_styles(rec, plan):
+    """Static: the colour and legend name of every series (the same leg colours as in the world view); points for
+    the liftoff-only curvature series, which have no line between liftoffs."""
+    for entity, (archetype, color, name) in _series_styles(plan).items():
+        style = {"marker_sizes": 4.0} if archetype is rr.SeriesPoints else {"widths": 2.0}
+        rec.log(entity, archetype(colors=color, names=name, **style), static=True)
+
+
+def series_ranges(plan):
+    """``{plot origin: (lo, hi)}`` y ranges of the plots of ``plan``, with room at the top for the legend.
+
+    Every legend sits in the top left corner (`viz.blueprint.LEGEND_CORNER`); each range adds a band above
+    the data of the legend's height, `LEGEND_ROW` of the plot per entry, so the legend covers no data.
+    """
+    data = {}                                           # origin -> (values, legend entries)
+
+    def add(origin, values, entries):
+        old, count = data.get(origin, ([], set()))
+        data[origin] = (old + list(values), count | set(entries))
+    for _, _, knot in plan.knots:
+        for name, value in knot.margins.items():
+            if value is not None:
+                add(margin_entity(name).rsplit("/", 1)[0], [value], [name])
+        add(E.LAMBDAS, knot.lambdas, [c.leg for c in knot.contacts])
+        if knot.kappa_G is not None:
+            add(E.CURVATURE, [knot.kappa_G], ["kappa_G"])
+        if knot.predicted_sliding is not None:
+            footprints = knot.predicted_sliding["footprint"]
+            add(E.SLIDING, [knot.predicted_sliding["rotation"], *footprints],
+                ["rotation", *(f"leg{c.leg}" for c in knot.contacts)])
+    if plan.trajectory is not None:
+        external = plan.scenario.get("external") or {"p": [0.0, 0.0], "q": [0.0, 0.0]}
+        for column, (axis, origin) in enumerate((("p", E.INERTIAL_P), ("q", E.INERTIAL_Q))):
+            (lo, hi), (e_lo, e_hi) = plan.disturbance[axis], external[axis]
+            budget = [lo - e_lo, hi - e_hi] if (e_lo, e_hi) != (0.0, 0.0) else []
+            add(origin, [lo, hi, *budget, *(s["inertial"][column] for s in plan.trajectory["samples"])],
+                range(3 + len(budget)))
+    return {origin: _with_legend_room(values, len(entries)) for origin, (values, entries) in data.items()}
+
+
+LEGEND_ROW = 0.075            # of a plot's height, per legend entry (a plot about 300 px high, a row 20 px)
+
+
+def _with_legend_room(values, entries):
+    lo, hi = min(values), max(values)
+    span = (hi - lo) or max(abs(hi), 1.0)
+    legend = min(LEGEND_ROW * entries + 0.05, 0.7)      # the legend's share of the plot's height
+    return lo - 0.05 * span, hi + span * (0.05 + legend) / (1.0 - legend)
+
+
 def phase_markdown(plan, g, p, i):
-    """The phase panel's text at global knot ``g`` (phase ``p``, knot ``i`` of it)."""
+    """The phase panel's text at global knot ``g`` (phase ``p``, knot ``i`` of it), 0-based as in the plan file."""
     phase, knot = plan.phases[p], plan.phases[p].knots[i]
     what = f"swing of leg {phase.swing_leg}" if phase.kind == "swing" else "three-leg stance"
     event = " - **liftoff**" if knot.liftoff else " - **touchdown**" if knot.touchdown else ""
     legs = ", ".join(str(c.leg) for c in knot.contacts)
-    lines = [f"### Phase {p + 1}/{len(plan.phases)}: {what}",
-             f"knot {i + 1}/{len(phase.knots)} (plan knot {g}){event}", "",
+    lines = [f"### phase {p} (of {len(plan.phases)}): {what}",
+             f"knot {i} (of {len(phase.knots)}), plan knot {g} (of {len(plan.knots)}){event}", "",
              f"supporting legs: {legs}; COM ({knot.com[0]:.3f}, {knot.com[1]:.3f}) m", "",
              "| margin | value |", "|---|---|"]
     lines += [f"| {name} | {value:.4g} |" for name, value in knot.margins.items() if value is not None]
     if knot.kappa_G is not None:
-        lines += ["", f"kappa_G = {knot.kappa_G:.4g} m (eq. 20, < 0 is stable)"]
+        lines += ["", f"value kappa_G = {knot.kappa_G:.4g} m (eq. 20, < 0 is stable)"]
     if knot.predicted_sliding is not None:
         lines += ["", f"predicted rotation {knot.predicted_sliding['rotation']:.3g} rad (eq. 25)"]
     return "\n".join(lines)
 
 
 def summary_markdown(plan):
-    """The static summary panel: scenario, status, cost and its terms, solver statistics, worst margin."""
+    """The static summary panel: scenario, status, cost and its terms, solver statistics, worst margin, colour key."""
     solver = plan.solver
     lines = [f"## {plan.scenario.get('name', 'plan')}: {plan.status}", plan.scenario.get("description", ""), "",
              f"cost {plan.cost:.6g}; {solver.get('iterations')} Ipopt iterations ({solver.get('return_status')})", "",
-             "| cost term (bar order) | weight | value | weighted |", "|---|---|---|---|"]
+             "| cost term | weight | value | weighted |", "|---|---|---|---|"]
     lines += [f"| {name} | {t['weight']:g} | {t['value']:.4g} | {t['weighted']:.4g} |"
               for name, t in plan.cost_terms.items()]
     worst = plan.worst_margin()
     lines += ["", f"smallest margin: {worst['name']} {worst['value']:.3g} "
-                  f"(phase {worst['phase']}, knot {worst['knot']})"]
+                  f"(phase {worst['phase']}, knot {worst['knot']}; 0-based, as in the plan file)", "",
+              "### colour key of the world view", "", "| drawing | colour | meaning |", "|---|---|---|"]
+    lines += [f"| {name} | {color} | {meaning} |" for name, color, meaning in KEY]
     return "\n".join(lines)
 
 
@@ -378,12 +504,18 @@ class AtomicRrd:
         self.tmp.unlink(missing_ok=True)
 
 
+def plan_blueprint(plan, live=False):
+    """The default blueprint of ``plan``'s recording: the view framing the regions' box and the colour key,
+    the plots' ranges leaving room for their legends."""
+    return default_blueprint(view_frame(R.region_box(plan)), live=live, timed=plan.trajectory is not None,
+                             ranges=series_ranges(plan))
+
+
 def send_plan(rec, plan, sink):
     """Log ``plan`` with the default blueprint into ``rec``; on any failure abort ``sink`` (nothing is left)."""
     try:
-        bounds = R.plan_bounds(plan)
-        rec.send_blueprint(default_blueprint(bounds, timed=plan.trajectory is not None))
-        log_plan(rec, plan, bounds)
+        rec.send_blueprint(plan_blueprint(plan))
+        log_plan(rec, plan)
     except BaseException:
         sink.abort()
         raise

@@ -48,6 +48,37 @@ def plan_bounds(plan, margin=0.4):
     return Bounds(float(xmin), float(xmax), float(ys.min() - margin), float(ys.max() + margin))
 
 
+def region_box(plan, margin=0.4):
+    """The box the regions are clipped to, and the view frames: `plan_bounds` raised to hold the apex of every
+    swing's sliding cone (Lemma 6.2) and the top of its stable half-line (Rimon et al. Sec. V), both above the
+    robot, with ``margin`` / 2 to spare; a top more than the plan box's own height above it stays outside
+    (clipped), and the box never grows taller than twice the plan box."""
+    bounds = plan_bounds(plan, margin)
+    limit = bounds.ymax + (bounds.ymax - bounds.ymin)
+    tolerance = plan.scenario["stability"]["sliding_tolerance"]
+    tops = [top for liftoff in {id(k): k for k in swing_liftoffs(plan).values()}.values()
+            for top in _swing_tops(liftoff, tolerance) if bounds.ymax < top <= limit]
+    top = min(max(tops) + margin / 2, limit) if tops else bounds.ymax
+    return Bounds(bounds.xmin, bounds.xmax, bounds.ymin, top)
+
+
+def _swing_tops(liftoff, tolerance):
+    """[m] heights of the sliding cone's apex and of the stable half-line's top of a swing's liftoff knot."""
+    contacts, tops = contacts_of(liftoff), []
+    try:
+        theta_max = theta_max_from_tolerance(contacts, liftoff.com, tolerance)
+        tops.append(float(sliding_cone(contacts, liftoff.com, min(theta_max, math.pi)).apex[1]))
+    except ModelInputError:
+        pass
+    try:
+        region = stable_region(contacts)
+    except ModelInputError:
+        return tops
+    if not region.is_empty and math.isfinite(region.y_max):
+        tops.append(float(region.y_max))
+    return tops
+
+
 def contacts_of(knot):
     """`models.Contact` of the knot's loaded pads (a point pad has infinite curvature)."""
     return [Contact(c.point, c.normal, c.mu, math.inf if c.pad_curvature is None else c.pad_curvature)
@@ -138,6 +169,70 @@ def sliding_polygon(liftoff, tolerance, bounds):
     (ax, ay), depth = cone.apex, max(cone.apex[1] - bounds.ymin, 0.0)
     half = cone.slope * depth
     return np.array([[ax - half, ay - depth], [ax, ay], [ax + half, ay - depth]])
+
+
+def clip_polyline(points, bounds):
+    """The parts of the polyline ``points`` inside ``bounds``: a list of (n, 2) arrays, split where it leaves."""
+    points = np.asarray(points, dtype=float)
+    parts, current = [], []
+    for a, b in zip(points[:-1], points[1:]):
+        inside = _clip_segment(a, b, bounds)
+        if inside is not None and current and np.allclose(current[-1], inside[0]):
+            current.append(inside[1])
+            continue
+        if len(current) > 1:
+            parts.append(np.array(current))
+        current = [] if inside is None else list(inside)
+    if len(current) > 1:
+        parts.append(np.array(current))
+    return parts
+
+
+def outline_parts(polygon, bounds, tolerance=1e-9):
+    """The outline of a (clipped, CCW) ``polygon`` without its edges along a side of ``bounds``: those are cuts
+    of the clipping, not edges of the region (a strip has none of its own). (n, 2) polylines in outline order,
+    whose vertices, concatenated, are those of ``polygon`` (rotated; a box corner between two cuts left out).
+    """
+    polygon = np.asarray(polygon, dtype=float)
+    if len(polygon) == 0:
+        return []
+    closed = np.vstack([polygon, polygon[:1]])
+    cut = [_along_side(a, b, bounds, tolerance) for a, b in zip(closed[:-1], closed[1:])]
+    if not any(cut):
+        return [closed]
+    parts, current = [], []
+    start = cut.index(True) + 1
+    for k in range(len(polygon)):
+        e = (start + k) % len(polygon)
+        if cut[e]:
+            if current:
+                parts.append(np.array(current))
+            current = []
+        else:
+            current = (current or [closed[e]]) + [closed[e + 1]]
+    if current:
+        parts.append(np.array(current))
+    return parts
+
+
+def _along_side(a, b, bounds, tolerance):
+    return any(abs(a[axis] - side) <= tolerance and abs(b[axis] - side) <= tolerance
+               for axis, side in ((0, bounds.xmin), (0, bounds.xmax), (1, bounds.ymin), (1, bounds.ymax)))
+
+
+def _clip_segment(a, b, bounds):
+    """The part of the segment ``a``-``b`` inside ``bounds`` as two points, or None (Liang and Barsky, 1984)."""
+    d, (t0, t1) = b - a, (0.0, 1.0)
+    for p, q in ((-d[0], a[0] - bounds.xmin), (d[0], bounds.xmax - a[0]),
+                 (-d[1], a[1] - bounds.ymin), (d[1], bounds.ymax - a[1])):
+        if p == 0.0:
+            if q < 0.0:
+                return None
+        elif p < 0.0:
+            t0 = max(t0, q / p)
+        else:
+            t1 = min(t1, q / p)
+    return None if t0 > t1 else (a + t0 * d, a + t1 * d)
 
 
 def swing_liftoffs(plan):

@@ -1,11 +1,13 @@
-"""Starting rerun viewers on this machine only: analytics off, servers bound to 127.0.0.1.
+"""Starting rerun viewers on this machine only: analytics off for our processes, servers bound to 127.0.0.1.
 
-The rerun CLI has no environment variable for analytics; `disable_analytics` runs its documented
-opt-out (``rerun analytics disable``) once per process before any viewer starts.
+Analytics are turned off per process, never in the user's rerun configuration: the rerun 0.41 binary
+sends none when the ``CI`` environment variable is set (its own switch for automated runs; it then
+reads and writes no analytics files either), unless ``FORCE_RERUN_ANALYTICS`` forces them, so every
+viewer we start gets `viewer_environment`. The user's own ``rerun analytics enable|disable`` setting,
+which applies to the viewers they start themselves, is left as it is.
 """
 
 import atexit
-import functools
 import os
 import re
 import shutil
@@ -41,11 +43,11 @@ def rerun_binary():
     return found
 
 
-@functools.cache
-def disable_analytics():
-    """Opt out of rerun's usage analytics (idempotent; writes rerun's own config file)."""
-    subprocess.run([rerun_binary(), "analytics", "disable"], stdout=subprocess.DEVNULL,
-                   stderr=subprocess.DEVNULL, timeout=30, check=False)
+def viewer_environment():
+    """The environment of a rerun process we start: ours, with rerun's analytics off for that process only."""
+    env = {name: value for name, value in os.environ.items() if name != "FORCE_RERUN_ANALYTICS"}
+    env["CI"] = "1"
+    return env
 
 
 def free_port():
@@ -70,14 +72,13 @@ class WebViewer:
     """
 
     def __init__(self, source=None, web_port=None, grpc_port=None, timeout=30.0):
-        disable_analytics()
         self.web_port, self.grpc_port = web_port or free_port(), grpc_port or free_port()
         command = [rerun_binary(), "--serve-web", "--bind", HOST, "--web-viewer-port", str(self.web_port),
                    "--port", str(self.grpc_port)]
         if source is not None:
             command.insert(1, str(source))
         self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                        start_new_session=True)
+                                        env=viewer_environment(), start_new_session=True)
         atexit.register(self.stop)          # in its own session, the server would outlive an uncaught error
         self.url = self._wait_for_url(timeout)
 
