@@ -106,8 +106,9 @@ def plan_rrd(plan, tmp_path_factory):
 
 def test_entity_tree_and_static_parts(plan_rrd):
     chunks = read_chunks(plan_rrd)
-    for entity in SPATIAL + STATIC + (E.PHASE, f"{E.MARGINS_EQUILIBRIUM}/robust_equilibrium", f"{E.MARGINS_GEOMETRY}/reach", f"{E.LAMBDAS}/leg0", E.KAPPA_G,
-                                      f"{E.CURVATURE}/liftoff_curvature", f"{E.SLIDING}/rotation"):
+    series = (f"{E.MARGINS_EQUILIBRIUM}/robust_equilibrium", f"{E.MARGINS_GEOMETRY}/reach", f"{E.LAMBDAS}/leg0",
+              E.KAPPA_G, f"{E.CURVATURE}/liftoff_curvature", f"{E.SLIDING}/rotation")
+    for entity in SPATIAL + STATIC + (E.PHASE, *series):
         assert entity in chunks, entity
     for entity in STATIC:
         assert all(c.is_static for c in chunks[entity]), entity

@@ -102,12 +102,17 @@ def test_blueprint_opens_paused_at_knot_0_with_the_curvature_apart(plan, plan_rr
     phase_times = rows_by_time(chunks, E.PHASE, E.KNOT_TIMELINE, "TextDocument:text")
     assert min(phase_times) == 0 and phase_times[0][0].startswith("### phase 0 (of 5)")
     shown = views(bp)
+    (tabs,) = [entry for entry in bp.values() if entry.get("ContainerBlueprint:active_tab")]
+    (active,) = tabs["ContainerBlueprint:active_tab"]
+    assert bp[active]["ViewBlueprint:display_name"] == ["margins [-]"]            # the margins on show
     assert shown["liftoff curvature"]["origin"] == E.CURVATURE
-    assert shown["margins [-]"]["origin"] == E.MARGINS_EQUILIBRIUM and shown["margins [m]"]["origin"] == E.MARGINS_GEOMETRY
+    assert shown["margins [-]"]["origin"] == E.MARGINS_EQUILIBRIUM
+    assert shown["margins [m]"]["origin"] == E.MARGINS_GEOMETRY
     curvature = {e for e in chunks if e.startswith(E.CURVATURE + "/")}
     assert curvature == {E.KAPPA_G, f"{E.CURVATURE}/liftoff_curvature"}
     assert not any(e.startswith(E.MARGINS) and "curvature" in e for e in chunks)
-    assert {e.rsplit("/", 1)[1] for e in chunks if e.startswith(E.MARGINS + "/")} == set(MARGINS) - {"liftoff_curvature"}
+    plotted = {e.rsplit("/", 1)[1] for e in chunks if e.startswith(E.MARGINS + "/")}
+    assert plotted == set(MARGINS) - {"liftoff_curvature"}
     assert set(recording.EQUILIBRIUM_MARGINS) <= set(MARGINS)
 
 
@@ -175,3 +180,17 @@ def test_viewers_get_analytics_off_for_their_process_only(monkeypatch, tmp_path)
     with viewer.WebViewer() as server:
         assert server.url.startswith(f"http://{viewer.HOST}:")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_series_break_where_their_value_does_not_apply(plan, plan_rrd):
+    """A margin that is null at a knot, and a swinging leg's lambda, are cleared there (a gap in the plot, not
+    a line drawn across the swing)."""
+    chunks = read_chunks(plan_rrd)
+    for entity, applies in ((f"{E.LAMBDAS}/leg0", lambda k: 0 in [c.leg for c in k.contacts]),
+                            (f"{E.MARGINS_EQUILIBRIUM}/three_leg_lambda",
+                             lambda k: k.margins["three_leg_lambda"] is not None)):
+        cleared = set(rows_by_time(chunks, entity, E.KNOT_TIMELINE, "Clear:is_recursive"))
+        valued = set(rows_by_time(chunks, entity, E.KNOT_TIMELINE, "Scalars:scalars"))
+        expected = {g for g, (_, _, knot) in enumerate(plan.knots) if applies(knot)}
+        assert valued == expected and cleared == set(range(len(plan.knots))) - expected, entity
+        assert cleared                                          # the default plan swings leg 0

@@ -36,21 +36,26 @@ def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None)
     """The blueprint: spatial view left; phase text and plots right; time panel collapsed to its controls.
 
     ``frame`` is the world box the spatial view shows (the regions' box and the colour key above it);
-    ``ranges`` ({plot origin: (lo, hi)}) the y ranges of the per-knot plots. ``live`` adds the Ipopt tab;
-    while the solve runs (``planned=False``) it comes first, the `ipopt_iter` timeline is active and the
-    view follows the newest iterate. A plan opens paused at its first knot; ``timed`` (a plan with a
-    trajectory) puts the inertial p(t) and q(t) plots first and makes the `time` timeline active, so
-    pressing play runs the climb at real speed; `knot` stays one click away in the timeline menu.
+    ``ranges`` ({plot origin: (lo, hi)}) the y ranges of the per-knot plots. A plan opens paused at its
+    first knot with the weight-relative margins (robust equilibrium and its kin) on show. ``live`` adds
+    the Ipopt tab; while the solve runs (``planned=False``) it comes first and is shown, the `ipopt_iter`
+    timeline is active and the view follows the newest iterate. ``timed`` (a plan with a trajectory) puts
+    the inertial p(t) and q(t) plots first and makes the `time` timeline active, so pressing play runs the
+    climb at real speed; `knot` stays one click away in the timeline menu.
     """
     x_range, y_range = view_ranges(frame)
     world = rrb.Spatial2DView(name="climb (gravity down)", origin="/", contents=[f"{E.WORLD}/**"],
                               visual_bounds=rrb.VisualBounds2D(x_range=x_range, y_range=y_range))
-    plots = [_plot("margins [-]", E.MARGINS_EQUILIBRIUM, ranges), _plot("margins [m]", E.MARGINS_GEOMETRY, ranges),
+    margins = _plot("margins [-]", E.MARGINS_EQUILIBRIUM, ranges)
+    plots = [margins, _plot("margins [m]", E.MARGINS_GEOMETRY, ranges),
              _plot("liftoff curvature", E.CURVATURE, ranges),
              _plot("lambdas", E.LAMBDAS, ranges),
              _plot("predicted sliding", E.SLIDING, ranges)]
+    shown = margins
     if live:
-        plots.insert(2 if planned else 0, _ipopt_panel())
+        ipopt = _ipopt_panel()
+        plots.insert(2 if planned else 0, ipopt)
+        shown = margins if planned else ipopt
     if timed:
         plots[:0] = [_plot("inertial p(t) [-]", E.INERTIAL_P, ranges), _plot("inertial q(t) [m]", E.INERTIAL_Q, ranges)]
     timeline = E.IPOPT_TIMELINE if not planned else E.TIME_TIMELINE if timed else E.KNOT_TIMELINE
@@ -58,7 +63,8 @@ def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None)
         rrb.TextDocumentView(name="phase", origin=E.PHASE),
         rrb.Tabs(*plots, rrb.BarChartView(name="cost terms (weighted)", origin=E.COST,
                                           plot_legend=rrb.PlotLegend(corner="RightTop", visible=True)),
-                 rrb.TextDocumentView(name="summary and colour key", origin=E.SUMMARY)),
+                 rrb.TextDocumentView(name="summary and colour key", origin=E.SUMMARY),
+                 active_tab=plots.index(shown)),
         row_shares=[2, 3])
     return rrb.Blueprint(
         rrb.Horizontal(world, side, column_shares=[3, 2]),

@@ -6,6 +6,7 @@ The process is started in its own session and ended by its id.
 """
 
 import base64
+import contextlib
 import json
 import os
 import shutil
@@ -39,16 +40,17 @@ class HeadlessChromium:
     def __init__(self, url, size=(1600, 1000), timeout=60.0):
         from websockets.sync.client import connect      # a dependency of rerun-sdk
 
+        binary, port = chromium_binary(), free_port()
         self.profile = tempfile.mkdtemp(prefix="climb-chromium-")
-        port = free_port()
         self.process = subprocess.Popen(
-            [chromium_binary(), *CHROMIUM_FLAGS, f"--user-data-dir={self.profile}",
+            [binary, *CHROMIUM_FLAGS, f"--user-data-dir={self.profile}",
              f"--window-size={size[0]},{size[1]}", f"--remote-debugging-address={HOST}",
              f"--remote-debugging-port={port}", url],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        self._id = 0
+        self._id, self._open = 0, contextlib.ExitStack()
         try:
-            self.socket = connect(self._page_socket(port, timeout), max_size=None, open_timeout=timeout)
+            self.socket = self._open.enter_context(connect(self._page_socket(port, timeout), max_size=None,
+                                                           open_timeout=timeout))
             self.call("Emulation.setDeviceMetricsOverride", width=size[0], height=size[1], deviceScaleFactor=1,
                       mobile=False)
         except BaseException:
@@ -88,7 +90,8 @@ class HeadlessChromium:
                            awaitPromise=True)
         if "exceptionDetails" in result:
             details = result["exceptionDetails"]
-            raise ViewerError(f"javascript error: {details.get('exception', {}).get('description') or details.get('text')}")
+            text = details.get("exception", {}).get("description") or details.get("text")
+            raise ViewerError(f"javascript error in the viewer page: {text}")
         return result["result"].get("value")
 
     def capture(self):
@@ -97,9 +100,7 @@ class HeadlessChromium:
 
     def close(self):
         """End Chromium (its own process group, by id) and remove its profile."""
-        socket = getattr(self, "socket", None)
-        if socket is not None:
-            socket.close()
+        self._open.close()
         if self.process.poll() is None:
             try:
                 os.killpg(self.process.pid, signal.SIGTERM)

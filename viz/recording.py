@@ -1,11 +1,13 @@
 """Log a `Plan` to a rerun recording along the `knot` timeline, in the fixed tree of `viz.entities`.
 
 Static: the y-flip of `world` (gravity down the screen), the terrain (friction as colour, segment
-ids as labels), the plan summary and the weighted cost terms. Per knot: the robot (base and its
+ids as labels), the colour key (`LEGEND`, labelled markers above the drawings), the plan summary, the
+weighted cost terms (a bar per term) and every series' colour and name. Per knot: the robot (base and its
 path, legs, pads, COM and its path), during a swing and at its touchdown the swinging pad's whole
 path (liftoff foothold, air knots, touchdown foothold; cleared at the other knots), the supporting
-contacts' friction cones and nominal forces, the regions of `viz.regions`, the margins, lambdas,
-kappa_G and predicted sliding, and a text on the phase. Paths are polylines through the knots: the
+contacts' friction cones and nominal forces, the regions of `viz.regions` clipped to
+`viz.regions.region_box`, the margins, lambdas, kappa_G and predicted sliding (a gap where one does
+not apply), and a text on the phase (0-based). Paths are polylines through the knots: the
 plan's motion model puts every body on a straight line between consecutive knots (planner/motion.py).
 
 A timed plan (``plan.trajectory`` not None) also gets the `time` timeline [s], so playback on it runs
@@ -151,8 +153,9 @@ def log_plan(rec, plan, box=None):
         log_trajectory(rec, plan)
 
 
-def legend_rows(count=len(LEGEND)):
-    return -(-count // LEGEND_COLUMNS)
+def legend_rows():
+    """Rows of the colour key: `LEGEND_COLUMNS` markers to a row."""
+    return -(-len(LEGEND) // LEGEND_COLUMNS)
 
 
 def view_frame(box):
@@ -167,7 +170,8 @@ def _legend_row(box):
 def legend_positions(box):
     """World positions of the `LEGEND` markers: `LEGEND_COLUMNS` to a row, in the band above ``box``."""
     row, column = _legend_row(box), (box.xmax - box.xmin) / LEGEND_COLUMNS
-    return np.array([(box.xmin + column * (k % LEGEND_COLUMNS + 0.5), box.ymax + row * (legend_rows() - k // LEGEND_COLUMNS))
+    rows = legend_rows()
+    return np.array([(box.xmin + column * (k % LEGEND_COLUMNS + 0.5), box.ymax + row * (rows - k // LEGEND_COLUMNS))
                      for k in range(len(LEGEND))])
 
 
@@ -222,8 +226,8 @@ def _log_sampled_body(rec, samples, index):
     leg_of = [leg for _ in range(n) for leg in range(legs)]
     lifted = [leg not in s["loaded"] for s in samples for leg in range(legs)]
     pad_colors = np.array([LEG_COLORS[leg % 3] for leg in leg_of], dtype=np.uint8)
-    leg_colors = np.array([_pale(LEG_COLORS[leg % 3]) if up else LEG_COLORS[leg % 3] for leg, up in zip(leg_of, lifted)],
-                          dtype=np.uint8)
+    leg_colors = np.array([_pale(LEG_COLORS[leg % 3]) if up else LEG_COLORS[leg % 3]
+                           for leg, up in zip(leg_of, lifted)], dtype=np.uint8)
     labels = [f"leg {leg}" + (" (swinging)" if up else "") for leg, up in zip(leg_of, lifted)]
     strips = np.stack([np.repeat(base, legs, axis=0), pads.reshape(-1, 2)], axis=1)      # base -> pad, per leg
     rec.send_columns(E.BASE, index, [*rr.Points2D.columns(positions=base),
@@ -349,19 +353,24 @@ def _log_regions(rec, knot, disturbance, box, liftoff, tolerance):
                                                 labels=["sliding cone"], show_labels=False, draw_order=17.0))
 
 
+GAP = rr.Clear(recursive=False)     # a series without a value at a knot: the plot's line breaks there
+
+
 def _log_series(rec, knot, liftoff):
+    """Per-knot series; where a margin, a leg's lambda or the predicted sliding does not apply, a gap."""
     for name, value in knot.margins.items():
-        if value is not None:
-            rec.log(margin_entity(name), rr.Scalars(value))
-    for contact, value in zip(knot.contacts, knot.lambdas):
-        rec.log(f"{E.LAMBDAS}/leg{contact.leg}", rr.Scalars(value))
+        rec.log(margin_entity(name), GAP if value is None else rr.Scalars(value))
+    lambdas = {contact.leg: value for contact, value in zip(knot.contacts, knot.lambdas)}
+    for leg in range(len(knot.pads)):
+        rec.log(f"{E.LAMBDAS}/leg{leg}", rr.Scalars(lambdas[leg]) if leg in lambdas else GAP)
     if knot.kappa_G is not None:
         rec.log(E.KAPPA_G, rr.Scalars(knot.kappa_G))
-    if knot.predicted_sliding is not None:
-        rec.log(f"{E.SLIDING}/rotation", rr.Scalars(knot.predicted_sliding["rotation"]))
-        # the footprints are those of the swing's two-leg stance (the liftoff's contacts), also at touchdown
-        for contact, value in zip((liftoff or knot).contacts, knot.predicted_sliding["footprint"]):
-            rec.log(f"{E.SLIDING}/footprint/leg{contact.leg}", rr.Scalars(value))
+    # the footprints are those of the swing's two-leg stance (the liftoff's contacts), also at touchdown
+    sliding = knot.predicted_sliding
+    footprints = {} if sliding is None else dict(zip((c.leg for c in (liftoff or knot).contacts), sliding["footprint"]))
+    rec.log(f"{E.SLIDING}/rotation", GAP if sliding is None else rr.Scalars(sliding["rotation"]))
+    for leg in range(len(knot.pads)):
+        rec.log(f"{E.SLIDING}/footprint/leg{leg}", rr.Scalars(footprints[leg]) if leg in footprints else GAP)
 
 
 def margin_entity(name):
