@@ -25,10 +25,13 @@ def _plot(name, origin, ranges, contents=None, corner=LEGEND_CORNER):
 
 
 def _ipopt_panel():
-    """The Ipopt tab: a note that its data is on `ipopt_iter`, the objective and the log infeasibilities apart."""
+    """The Ipopt tab: a note that its data is on `ipopt_iter`, the objective and the log infeasibilities apart.
+
+    Their legends go where an Ipopt run leaves room: the objective falls (top right), the infeasibilities
+    fall from about 1 (bottom left)."""
     return rrb.Vertical(rrb.TextDocumentView(name="Ipopt: on the ipopt_iter timeline", origin=E.IPOPT_NOTE),
                         _plot("Ipopt objective", E.SOLVE_OBJECTIVE, None, corner="RightTop"),
-                        _plot("Ipopt log10 infeasibility", E.SOLVE_INFEASIBILITY, None, corner="RightTop"),
+                        _plot("Ipopt log10 infeasibility", E.SOLVE_INFEASIBILITY, None, corner="LeftBottom"),
                         row_shares=[1, 3, 3], name="Ipopt")
 
 

@@ -236,9 +236,9 @@ class LiveRecorder:
 IPOPT_NOTE = ("The Ipopt plots are on the **ipopt_iter** timeline (one step per Ipopt iteration), not on the plan's "
               "knot or time timeline: pick ipopt_iter in the time panel's timeline menu to see them.")
 SOLVE_SERIES = ((E.SOLVE_OBJECTIVE, BLACK, "objective"),
-                (f"{E.SOLVE_INFEASIBILITY}/primal", BLUE, "log10 primal infeasibility (max constraint violation)"),
-                (f"{E.SOLVE_INFEASIBILITY}/ipopt_primal", SKY_BLUE, "log10 Ipopt's scaled primal infeasibility"),
-                (f"{E.SOLVE_INFEASIBILITY}/dual", VERMILLION, "log10 dual infeasibility"))
+                (f"{E.SOLVE_INFEASIBILITY}/primal", BLUE, "primal (largest constraint violation)"),
+                (f"{E.SOLVE_INFEASIBILITY}/ipopt_primal", SKY_BLUE, "primal (Ipopt's, scaled)"),
+                (f"{E.SOLVE_INFEASIBILITY}/dual", VERMILLION, "dual"))
 
 
 def log_solve_styles(rec):
