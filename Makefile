@@ -47,7 +47,7 @@ corpus-oracle: $(STAMP)
 	$(BIN)/python -m bench.bench_corpus --oracle
 
 screenshot: plan
-	$(BIN)/python -m viz.screenshot out/zigzag_30.rrd docs/plan_rerun.png
+	$(BIN)/python -m viz.screenshot out/zigzag_30.rrd --shot 0 docs/rerun_knot0.png --shot liftoff docs/rerun_liftoff.png --shot last docs/rerun_last.png
 
 figures: $(STAMP)
 	$(BIN)/climb figures -o figures

@@ -18,7 +18,7 @@ from viz import plan_figure, regions
 from viz.plan_figure import draw_plan, write_plan_figure
 
 
-OKABE_ITO = ("#0072B2", "#D55E00", "#009E73")    # legs 0, 1, 2: the colour-blind-safe palette, as in the viewer
+OKABE_ITO = ("#E69F00", "#56B4E9", "#009E73")    # legs 0, 1, 2: orange, sky blue, bluish green (Okabe-Ito), as in the viewer
 
 
 def test_figure_is_a_valid_png(tmp_path):

@@ -38,7 +38,7 @@ class HeadlessChromium:
     """One headless Chromium showing ``url`` in a ``size`` (width, height) viewport; use as a context manager."""
 
     def __init__(self, url, size=(1600, 1000), timeout=60.0):
-        from websockets.sync.client import connect      # a dependency of rerun-sdk
+        from websockets.sync.client import connect      # a dev dependency: screenshots are a developer tool
 
         binary, port = chromium_binary(), free_port()
         self.profile = tempfile.mkdtemp(prefix="climb-chromium-")

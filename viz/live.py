@@ -33,8 +33,10 @@ FLUSH_SECONDS = 0.5       # [s] a batch of iterates is sent when the oldest unse
 class Sink:
     """Where a recording goes: an .rrd file (atomic), a spawned native viewer, or a local web viewer."""
 
-    def __init__(self, rec, rrd=None, spawn=False, serve=False, out=sys.stderr):
-        self.rec, self.file, self.web, self.native, self.out = rec, None, None, False, out
+    def __init__(self, rec, rrd=None, spawn=False, serve=False, out=None):
+        # out: the notices' stream, by default the sys.stderr of the moment (not of import time)
+        self.rec, self.file, self.web, self.native = rec, None, None, False
+        self.out = sys.stderr if out is None else out
         if rrd:
             self.file = AtomicRrd(rec, rrd)
         elif spawn:
@@ -57,8 +59,7 @@ class Sink:
         """Finish the file, or flush the stream; with ``wait``, a web viewer keeps serving until Ctrl-C."""
         if self.file is not None:
             self.file.commit()
-            print(f"rerun recording written to {self.file.path} (open it with: rerun {self.file.path})",
-                  file=self.out)
+            print(f"rerun recording written to {self.file.path}", file=self.out, flush=True)
             return
         try:
             self.rec.flush()
@@ -129,7 +130,7 @@ class LiveRecorder:
     ``dual_infeasibility`` attribute is logged when the planner provides it.
     """
 
-    def __init__(self, scenario, rrd=None, spawn=False, serve=False, recording_id=None, out=sys.stderr):
+    def __init__(self, scenario, rrd=None, spawn=False, serve=False, recording_id=None, out=None):
         self.rec = new_recording(recording_id)
         self.sink = Sink(self.rec, rrd=rrd, spawn=spawn, serve=serve, out=out)
         try:

@@ -1,14 +1,25 @@
 """Colours shared by the figures and the rerun view.
 
-The legs use the Okabe-Ito colour-blind-safe palette (Okabe & Ito, "Color Universal Design", 2008):
-blue, vermillion and bluish green stay distinct under the common colour-vision deficiencies, and
-none of them is the reddish purple of the COM or the yellow of the robust region.
+Everything a user must tell apart uses the Okabe-Ito colour-blind-safe palette (Okabe & Ito, "Color
+Universal Design", 2008). The legs are orange, sky blue and bluish green in the viewer, the plan figure
+and Fig. 10 alike; the viewer's regions take the palette's other hues (blue, vermillion, reddish purple),
+the figures' COM is the reddish purple and their robust region the yellow.
 """
 
-LEG_HEX = ("#0072B2", "#D55E00", "#009E73")      # legs 0, 1, 2
-LEG_COLORS = tuple(tuple(int(h[i:i + 2], 16) for i in (1, 3, 5)) for h in LEG_HEX)   # the same as RGB 0-255
-COM_HEX = "#CC79A7"          # Okabe-Ito reddish purple
-ROBUST_HEX = "#F0E442"       # Okabe-Ito yellow: the robust region's fill
+ORANGE, SKY_BLUE, BLUISH_GREEN, YELLOW = (230, 159, 0), (86, 180, 233), (0, 158, 115), (240, 228, 66)
+BLUE, VERMILLION, REDDISH_PURPLE, BLACK = (0, 114, 178), (213, 94, 0), (204, 121, 167), (0, 0, 0)
+
+LEG_COLORS = (ORANGE, SKY_BLUE, BLUISH_GREEN)     # legs 0, 1, 2, as RGB 0-255
+
+
+def to_hex(rgb):
+    """``(r, g, b)`` in 0-255 as matplotlib's ``#RRGGBB``."""
+    return "#" + "".join(f"{c:02X}" for c in rgb)
+
+
+LEG_HEX = tuple(map(to_hex, LEG_COLORS))
+COM_HEX = to_hex(REDDISH_PURPLE)
+ROBUST_HEX = to_hex(YELLOW)  # the figures' robust region fill
 ROBUST_EDGE_HEX = "#8C8200"  # the same hue, dark enough for its outline
 BASE_HEX = "#333333"
 

@@ -35,11 +35,9 @@ from planner.plan import MARGINS
 from . import entities as E
 from . import regions as R
 from .blueprint import default_blueprint
+from .palette import BLACK, BLUE, BLUISH_GREEN, LEG_COLORS, ORANGE, REDDISH_PURPLE, SKY_BLUE, VERMILLION
 
-# Okabe & Ito's colour-blind-safe palette (Color Universal Design, 2002): one hue per kind of drawing
-ORANGE, SKY_BLUE, BLUISH_GREEN, YELLOW = (230, 159, 0), (86, 180, 233), (0, 158, 115), (240, 228, 66)
-BLUE, VERMILLION, REDDISH_PURPLE, BLACK = (0, 114, 178), (213, 94, 0), (204, 121, 167), (0, 0, 0)
-LEG_COLORS = (ORANGE, SKY_BLUE, BLUISH_GREEN)    # legs 0, 1, 2: the robot, the lambda and footprint plots
+# one hue per kind of drawing, from the colour-blind-safe palette of viz.palette
 BASE_COLOR = (52, 73, 94)
 COM_COLOR = BLACK
 CONE_COLOR = (170, 150, 0)      # friction-cone edges at the contacts (a dark yellow)
