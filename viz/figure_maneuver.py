@@ -30,7 +30,7 @@ from matplotlib.patches import Patch, Polygon  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import regions as R  # noqa: E402
-from .palette import COM_HEX, leg_hex  # noqa: E402
+from .palette import REDDISH_PURPLE, VERMILLION, leg_hex, to_hex  # noqa: E402
 from .plan_figure import HALO, draw_pose, draw_terrain  # noqa: E402
 from .png import save_png  # noqa: E402
 
@@ -40,9 +40,12 @@ NAME = "rimon_fig10"
 PANEL_WIDTH = 6.0         # [in]
 CONE_LENGTH = 0.22        # [m] drawn length of a friction-cone edge
 FORCE_SCALE = 0.45        # [m] arrow length of a force equal to the robot's weight
-STABLE_HEX = "#56B4E9"    # Okabe-Ito sky blue: E^S
-SLIDING_HEX = "#F0E442"   # Okabe-Ito yellow: A(theta_max)
-SLIDING_EDGE_HEX = "#8C8200"
+# the rerun view's colours for the same things (its colour key): E^S reddish purple, A(theta_max) vermillion,
+# the COM black; none of them is a leg's
+STABLE_HEX = to_hex(REDDISH_PURPLE)
+SLIDING_HEX = to_hex(VERMILLION)
+SLIDING_EDGE_HEX = SLIDING_HEX
+COM_HEX = "black"
 CONE_HEX = "0.55"
 FORCE_HEX = "black"
 
@@ -129,7 +132,7 @@ def _draw_sliding_cone(ax, liftoff, plan, bounds):
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
     cone = R.sliding_polygon(liftoff, tolerance, bounds)
     if len(cone):
-        ax.add_patch(Polygon(cone, closed=True, fc=SLIDING_HEX, alpha=0.45, ec=SLIDING_EDGE_HEX, lw=1.0, zorder=1.5))
+        ax.add_patch(Polygon(cone, closed=True, fc=SLIDING_HEX, alpha=0.3, ec=SLIDING_EDGE_HEX, lw=1.0, zorder=1.5))
 
 
 def _draw_excursions(ax, knots, along):
@@ -187,7 +190,7 @@ def legend_handles(plan):
                Line2D([], [], color=COM_HEX, mec="black", ls="none", marker="o", ms=8, label="COM"),
                Line2D([], [], color=COM_HEX, lw=1.4, marker=".", label="COM path during the swing"),
                Patch(fc=STABLE_HEX, alpha=0.4, ec=STABLE_HEX, label="stable region $E^S$ (strip or half-line)"),
-               Patch(fc=SLIDING_HEX, alpha=0.6, ec=SLIDING_EDGE_HEX, label=r"bounded-sliding cone $A(\theta_{max})$"),
+               Patch(fc=SLIDING_HEX, alpha=0.4, ec=SLIDING_EDGE_HEX, label=r"bounded-sliding cone $A(\theta_{max})$"),
                Patch(fc=CONE_HEX, alpha=0.5, label="friction cone"),
                Line2D([], [], color=FORCE_HEX, lw=1.3, marker=">", ms=5, label="contact force (weight alone)")])
 
