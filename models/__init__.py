@@ -18,4 +18,6 @@ __getattr__, __dir__, __all__ = lazy_exports(__name__, {
                    "Region"],
     ".sliding": ["sliding_cone", "exact_excursion", "SlidingCone"],
     ".internal_force": ["required_internal_force"],
+    ".necessary": ["necessary_condition_holds", "zigzag_two_contact_force_closure_mu",
+                   "zigzag_first_liftoff_robust_mu"],
 })
