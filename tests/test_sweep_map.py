@@ -1,5 +1,7 @@
 """The sweep map (viz.sweep_map): real PNGs from synthetic sweep tables with the columns of `climb sweep`."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -11,7 +13,8 @@ from planner.scenario import load_scenario
 from tests.figure_checks import MIN_DPI, captured, png_dpi  # noqa: F401
 from viz import sweep_map
 from viz.sweep_map import (BOUNDARY, COST_DOTS, COST_MESH, FAILURE, NECESSARY, UNCONVERGED, NecessaryCondition,
-                           axis_label, build_sweep_figure, draw_sweep_map, zigzag_necessary_condition)
+                           axis_columns, axis_label, build_sweep_figure, draw_sweep_map, sweep_necessary_condition,
+                           zigzag_necessary_condition)
 
 MU, ANGLE = "terrain.mu", "terrain.segments[0][1]"
 
@@ -119,6 +122,8 @@ def test_a_missing_axis_is_a_clear_error(tmp_path):
     assert not (tmp_path / "x.png").exists()
     with pytest.raises(UsageError, match="no axis column"):
         build_sweep_figure(sweep_table(GRID).drop_columns([MU, ANGLE]))
+    with pytest.raises(UsageError, match="no rows"):
+        build_sweep_figure(sweep_table(GRID).slice(0, 0))
 
 
 def test_necessary_condition_is_hatched_where_it_fails(captured, tmp_path):
@@ -173,3 +178,34 @@ def test_a_wide_positive_axis_is_logarithmic_with_cells_halfway_in_log(captured,
     x_edges = mesh.get_coordinates()[0, :, 0]
     assert np.allclose(x_edges, [10 ** -2.5, 10 ** -1.5, 10 ** -0.5, 10 ** 0.5])   # halfway in log, ends mirrored
     assert not artists(fig, BOUNDARY) and "not planned" not in legend_texts(fig)
+
+
+def test_axes_are_the_columns_between_point_id_and_status(tmp_path, captured):
+    figures = captured(sweep_map)
+    table = sweep_table(GRID).append_column("build_time_s", pa.array([0.5] * len(GRID)))
+    assert axis_columns(table) == [MU, ANGLE]
+    reordered = table.select([name for name in table.column_names if name not in (MU, ANGLE)] + [ANGLE, MU])
+    assert axis_columns(reordered) == [ANGLE, MU]          # no contract order: every numeric non-result column
+    path = tmp_path / "results.parquet"
+    pq.write_table(table, path)
+    (tmp_path / "sweep.json").write_text('{"base": "/somewhere/scenarios/zigzag_30.toml", "axes": []}')
+    draw_sweep_map(path, tmp_path / "map.png")
+    (_, fig), = figures
+    assert fig.axes[0].get_title().startswith("climbability map of zigzag_30:")
+
+
+def test_the_condition_is_drawn_only_for_mu_against_a_mirrored_angle():
+    base = load_scenario("scenarios/zigzag_30.toml")
+
+    def axis(key, *also):
+        return SimpleNamespace(key=key, also=[SimpleNamespace(key=k, factor=f, offset=0.0) for k, f in also])
+
+    mirrored = [axis(MU), axis(ANGLE, ("terrain.segments[1][1]", -1.0))]
+    condition = sweep_necessary_condition(base, mirrored, ANGLE, MU)
+    assert condition is not None and not condition.holds({MU: 0.01, ANGLE: 30.0})
+    assert sweep_necessary_condition(base, mirrored, None, None) is not None        # the map's default axes
+    assert sweep_necessary_condition(base, [axis(MU), axis(ANGLE)], MU, ANGLE) is None          # not mirrored
+    same_sign = [axis(MU), axis(ANGLE, ("terrain.segments[1][1]", 1.0))]
+    assert sweep_necessary_condition(base, same_sign, MU, ANGLE) is None
+    assert sweep_necessary_condition(base, mirrored + [axis("robot.pad_radius")], MU, "robot.pad_radius") is None
+    assert zigzag_necessary_condition(load_scenario("scenarios/rough_slope.toml")) is None      # not a +-angle zigzag

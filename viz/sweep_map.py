@@ -12,13 +12,18 @@ and draws, over two axes:
 - the feasibility boundary: the contour between planned and not-planned points (on a grid, between
   cells; for random samples, on their triangulation);
 - optionally a necessary condition (`NecessaryCondition`), hatched where it fails, so the map shows
-  where the planner's boundary and the closed form differ (`zigzag_necessary_condition`: the two-leg
-  robust region of `models.necessary` for friction x zigzag angle).
+  where the planner's boundary and the closed form differ (`sweep_necessary_condition` picks
+  `zigzag_necessary_condition`, the two-leg robust region of `models.necessary`, for a map of friction
+  x zigzag angle).
+
+A "feasible" plan (verified, Ipopt not converged) is marked with a dot and does not set the colour
+range: its cost is no local optimum.
 
 One axis gives a plot of cost against it, the failures marked along the bottom. An axis whose positive
 values span a factor of `LOG_SPAN` or more is drawn on a log scale.
 """
 
+import json
 import math
 import re
 from dataclasses import dataclass
@@ -56,8 +61,9 @@ STATUS_COLORS = {"infeasible": to_hex(VERMILLION), "not_solved": to_hex(BLACK), 
                  "crashed": to_hex(REDDISH_PURPLE), "timeout": to_hex(REDDISH_PURPLE), "error": to_hex(REDDISH_PURPLE)}
 FAMILY_MARKERS = ("X", "s", "^", "D", "v", "P", "h", "<", ">", "*", "p", "d")   # by sorted family name
 NO_FAMILY_MARKER = "o"
+SWEEP_META = "sweep.json"  # written by `climb sweep` beside results.parquet; its "base" names the base scenario
 # Columns of the sweep table that are not axes (the contract of `climb sweep`).
-RESULT_COLUMNS = {"point", "point_id", "status", "cost", "iterations", "climb_time_s", "failure_family",
+RESULT_COLUMNS = {"point", "point_id", "status", "cost", "iterations", "climb_time_s", "build_time_s", "failure_family",
                   "failure_phase", "failure_knot", "message", "plan_file", "wall_s", "worker"}
 RESULT_PREFIXES = ("cost_", "margin_")
 KEY_LABELS = {"terrain.mu": "friction mu", "terrain.segments[0][1]": "slope angle [deg]",
@@ -100,7 +106,13 @@ def _read(table):
 
 
 def axis_columns(table):
-    """The axis columns of a sweep table, in table order: every numeric column that is not a result."""
+    """The axis columns of a sweep table, in table order: those between ``point_id`` and ``status`` (the
+    contract's order), or, in a table without columns there, every numeric column that is not a known result."""
+    names = table.column_names
+    if "point_id" in names and "status" in names:
+        between = names[names.index("point_id") + 1:names.index("status")]
+        if between:
+            return between
     return [field.name for field in table.schema
             if field.name not in RESULT_COLUMNS and not field.name.startswith(RESULT_PREFIXES)
             and (pa.types.is_floating(field.type) or pa.types.is_integer(field.type))]
@@ -116,6 +128,8 @@ def _choose_axes(table, x, y):
         raise UsageError("the sweep table has no axis column (a float column named by a scenario key)")
     if "status" not in table.column_names or "cost" not in table.column_names:
         raise UsageError("the sweep table needs the columns 'status' and 'cost'")
+    if table.num_rows == 0:
+        raise UsageError("the sweep table has no rows yet: there is no point to draw")
     x = x if x is not None else axes[0]
     if y is None:
         rest = [a for a in axes if a != x]
@@ -130,12 +144,26 @@ def _column(table, name, numeric=True):
     return np.array([np.nan if v is None else v for v in values], dtype=float) if numeric else values
 
 
-def _title(table, title):
+def _base_name(table, source):
+    """The base scenario's name: the table's schema metadata ``base``, else the ``base`` of the sweep.json that
+    `climb sweep` writes beside results.parquet; None when neither names it."""
+    base = (table.schema.metadata or {}).get(b"base")
+    if base:
+        return Path(base.decode()).stem
+    if isinstance(source, (str, Path)):
+        try:
+            base = json.loads((Path(source).parent / SWEEP_META).read_text()).get("base")
+        except (OSError, ValueError, AttributeError):
+            return None
+        return Path(base).stem if isinstance(base, str) and base else None
+    return None
+
+
+def _title(table, source, title):
     if title is not None:
         return title
-    metadata = table.schema.metadata or {}
-    base = metadata.get(b"base")
-    return "climbability map" + (f" of {Path(base.decode()).stem}" if base else "")
+    base = _base_name(table, source)
+    return "climbability map" + (f" of {base}" if base else "")
 
 
 def _is_log(values):
@@ -185,7 +213,7 @@ def _failure_styles(statuses, families):
 
 def build_sweep_figure(table, x=None, y=None, *, title=None, necessary=None):
     """The matplotlib figure of `draw_sweep_map` (not saved); same arguments."""
-    table = _read(table)
+    source, table = table, _read(table)
     x, y = _choose_axes(table, x, y)
     xs = _column(table, x)
     statuses = [str(s) for s in _column(table, "status", numeric=False)]
@@ -206,7 +234,7 @@ def build_sweep_figure(table, x=None, y=None, *, title=None, necessary=None):
     if y is not None:
         ax.set_ylabel(axis_label(y))
     count = int(planned.sum())
-    ax.set_title(f"{_title(table, title)}: {count} of {len(statuses)} points planned")
+    ax.set_title(f"{_title(table, source, title)}: {count} of {len(statuses)} points planned")
     fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=8, frameon=False)
     return fig
 
@@ -217,8 +245,9 @@ def draw_sweep_map(table, png, x=None, y=None, *, title=None, necessary=None):
 
     ``x``, ``y``: axis columns (scenario keys); default the first two axis columns, and with one axis a plot
     of cost against it. ``title``: default "climbability map of <base scenario>" when the table's schema
-    metadata names it (key ``base``). ``necessary``: a `NecessaryCondition` over the two axes, hatched where
-    it fails. Raises `UsageError` naming the column when an axis is not in the table.
+    metadata (key ``base``) or the sweep.json beside the Parquet file names it. ``necessary``: a
+    `NecessaryCondition` over the two axes (`sweep_necessary_condition`), hatched where it fails. Raises
+    `UsageError` naming the column when an axis is not in the table.
     """
     return save_png(build_sweep_figure(table, x, y, title=title, necessary=necessary), png, DPI)
 
@@ -370,9 +399,13 @@ def zigzag_necessary_condition(scenario, mu_key="terrain.mu", angle_key="terrain
     """The `NecessaryCondition` of `models.necessary.necessary_condition_holds` for a sweep of friction
     (``mu_key``) x zigzag angle (``angle_key`` [deg], the sweep mirroring it onto the pattern's other
     segment) over the base ``scenario`` (a loaded `planner.scenario.Scenario`): its disturbance box, and
-    the first liftoff's two pads, which must stand on the two faces of a valley. None when the scenario
-    has no such first liftoff (the closed form does not apply)."""
+    the first liftoff's two pads, which must stand on the two faces of a valley. None when the terrain is
+    not a zigzag of faces at +-angle or the first liftoff is not on a valley (the closed form does not
+    apply)."""
     terrain = scenario.terrain_model
+    first = terrain.angle(0)
+    if any(not math.isclose(terrain.angle(i), first * (-1) ** i, abs_tol=1e-9) for i in range(terrain.segment_count)):
+        return None                                         # not a zigzag of +-angle faces
     lifted = scenario.gait.leg(0)
     stay = sorted((f for leg, f in enumerate(scenario.start) if leg != lifted), key=lambda f: f.segment)
     left, right = stay
@@ -386,3 +419,22 @@ def zigzag_necessary_condition(scenario, mu_key="terrain.mu", angle_key="terrain
 
     return NecessaryCondition((mu_key, angle_key), holds,
                               "no robust two-leg equilibrium at the first liftoff (closed form): no plan")
+
+
+def sweep_necessary_condition(scenario, axes, x, y):
+    """The `NecessaryCondition` to draw on the map of a sweep over ``axes`` (objects with ``key`` and ``also``,
+    a sequence of linked keys with ``key``, ``factor``, ``offset``) of the base ``scenario``, with the map's axes
+    ``x``, ``y`` (None: the defaults of `draw_sweep_map`, the first two axes): `zigzag_necessary_condition` when
+    they are the friction and the angle of the pattern's first segment mirrored onto its second (factor -1,
+    offset 0); None otherwise."""
+    mu_key, angle_key, mirror_key = "terrain.mu", "terrain.segments[0][1]", "terrain.segments[1][1]"
+    keys = [axis.key for axis in axes]
+    x = keys[0] if x is None and keys else x
+    y = next((key for key in keys if key != x), None) if y is None else y
+    if {x, y} != {mu_key, angle_key}:
+        return None
+    angle = next((axis for axis in axes if axis.key == angle_key), None)
+    mirrored = angle is not None and any(
+        linked.key == mirror_key and linked.factor == -1.0 and getattr(linked, "offset", 0.0) == 0.0
+        for linked in angle.also)
+    return zigzag_necessary_condition(scenario, mu_key, angle_key) if mirrored else None
