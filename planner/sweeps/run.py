@@ -41,35 +41,39 @@ def usable_cores():
         return max(1, os.cpu_count() or 1)
 
 
+def local_cluster(workers=None):
+    """A quiet `LocalCluster` on 127.0.0.1: ``workers`` single-threaded worker processes (default: the usable
+    cores), no dashboard, a point "crashed" after ALLOWED_FAILURES worker deaths."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+        return LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1")
+
+
 @contextmanager
 def dask_client(workers=None, scheduler=None):
-    """A `distributed.Client`: of the scheduler at ``scheduler``, or of a new quiet `LocalCluster` of ``workers``
-    single-threaded worker processes (default: the usable cores), closed at the end."""
-    import dask
-    from distributed import Client, LocalCluster
+    """A `distributed.Client` of the scheduler at ``scheduler``, or of a new `local_cluster`; closed at the end
+    (with the local cluster)."""
+    from distributed import Client
 
+    cluster = None
     if scheduler is not None:
         try:
             client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError) as error:
             raise UsageError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({error}); give "
                              f"the address a dask scheduler prints, e.g. tcp://10.0.0.5:8786") from None
-        try:
-            yield client
-        finally:
-            client.close()
-        return
-    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
-        cluster = LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1")
-    try:
+    else:
+        cluster = local_cluster(workers)
         client = Client(cluster)
-        try:
-            yield client
-        finally:
-            client.close()
+    try:
+        yield client
     finally:
-        cluster.close()
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def run_point(task, point, axis_keys, *, timeout_s, hard_limit_s, out_dir, keep_plans):

@@ -176,13 +176,12 @@ def _child(node, part):
 
 
 def set_key(data, key, value):
-    """Set ``key`` (checked by `SweepSpec` to hold a number) in ``data``: an int where the base holds an int
-    and the value is whole (a non-whole value stays a float, which validation then names)."""
+    """Set ``key`` (checked by `load_sweep` to hold a number) in ``data`` to ``value``: an int where the base
+    holds an int and the value is whole (a fraction stays a float, which validation then names)."""
     parts = parse_key(key)
     node = _container(data, parts)
-    if isinstance(node[parts[-1]], int) and float(value).is_integer():
-        value = int(value)
-    node[parts[-1]] = float(value) if not isinstance(value, int) else value
+    whole = isinstance(node[parts[-1]], int) and float(value).is_integer()
+    node[parts[-1]] = int(value) if whole else float(value)
 
 
 def load_sweep(path):

@@ -79,9 +79,9 @@ class SweepStore:
             stored = json.loads((self.directory / META).read_text())
         except (OSError, ValueError):
             stored = {}
-        for key, what in (("axes", "axis keys"), ("base_fingerprint", "base scenario")):
+        for key, what in (("axes", "other axis keys"), ("base_fingerprint", "another base scenario")):
             if stored.get(key) != meta[key]:
-                raise OutputError(f"-o {self.directory}: --resume: its rows are of a sweep with another {what} "
+                raise OutputError(f"-o {self.directory}: --resume: its rows are of a sweep with {what} "
                                   f"(stored: {stored.get(key)!r}, this sweep: {meta[key]!r}); resume only the same "
                                   f"sweep, or choose another directory")
 
