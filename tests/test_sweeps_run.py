@@ -12,6 +12,7 @@ import pytest
 
 from planner.cli import main
 from planner.sweeps.point import empty_row, plan_point
+from planner.sweeps import run
 from planner.sweeps.run import local_cluster, run_sweep
 from planner.sweeps.spec import load_sweep
 
@@ -23,7 +24,7 @@ MACHINE_COLUMNS = ("wall_s", "worker", "build_time_s")   # where and how fast: t
 FOUR = f'''base = "{BASE}"
 [[axes]]
 key = "terrain.mu"
-values = [0.5, 0.02]
+values = [0.5, 0.0]
 [[axes]]
 key = "terrain.segments[0][1]"
 values = [25.0, 30.0]
@@ -80,7 +81,7 @@ def hangs_at_the_first_point(point, axis_keys, **options):
 
 @pytest.mark.slow
 def test_one_and_two_workers_give_the_same_table(tmp_path):
-    """Four points of zigzag_30 (two planned, two certified infeasible at mu 0.02) on one and on two workers:
+    """Four points of zigzag_30 (two planned, two certified infeasible without friction) on one and on two workers:
     equal tables but for the columns of where and how fast (MACHINE_COLUMNS)."""
     spec = load_sweep(sweep_file(tmp_path, FOUR))
     one = pq.read_table(run_sweep(spec, tmp_path / "one", workers=1).consolidate())
@@ -165,7 +166,8 @@ def test_climb_sweep_on_a_scheduler_prints_the_summary(tmp_path, scheduler, caps
     assert "add --resume" in capsys.readouterr().err
 
 
-def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys):
+def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(run, "CONNECT_TIMEOUT", "1s")
     path = sweep_file(tmp_path, MASSES)
     assert main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
     assert "--scheduler tcp://127.0.0.1:9: cannot connect" in capsys.readouterr().err

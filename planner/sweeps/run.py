@@ -30,6 +30,7 @@ from .store import SweepStore
 ALLOWED_FAILURES = 1     # worker deaths a point may cause before it is "crashed": one retry elsewhere
 HARD_GRACE_S = 30.0      # [s] past timeout_s, a point still running ends its worker process
 TIMEOUT_TOPIC = "climb-sweep-timeout"
+CONNECT_TIMEOUT = "10s"  # to reach a --scheduler
 EXIT_OVERRUN = 70        # the exit status of a worker process ended by the watchdog
 
 
@@ -43,11 +44,14 @@ def usable_cores():
 
 def local_cluster(workers=None):
     """A quiet `LocalCluster` on 127.0.0.1: ``workers`` single-threaded worker processes (default: the usable
-    cores), no dashboard, a point "crashed" after ALLOWED_FAILURES worker deaths."""
+    cores), no dashboard, a point "crashed" after ALLOWED_FAILURES worker deaths. A worker holds one point at a
+    time (worker-saturation 1.0; Dask's default gives a single-threaded worker two), so a point that kills its
+    worker takes no other point with it: only the point being planned counts the death."""
     import dask
     from distributed import LocalCluster
 
-    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+                          "distributed.scheduler.worker-saturation": 1.0}):
         return LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1")
 
@@ -61,7 +65,7 @@ def dask_client(workers=None, scheduler=None):
     cluster = None
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError) as error:
             raise UsageError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({error}); give "
                              f"the address a dask scheduler prints, e.g. tcp://10.0.0.5:8786") from None
