@@ -2,6 +2,7 @@
 a dying worker, timeouts, Ctrl-C. The stand-in tasks below take plan_point's place where the test is about
 the machinery, not the planning; they go to the workers by value (the test module is not importable there)."""
 
+import json
 import os
 import sys
 import time
@@ -156,12 +157,15 @@ def test_ctrl_c_leaves_a_readable_table(tmp_path, scheduler):
     assert table.num_rows == 1 and table.column("status").to_pylist() == ["optimal"]
 
 
-def test_climb_sweep_on_a_scheduler_prints_the_summary(tmp_path, scheduler, capsys):
-    path = sweep_file(tmp_path, FOUR.replace("[25.0, 30.0]", "[30.0]"))
+def test_climb_sweep_on_a_scheduler_prints_the_summary_and_keeps_the_plans(tmp_path, scheduler, capsys):
+    path = sweep_file(tmp_path, FOUR.replace("[25.0, 30.0]", "[30.0]") + '[sweep]\nkeep_plans = "planned"\n')
     assert main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", scheduler]) == 0
     out, err = capsys.readouterr()
     assert "optimal          1" in out and "infeasible       1" in out and "total            2" in out
     assert f"results written to {tmp_path / 'out' / 'results.parquet'}" in err and "[2/2] 100 %" in err
+    table = pq.read_table(tmp_path / "out" / "results.parquet").to_pylist()
+    assert [row["plan_file"] for row in table] == [f"plans/{table[0]['point_id']}.plan.json", None]
+    assert json.loads((tmp_path / "out" / table[0]["plan_file"]).read_text())["cost"] == table[0]["cost"]
     assert main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", scheduler]) == 2
     assert "add --resume" in capsys.readouterr().err
 

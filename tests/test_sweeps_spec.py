@@ -128,3 +128,49 @@ def test_bad_options_are_exit_2_before_any_work(tmp_path, capsys, monkeypatch, o
     err = capsys.readouterr().err
     assert expected in err and err.count("\n") == 1, err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_package_and_the_command_line_do_not_import_dask():
+    """Only a running sweep imports dask and distributed: climb --help stays fast."""
+    import subprocess
+    import sys
+    code = ("import sys, planner, planner.cli, planner.sweeps.spec, planner.sweeps.store; "
+            "print(sorted(m for m in ('dask', 'distributed') if m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout == "[]\n"
+
+
+class _Terminal:
+    def __init__(self):
+        self.text = ""
+
+    def isatty(self):
+        return True
+
+    def write(self, text):
+        self.text += text
+
+    def flush(self):
+        pass
+
+
+def test_the_progress_line_is_redrawn_in_place_on_a_terminal():
+    from planner.commands.sweep import SweepProgress
+    terminal = _Terminal()
+    progress = SweepProgress(terminal)
+    for done in (1, 2):
+        progress({"point": done - 1, "status": "optimal"}, done, 4)
+    progress.close()
+    lines = terminal.text.split("\r\033[K")
+    assert lines[0] == "" and lines[1].startswith("[1/4]  25 %") and "ETA 0:00:" in lines[2]
+    assert terminal.text.endswith("point 1: optimal\n") and dict(progress.counts) == {"optimal": 2}
+
+
+def test_without_a_terminal_progress_prints_about_twenty_lines(capsys):
+    import io
+    from planner.commands.sweep import SweepProgress
+    stream = io.StringIO()
+    progress = SweepProgress(stream)
+    for done in range(1, 101):
+        progress({"point": done - 1, "status": "timeout"}, done, 100)
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 20 and lines[-1].startswith("[100/100] 100 %") and "\r" not in stream.getvalue()

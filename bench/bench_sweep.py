@@ -1,0 +1,74 @@
+"""Sweeps on Dask (`climb sweep`, planner/sweeps): points per second on one and two local workers, and the
+cost of Dask per point against planning the same points in one process (`planner.batch.plan_many`).
+
+COUNT base masses of zigzag_30 (9.5 to 11 kg), one problem structure, so every worker builds its solver
+once and reuses it. The LocalCluster is started first and timed apart (its worker processes import climb);
+each sweep is then timed whole, to its results.parquet. The in-process run plans the same `Scenario`
+objects one after the other, its solver built once. Per-point overhead: (t(1 worker) - t(in process)) /
+COUNT, the cluster's start excluded. Sweeps are single samples (each takes seconds); the tables of one and
+two workers must be equal but for where and how fast, and their costs those of the in-process run (to the
+last bits: Dask's workers run BLAS on one thread, this process may not).
+"""
+
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from bench.harness import Result, at_least, at_most
+from planner.batch import plan_many
+from planner.sweeps.run import local_cluster, run_sweep
+from planner.sweeps.spec import load_sweep
+
+ROOT = Path(__file__).resolve().parent.parent
+COUNT = 16
+SWEEP = f'''base = "{ROOT / "scenarios" / "zigzag_30.toml"}"
+[[axes]]
+key = "robot.base_mass"
+range = [9.5, 11.0, {COUNT}]
+'''
+MACHINE_COLUMNS = ["wall_s", "worker", "build_time_s"]
+
+
+def _timed_sweep(spec, directory, workers):
+    """(start of the cluster [s], the sweep on it [s], its table)."""
+    start = time.perf_counter()
+    cluster = local_cluster(workers)
+    try:
+        started = time.perf_counter()
+        store = run_sweep(spec, directory, scheduler=cluster.scheduler_address)
+        return started - start, time.perf_counter() - started, store.read_table()
+    finally:
+        cluster.close()
+
+
+def run() -> list[Result]:
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        (tmp / "sweep.toml").write_text(SWEEP)
+        spec = load_sweep(tmp / "sweep.toml")
+        start = time.perf_counter()
+        named = [replace(point.scenario, name=f"point_{point.index}") for point in spec.points()]   # one stem each
+        alone = plan_many(named, keep_plans=False)
+        in_process = time.perf_counter() - start
+        start_one, one, table_one = _timed_sweep(spec, tmp / "one", 1)
+        start_two, two, table_two = _timed_sweep(spec, tmp / "two", 2)
+    planned = sum(status in ("optimal", "feasible") for status in table_two.column("status").to_pylist())
+    differ = sum(a != b for a, b in zip(table_one.drop_columns(MACHINE_COLUMNS).to_pylist(),
+                                        table_two.drop_columns(MACHINE_COLUMNS).to_pylist()))
+    gaps = [abs(a.cost - b) / abs(a.cost) for a, b in zip(alone, table_one.column("cost").to_pylist())]
+    return [
+        Result("start of a LocalCluster of 1 / 2 workers", start_one, "s", note=f"2 workers: {start_two:.1f} s"),
+        Result(f"sweep of {COUNT} points on 1 local worker", COUNT / one, "points/s", note=f"{one:.1f} s"),
+        Result(f"sweep of {COUNT} points on 2 local workers", COUNT / two, "points/s",
+               note=f"{two:.1f} s; {planned} of {COUNT} planned"),
+        at_least("sweep speed-up: t(1 worker) / t(2 workers)", one / two, "x", 1.4,
+                 "2 cores, shared with the scheduler and the client"),
+        Result(f"the same {COUNT} points in one process (plan_many)", COUNT / in_process, "points/s",
+               note=f"{in_process:.1f} s"),
+        at_most("Dask overhead per point: (t(1 worker) - t(in process)) / points", (one - in_process) / COUNT, "s",
+                0.25, "task transfer, a Parquet part per row; the cluster's start excluded"),
+        at_most("rows that differ between 1 and 2 workers", differ, "rows", 0,
+                "all columns but wall_s, worker and build_time_s"),
+        at_most("largest relative cost difference to plan_many", max(gaps), "", 1e-12, "rounding only"),
+    ]
