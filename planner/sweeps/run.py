@@ -19,9 +19,15 @@ process (its nanny starts a new one); the client then cancels the point and reco
 
 import logging
 import os
+import signal
 import threading
 import time
 from contextlib import contextmanager
+
+import dask
+from distributed import Client, LocalCluster, as_completed, get_worker
+from distributed.diagnostics.plugin import WorkerPlugin
+from distributed.scheduler import KilledWorker
 
 from ..errors import UsageError
 from .point import CRASHED, ERROR, TIMEOUT, bad_input_row, empty_row, plan_point
@@ -46,22 +52,45 @@ def local_cluster(workers=None):
     """A quiet `LocalCluster` on 127.0.0.1: ``workers`` single-threaded worker processes (default: the usable
     cores), no dashboard, a point "crashed" after ALLOWED_FAILURES worker deaths. A worker holds one point at a
     time (worker-saturation 1.0; Dask's default gives a single-threaded worker two), so a point that kills its
-    worker takes no other point with it: only the point being planned counts the death."""
-    import dask
-    from distributed import LocalCluster
+    worker takes no other point with it: only the point being planned counts the death.
 
+    Ctrl-C in a terminal reaches every process of the foreground group; it is the client's to handle (it
+    closes the cluster), so the worker processes ignore SIGINT: from birth (spawned while this process
+    ignores it; a spawned Python keeps an ignored SIGINT) and, for workers started later, by `IgnoreInterrupts`.
+    """
     with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-                          "distributed.scheduler.worker-saturation": 1.0}):
+                          "distributed.scheduler.worker-saturation": 1.0}), _interrupts_ignored():
         return LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1, processes=True,
-                            dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1")
+                            dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1",
+                            plugins={IgnoreInterrupts()})
+
+
+@contextmanager
+def _interrupts_ignored():
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+class IgnoreInterrupts(WorkerPlugin):
+    """A Dask worker plugin: the worker process ignores SIGINT (see `local_cluster`)."""
+
+    name = "climb-ignore-interrupts"
+
+    def setup(self, worker):
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextmanager
 def dask_client(workers=None, scheduler=None):
     """A `distributed.Client` of the scheduler at ``scheduler``, or of a new `local_cluster`; closed at the end
     (with the local cluster)."""
-    from distributed import Client
-
     cluster = None
     if scheduler is not None:
         try:
@@ -83,8 +112,6 @@ def dask_client(workers=None, scheduler=None):
 def run_point(task, point, axis_keys, *, timeout_s, hard_limit_s, out_dir, keep_plans):
     """What a worker runs for one point: ``task`` (`plan_point` or a stand-in with its signature) under the
     watchdog of the module docstring."""
-    from distributed import get_worker
-
     worker = get_worker()
     watchdog = threading.Timer(hard_limit_s, _overrun, args=(worker, point.point_id))
     watchdog.daemon = True
@@ -138,9 +165,6 @@ class _Counter:
 
 
 def _collect(client, spec, points, store, progress, task, hard_grace_s):
-    from distributed import as_completed
-    from distributed.scheduler import KilledWorker
-
     overrun = set()
     futures = {}
 
@@ -161,7 +185,7 @@ def _collect(client, spec, points, store, progress, task, hard_grace_s):
     try:
         for future in as_completed(list(futures)):
             point = futures[future]
-            progress.add(store, _row(future, point, spec, hard_grace_s, overrun, KilledWorker))
+            progress.add(store, _row(future, point, spec, hard_grace_s, overrun))
     except KeyboardInterrupt:
         client.cancel(list(futures))
         raise
@@ -169,7 +193,7 @@ def _collect(client, spec, points, store, progress, task, hard_grace_s):
         client.unsubscribe_topic(TIMEOUT_TOPIC)
 
 
-def _row(future, point, spec, hard_grace_s, overrun, killed_worker):
+def _row(future, point, spec, hard_grace_s, overrun):
     """The row of a finished future; the statuses of a lost worker and of the watchdog are set here."""
     if future.status == "finished":
         return future.result()
@@ -180,7 +204,7 @@ def _row(future, point, spec, hard_grace_s, overrun, killed_worker):
                            f"Ipopt): its worker process was ended"}
     try:
         future.result()
-    except killed_worker as error:
+    except KilledWorker as error:
         return {**row, "status": CRASHED,
                 "message": f"its worker process died while planning it, on every retry (a crash or the "
                            f"memory limit): {error}"}
