@@ -6,6 +6,7 @@ import json
 import os
 import sys
 import time
+from pathlib import Path
 
 import cloudpickle
 import pyarrow.parquet as pq
@@ -175,3 +176,33 @@ def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys, monkeypatch):
     path = sweep_file(tmp_path, MASSES)
     assert main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
     assert "--scheduler tcp://127.0.0.1:9: cannot connect" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_ctrl_c_in_a_terminal_stops_climb_sweep_cleanly(tmp_path):
+    """SIGINT to the whole process group, as a terminal sends it: exit 130, the summary, a readable table,
+    no traceback of the worker processes, no process left."""
+    import signal
+    import subprocess
+    path = sweep_file(tmp_path, MASSES.replace("[10.0, 10.3, 10.6]", "[9.0, 9.2, 9.4, 9.6, 9.8, 10.0, 10.2, 10.4]"))
+    climb = Path(sys.executable).with_name("climb")
+    process = subprocess.Popen([climb, "sweep", path, "-o", tmp_path / "out", "--workers", "1"], text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    first = process.stderr.readline()          # the progress line of the first point
+    os.killpg(process.pid, signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    assert first.startswith("[1/8]") and process.returncode == 130, (first, err)
+    assert "interrupted after" in out and "climb: interrupted" in err and "Traceback" not in err, err
+    assert pq.read_table(tmp_path / "out" / "results.parquet").num_rows >= 1
+    assert _group_ends(process.pid, within_s=10.0)     # the worker processes are gone too
+
+
+def _group_ends(group, within_s):
+    deadline = time.monotonic() + within_s
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(group, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False

@@ -3,7 +3,7 @@
 A sweep file names a base scenario and axes over its keys (a grid, or seeded random samples); every point
 is planned and verified as climb plan would plan it, and recorded as one row of a Parquet table: its
 status, cost and cost terms, smallest margins, Ipopt iterations, climb time, the failure's constraint
-family, and the time it took. Scenarios/README.md, "Sweep files", describes the file.
+family, and the time it took. The file format is in scenarios/README.md, "Sweep files".
 
 The points run on a Dask LocalCluster of --workers single-threaded worker processes (default: one per
 usable core), or on the cluster of --scheduler ADDRESS; a worker reuses the solvers it built for points

@@ -62,6 +62,9 @@ def local_cluster(workers=None):
                           "distributed.scheduler.worker-saturation": 1.0}), _interrupts_ignored():
         return LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1",
+                            # no dashboard, but the scheduler's HTTP routes (health, metrics) on a free port, not
+                            # on 8787, which another cluster may hold (Dask then warns on stderr)
+                            scheduler_kwargs={"dashboard_address": ":0"},
                             plugins={IgnoreInterrupts()})
 
 
