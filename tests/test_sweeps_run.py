@@ -139,11 +139,15 @@ def test_a_point_stuck_outside_ipopt_is_a_timeout_and_the_sweep_goes_on(tmp_path
     assert "its worker process was ended" in table.column("message").to_pylist()[0]
 
 
-def test_a_point_past_its_budget_in_ipopt_is_a_timeout(tmp_path):
-    """The budget kept at Ipopt's iterates, in this process: the solve stops, the row says timeout."""
+def test_a_point_past_its_budget_in_ipopt_is_a_timeout(tmp_path, capfd):
+    """The budget kept at Ipopt's iterates, in this process: the solve stops, the row says timeout, and
+    CasADi's dump of the stopped solves stays off stderr, which works again afterwards."""
     point = load_sweep(sweep_file(tmp_path, MASSES)).points()[0]
     row = plan_point(point, ("robot.base_mass",), timeout_s=0.05)
     assert row["status"] == "timeout" and row["cost"] is None and "0.05 s" in row["message"]
+    os.write(2, b"stderr is back\n")
+    err = capfd.readouterr().err
+    assert "climb_iteration_hook" not in err and err.endswith("stderr is back\n")
 
 
 def test_ctrl_c_leaves_a_readable_table(tmp_path, scheduler):

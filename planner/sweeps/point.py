@@ -40,22 +40,26 @@ class _Deadline(Exception):
 
 
 class _Budget:
-    """The iterate listener that keeps a point's wall-clock budget (module docstring)."""
+    """The iterate listener that keeps a point's wall-clock budget (module docstring). Past the deadline,
+    stderr goes to /dev/null until the point ends (`_stderr_restored`): CasADi prints each stopped solve there,
+    the listener's exception and every input of the callback, which is noise here."""
 
     def __init__(self, timeout_s):
         self.deadline, self.expired = time.perf_counter() + timeout_s, False
 
     def __call__(self, iterate):
         if time.perf_counter() > self.deadline:
+            if not self.expired:
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, 2)
+                os.close(devnull)
             self.expired = True
             raise _Deadline("the point's time budget is spent")
 
 
 @contextmanager
 def _stderr_restored():
-    """Give back the process's stderr at the end: CasADi prints each stopped solve (the listener's exception
-    and every input of the callback) there, so once the budget is spent, stderr goes to /dev/null until the
-    point ends (`_plan_into`)."""
+    """Give the process its stderr back at the end (`_Budget` may have sent it to /dev/null)."""
     saved = os.dup(2)
     try:
         yield
@@ -107,21 +111,8 @@ def plan_point(point, axis_keys, *, timeout_s, out_dir=None, keep_plans="none", 
     return row
 
 
-def _silence_stderr():
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 2)
-    os.close(devnull)
-
-
 def _plan_into(row, point, budget, out_dir, keep_plans):
-    def listener(iterate):
-        try:
-            budget(iterate)
-        except _Deadline:
-            _silence_stderr()
-            raise
-
-    outcome = plan_scenario(point.scenario, listener)
+    outcome = plan_scenario(point.scenario, budget)
     row["iterations"] = sum(a["iterations"] for a in outcome.attempts)
     if budget.expired:
         return
