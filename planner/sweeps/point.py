@@ -41,8 +41,9 @@ class _Deadline(Exception):
 
 class _Budget:
     """The iterate listener that keeps a point's wall-clock budget (module docstring). Past the deadline,
-    stderr goes to /dev/null until the point ends (`_stderr_restored`): CasADi prints each stopped solve there,
-    the listener's exception and every input of the callback, which is noise here."""
+    stderr goes to /dev/null until the point ends (`_stderr_restored`): CasADi prints each stopped solve
+    there (through Python's sys.stderr), the listener's exception and every input of the callback, which is
+    noise here."""
 
     def __init__(self, timeout_s):
         self.deadline, self.expired = time.perf_counter() + timeout_s, False
@@ -50,6 +51,8 @@ class _Budget:
     def __call__(self, iterate):
         if time.perf_counter() > self.deadline:
             if not self.expired:
+                sys.stderr.flush()
+                sys.stderr = open(os.devnull, "w")
                 devnull = os.open(os.devnull, os.O_WRONLY)
                 os.dup2(devnull, 2)
                 os.close(devnull)
@@ -59,12 +62,15 @@ class _Budget:
 
 @contextmanager
 def _stderr_restored():
-    """Give the process its stderr back at the end (`_Budget` may have sent it to /dev/null)."""
-    saved = os.dup(2)
+    """Give the process its stderr back at the end, file descriptor 2 and sys.stderr (`_Budget` may have sent
+    both to /dev/null)."""
+    saved, stream = os.dup(2), sys.stderr
     try:
         yield
     finally:
-        sys.stderr.flush()
+        if sys.stderr is not stream:
+            sys.stderr.close()
+            sys.stderr = stream
         os.dup2(saved, 2)
         os.close(saved)
 
