@@ -56,7 +56,7 @@ def local_cluster(workers=None):
 
     Ctrl-C in a terminal reaches every process of the foreground group; it is the client's to handle (it
     closes the cluster), so the worker processes ignore SIGINT: from birth (spawned while this process
-    ignores it; a spawned Python keeps an ignored SIGINT) and, for workers started later, by `IgnoreInterrupts`.
+    ignores it; a spawned Python keeps an ignored SIGINT) and, for workers started later, by `WorkerSetup`.
     """
     with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
                           "distributed.scheduler.worker-saturation": 1.0}), _interrupts_ignored():
@@ -65,7 +65,7 @@ def local_cluster(workers=None):
                             # no dashboard, but the scheduler's HTTP routes (health, metrics) on a free port, not
                             # on 8787, which another cluster may hold (Dask then warns on stderr)
                             scheduler_kwargs={"dashboard_address": ":0"},
-                            plugins={IgnoreInterrupts()})
+                            plugins={WorkerSetup()})
 
 
 @contextmanager
@@ -80,14 +80,16 @@ def _interrupts_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
-class IgnoreInterrupts(WorkerPlugin):
-    """A Dask worker plugin: the worker process ignores SIGINT (see `local_cluster`)."""
+class WorkerSetup(WorkerPlugin):
+    """A Dask worker plugin of `local_cluster`: the worker process ignores SIGINT, and imports the planner as it
+    starts (about a second), not at its first point."""
 
-    name = "climb-ignore-interrupts"
+    name = "climb-worker-setup"
 
     def setup(self, worker):
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, signal.SIG_IGN)
+        import planner.strategy  # noqa: F401
 
 
 @contextmanager
