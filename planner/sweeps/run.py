@@ -52,14 +52,16 @@ def local_cluster(workers=None):
     """A quiet `LocalCluster` on 127.0.0.1: ``workers`` single-threaded worker processes (default: the usable
     cores), no dashboard, a point "crashed" after ALLOWED_FAILURES worker deaths. A worker holds one point at a
     time (worker-saturation 1.0; Dask's default gives a single-threaded worker two), so a point that kills its
-    worker takes no other point with it: only the point being planned counts the death.
+    worker takes no other point with it: only the point being planned counts the death. Dask's statistical
+    profiler of the running task (a stack sample every 10 ms, for the dashboard) is off: it costs CPU time.
 
     Ctrl-C in a terminal reaches every process of the foreground group; it is the client's to handle (it
     closes the cluster), so the worker processes ignore SIGINT: from birth (spawned while this process
     ignores it; a spawned Python keeps an ignored SIGINT) and, for workers started later, by `WorkerSetup`.
     """
     with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-                          "distributed.scheduler.worker-saturation": 1.0}), _interrupts_ignored():
+                          "distributed.scheduler.worker-saturation": 1.0,
+                          "distributed.worker.profile.enabled": False}), _interrupts_ignored():
         return LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1",
                             # no dashboard, but the scheduler's HTTP routes (health, metrics) on a free port, not
