@@ -210,3 +210,15 @@ def _group_ends(group, within_s):
             return True
         time.sleep(0.1)
     return False
+
+
+def test_climb_sweep_figure_draws_the_map(tmp_path, scheduler, capsys):
+    pytest.importorskip("viz.sweep_map")
+    from PIL import Image
+    path = sweep_file(tmp_path, FOUR.replace("[25.0, 30.0]", "[30.0]").replace("[0.5, 0.0]", "[0.0, 0.5]"))
+    png = tmp_path / "map.png"
+    assert main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", scheduler, "--figure", str(png),
+                 "--x", "terrain.mu"]) == 0
+    assert f"figure written to {png}" in capsys.readouterr().err
+    with Image.open(png) as image:
+        assert image.format == "PNG" and min(image.size) > 200

@@ -10,7 +10,9 @@ usable core), or on the cluster of --scheduler ADDRESS; a worker reuses the solv
 of one problem structure. Each row is written to OUTDIR/parts/ as it arrives, so an interrupted sweep
 loses no finished point and --resume plans only the missing ones. At the end (also after Ctrl-C) the
 whole table is written to OUTDIR/results.parquet, with a copy of the sweep file beside it; with
-[sweep] keep_plans, the plan files go to OUTDIR/plans/. --figure PNG draws the map of two axes.
+[sweep] keep_plans, the plan files go to OUTDIR/plans/. --figure PNG draws the map of two axes: cost
+where a plan was found, failures marked by status and family, and, for friction against a mirrored
+zigzag angle, where a closed-form necessary condition already rules a plan out.
 
 Point statuses: optimal and feasible (verified plans), infeasible (certified), not_solved (no attempt
 verified, which proves nothing), bad_input (the point's values make an invalid scenario), timeout (past
@@ -83,9 +85,10 @@ def run(args):
     written("results", results)
     print(summary(progress, rows=store.read_table().num_rows))
     if args.figure:
-        from viz.sweep_map import draw_sweep_map
+        from viz.sweep_map import draw_sweep_map, sweep_necessary_condition
 
-        draw_sweep_map(results, args.figure, args.x, args.y)
+        necessary = sweep_necessary_condition(spec.scenario, spec.axes, args.x, args.y)   # friction x angle only
+        draw_sweep_map(results, args.figure, args.x, args.y, necessary=necessary)
         written("figure", args.figure)
     statuses = progress.counts
     return EXIT_FAILED_POINTS if statuses["crashed"] or statuses["error"] else 0

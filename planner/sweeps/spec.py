@@ -80,6 +80,7 @@ class SweepSpec:
     base_path: Path
     base: dict                # the base scenario's TOML data
     axes: tuple
+    scenario: object = None   # the base scenario, validated
     sample_n: int | None = None
     seed: int = 0
     timeout_s: float = DEFAULT_TIMEOUT_S
@@ -190,7 +191,7 @@ def load_sweep(path):
     root = load_document(path)
     root.allow("base", "axes", "sample", "sweep")
     base_path = path.parent / root.string("base")
-    load_scenario(base_path)     # a base that is no valid scenario is named as climb plan names it
+    scenario = load_scenario(base_path)     # a base that is no valid scenario is named as climb plan names it
     base = tomllib.loads(read_user_text(base_path, ScenarioError, "a .toml file"))
     axes = tuple(_axis(table, base) for table in root.tables("axes"))
     keys = [key for axis in axes for key in (axis.key, *(linked.key for linked in axis.also))]
@@ -211,8 +212,8 @@ def load_sweep(path):
         timeout_s = settings.number("timeout_s", positive=True, default=DEFAULT_TIMEOUT_S)
         keep_plans = settings.string("keep_plans", choices=KEEP_PLANS, default="none")
     root.finish()
-    return SweepSpec(path=path, base_path=base_path, base=base, axes=axes, sample_n=sample_n, seed=seed,
-                     timeout_s=timeout_s, keep_plans=keep_plans)
+    return SweepSpec(path=path, base_path=base_path, base=base, axes=axes, scenario=scenario, sample_n=sample_n,
+                     seed=seed, timeout_s=timeout_s, keep_plans=keep_plans)
 
 
 def _axis(table, base):
