@@ -23,7 +23,7 @@ from models.errors import ModelInputError
 from models.stability import equilibrium_region
 
 from .errors import ScenarioError
-from .tomlio import load_document
+from .tomlio import Table, load_document
 
 LEGS = 3  # the 3-2-3 gait of Rimon et al. Sec. VI-C is for a three-legged robot
 # Size limits: far above every shipped scenario, low enough that a typo cannot build an NLP
@@ -370,6 +370,15 @@ def load_scenario(path, swings=None):
         suffix = f" (with --steps {swings})" if swings is not None else ""
         raise ScenarioError(f"{root.path}: {error}{suffix}") from None
     return scenario
+
+
+def scenario_from_data(data, path):
+    """The `Scenario` of the TOML data ``data`` (a dict), validated as `load_scenario` validates the file ``path``
+    (a sweep point: its base scenario's data with the point's values set)."""
+    try:
+        return _scenario(Table(data, path, ""), Path(path))
+    except FieldError as error:
+        raise ScenarioError(f"{path}: {error}") from None
 
 
 TOP_LEVEL_KEYS = ("name", "description", "gravity", "terrain", "robot", "start", "gait", "disturbance", "stability",

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ScenarioError
-from ..scenario import FieldError, _scenario, load_scenario
+from ..scenario import load_scenario, scenario_from_data
 from ..textfile import read_user_text
 from ..tomlio import Table, load_document
 
@@ -138,14 +138,6 @@ def point_id(overrides):
 
 def _describe(overrides):
     return ", ".join(f"{key} = {value:.6g}" for key, value in overrides.items())
-
-
-def scenario_from_data(data, path):
-    """The `Scenario` of the TOML data ``data`` as if read from ``path`` (the validation of `load_scenario`)."""
-    try:
-        return _scenario(Table(data, path, ""), Path(path))
-    except FieldError as error:
-        raise ScenarioError(f"{path}: {error}") from None
 
 
 def parse_key(key):
