@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test bench bench-record plan figures golden screenshot clean corpus-oracle
+.PHONY: test bench bench-record plan figures golden screenshot screenshot-record clean corpus-oracle
 
 DEFAULT_SCENARIO := scenarios/zigzag_30.toml
 
@@ -46,8 +46,17 @@ golden: $(STAMP)
 corpus-oracle: $(STAMP)
 	$(BIN)/python -m bench.bench_corpus --oracle
 
+# `make screenshot` renders the default plan's views into out/screenshots/ (untracked); `make screenshot-record`
+# also replaces the README's pictures in docs/, only after every capture passed the script's check.
+SHOTS := knot0 liftoff last
 screenshot: plan
-	$(BIN)/python -m viz.screenshot out/zigzag_30.rrd --shot 0 docs/rerun_knot0.png --shot liftoff docs/rerun_liftoff.png --shot last docs/rerun_last.png
+	mkdir -p out/screenshots
+	$(BIN)/python -m viz.screenshot out/zigzag_30.rrd --shot 0 out/screenshots/rerun_knot0.png \
+		--shot liftoff out/screenshots/rerun_liftoff.png --shot last out/screenshots/rerun_last.png
+
+screenshot-record: screenshot
+	for shot in $(SHOTS); do cp out/screenshots/rerun_$$shot.png docs/rerun_$$shot.png.tmp && \
+		mv docs/rerun_$$shot.png.tmp docs/rerun_$$shot.png || exit 1; done
 
 figures: $(STAMP)
 	$(BIN)/climb figures -o figures
