@@ -344,6 +344,8 @@ MISSPELT = [   # (valid key, its misspelling, the dotted key reported): every ta
     pytest.param("swings", "swngs", "gait.swngs", id="gait"),
     pytest.param("stance", "stanse", "knots.stanse", id="knots"),
     pytest.param("footholds", "foothols", "start.foothols", id="start"),
+    # the terrain needs exactly one of two keys: a typo of one used to read as both missing
+    pytest.param("segments", "segmens", "terrain.segmens", id="terrain, one of two"),
 ]
 
 
@@ -356,16 +358,6 @@ def test_misspelt_keys_are_named_first_with_the_nearest_valid_key(tmp_path, caps
     assert cli.main(["plan", str(path), "-o", str(tmp_path / "p.json")]) == 2
     assert capsys.readouterr().err.strip() == (
         f"climb: {path}: key '{reported}': is not a known key; did you mean '{valid}'?")
-
-
-def test_a_misspelt_segments_key_is_named_not_reported_as_missing_segments(tmp_path, capsys):
-    """The terrain needs exactly one of two keys: a typo of one used to read as both missing."""
-    text = (ROOT / "scenarios" / "zigzag_30.toml").read_text()
-    path = tmp_path / "segmens.toml"
-    path.write_text(re.sub(r"^segments = ", "segmens = ", text, flags=re.M))
-    assert cli.main(["plan", str(path), "-o", str(tmp_path / "p.json")]) == 2
-    assert capsys.readouterr().err.strip() == (
-        f"climb: {path}: key 'terrain.segmens': is not a known key; did you mean 'segments'?")
 
 
 def test_a_misspelt_table_is_named_before_anything_else(tmp_path, capsys):

@@ -15,23 +15,13 @@ import pytest
 from models.sliding import sliding_cone, theta_max_from_tolerance
 from models.stability import stable_region
 from planner.plan import MARGINS
-from tests.planning import solved
+from tests.test_recording import plan, plan_rrd  # noqa: F401  (the module fixtures: the default plan, its .rrd)
 from tests.test_recording import blueprint, column, read_chunks, rows_by_time, views
 from tests.test_recording_timing import time_rows
 from viz import entities as E
 from viz import recording, regions, viewer
 
 REGION_COLORS = (recording.ROBUST_COLOR, recording.STRIP_COLOR, recording.STABLE_COLOR, recording.CONE_REGION_COLOR)
-
-
-@pytest.fixture(scope="module")
-def plan():
-    return solved("zigzag_30")[1]
-
-
-@pytest.fixture(scope="module")
-def plan_rrd(plan, tmp_path_factory):
-    return recording.write_rrd(plan, tmp_path_factory.mktemp("rrd") / "view.rrd")
 
 
 def test_colour_key_is_static_labelled_shown_and_distinct(plan_rrd):
