@@ -48,6 +48,11 @@ class BatchResult:
     cost: float | None = None   # of the verified plan
     iterations: int | None = None   # Ipopt iterations over every attempt; None when no solve ran
     error: str | None = None    # why, for every status but PLANNED (one line, no traceback)
+    # where it failed (INFEASIBLE, NOT_SOLVED): the constraint family of the certificate or the diagnosis (or the
+    # failed verification's condition), and its phase and knot when it names them
+    failure_family: str | None = None
+    failure_phase: int | None = None
+    failure_knot: int | None = None
 
     @property
     def planned(self):
@@ -143,6 +148,7 @@ def plan_one(source, stem, path=None, *, swings=None, keep_failed=False, listene
         _plan_into(result, _scenario(source, swings), path, keep_failed, listener)
     except InfeasibleError as error:           # every InfeasibleError plan_scenario raises is a certificate
         result.status, result.error = INFEASIBLE, str(error)
+        result.failure_family, result.failure_phase, result.failure_knot = error.family, error.phase, error.knot
         attempts = getattr(error, "attempts", None)
         result.iterations = None if attempts is None else sum(a["iterations"] for a in attempts)
     except ModelInputError as error:
@@ -178,6 +184,10 @@ def _plan_into(result, scenario, path, keep_failed, listener):
     else:
         diagnosis, error = outcome.failure()
         result.status, result.error = NOT_SOLVED, str(error)
+        where = diagnosis if diagnosis is not None else (outcome.report.violations or [None])[0]
+        if where is not None:
+            result.failure_family = getattr(where, "family", None) or getattr(where, "condition", None)
+            result.failure_phase, result.failure_knot = where.phase, where.knot
         if keep_failed:
             result.plan = outcome.failed_plan(diagnosis)
     if path is None or result.plan is None:

@@ -1,7 +1,7 @@
 """Plan and verify one point of a sweep in this process, as `climb plan` plans a scenario: one row.
 
-`plan_point` runs `planner.strategy.plan_scenario` and classifies what happens as `planner.batch.plan_one`
-does, with the statuses of a sweep table (`STATUSES`): a verified plan is "optimal" or "feasible" (a
+`plan_point` plans with `planner.batch.plan_one`, the classification of batch planning, and names what
+happens with the statuses of a sweep table (`STATUSES`): a verified plan is "optimal" or "feasible" (a
 verified iterate is a plan), "infeasible" only with a certificate, "not_solved" when no attempt verified
 (that proves nothing), "bad_input", "error" (a bug in climb), and "timeout" when the point ran past its
 wall-clock budget. The budget is kept at Ipopt's iterates: past the deadline the iterate listener stops
@@ -13,18 +13,20 @@ import os
 import sys
 import time
 from contextlib import contextmanager
+from pathlib import Path
 
-from models.errors import ClimbError, ModelInputError
-
+from .. import batch
+from ..batch import PLAN_SUFFIX, plan_one
 from ..cost import TERMS
-from ..errors import EXIT_BAD_INPUT, InfeasibleError
 from ..plan import MARGINS
-from ..strategy import plan_scenario
 
 OPTIMAL, FEASIBLE, INFEASIBLE, NOT_SOLVED = "optimal", "feasible", "infeasible", "not_solved"
 BAD_INPUT, CRASHED, TIMEOUT, ERROR = "bad_input", "crashed", "timeout", "error"
 STATUSES = (OPTIMAL, FEASIBLE, INFEASIBLE, NOT_SOLVED, BAD_INPUT, CRASHED, TIMEOUT, ERROR)
 PLANNED = (OPTIMAL, FEASIBLE)
+# the sweep's name of each status of `planner.batch.plan_one` but PLANNED and NOT_WRITTEN (the plan's own status)
+_STATUS_OF_BATCH = {batch.INFEASIBLE: INFEASIBLE, batch.NOT_SOLVED: NOT_SOLVED, batch.BAD_INPUT: BAD_INPUT,
+                    batch.ERROR: ERROR}
 PLANS_DIR = "plans"
 
 # The columns of a sweep table after ``point``, ``point_id`` and one per axis (named by its key), in order,
@@ -91,54 +93,28 @@ def bad_input_row(point, axis_keys):
 
 def plan_point(point, axis_keys, *, timeout_s, out_dir=None, keep_plans="none", worker="local"):
     """Plan and verify ``point`` (a `planner.sweeps.spec.Point` with a scenario) within ``timeout_s`` seconds of
-    wall clock; its row. ``keep_plans``: "planned" writes a verified plan to ``out_dir/plans/<point_id>.plan.json``,
-    "all" also the first attempt of a point no attempt planned (marked "failed"), "none" nothing."""
-    row, start = empty_row(point, axis_keys, worker), time.perf_counter()
-    budget = _Budget(timeout_s)
-    try:
-        with _stderr_restored():
-            _plan_into(row, point, budget, out_dir, keep_plans)
-    except InfeasibleError as error:        # every InfeasibleError plan_scenario raises is a certificate
-        row.update(status=INFEASIBLE, message=str(error), failure_family=error.family, failure_phase=error.phase,
-                   failure_knot=error.knot)
-        attempts = getattr(error, "attempts", None)
-        row["iterations"] = None if attempts is None else sum(a["iterations"] for a in attempts)
-    except ModelInputError as error:
-        row.update(status=BAD_INPUT, message=str(error))
-    except ClimbError as error:
-        bad = getattr(error, "exit_code", None) == EXIT_BAD_INPUT
-        row.update(status=BAD_INPUT if bad else NOT_SOLVED, message=str(error))
-    except Exception as error:              # a bug in climb: it must not stop the sweep
-        row.update(status=ERROR, message=f"unexpected {type(error).__name__}: {error} (a bug in climb)")
-    if budget.expired:
-        row.update(status=TIMEOUT, message=f"stopped after {timeout_s:g} s (the sweep's timeout_s)", cost=None,
-                   failure_family=None, failure_phase=None, failure_knot=None)
-    row["wall_s"] = time.perf_counter() - start
-    return row
-
-
-def _plan_into(row, point, budget, out_dir, keep_plans):
-    outcome = plan_scenario(point.scenario, budget)
-    row["iterations"] = sum(a["iterations"] for a in outcome.attempts)
-    if budget.expired:
-        return
-    plan = outcome.plan
-    if plan is not None:
+    wall clock, with `planner.batch.plan_one`; its row. ``keep_plans``: "planned" writes a verified plan to
+    ``out_dir/plans/<point_id>.plan.json``, "all" also the first attempt of a point no attempt planned (marked
+    "failed"), "none" nothing. A verified plan whose file could not be written keeps its plan status, the
+    message says why and ``plan_file`` stays empty."""
+    row, budget = empty_row(point, axis_keys, worker), _Budget(timeout_s)
+    name = f"{point.point_id}{PLAN_SUFFIX}"
+    path = None if out_dir is None or keep_plans == "none" else Path(out_dir) / PLANS_DIR / name
+    with _stderr_restored():
+        result = plan_one(point.scenario, point.point_id, path, keep_failed=keep_plans == "all", listener=budget)
+    row.update(status=_STATUS_OF_BATCH.get(result.status), message=result.error, iterations=result.iterations,
+               failure_family=result.failure_family, failure_phase=result.failure_phase,
+               failure_knot=result.failure_knot, wall_s=result.wall_time_s)
+    if result.status in (batch.PLANNED, batch.NOT_WRITTEN):
+        plan = result.plan
         row.update(status=plan.status, cost=plan.cost, build_time_s=plan.solver["build_time_s"],
                    climb_time_s=None if plan.timing is None else plan.timing.get("total"))
         row.update({f"cost_{name}": term["weighted"] for name, term in plan.cost_terms.items()})
         worst = plan.worst_margins()
         row.update({f"margin_{name}": worst[name]["value"] for name in worst})
-    else:
-        diagnosis, error = outcome.failure()
-        row.update(status=NOT_SOLVED, message=str(error))
-        where = diagnosis if diagnosis is not None else (outcome.report.violations or [None])[0]
-        if where is not None:
-            row.update(failure_family=getattr(where, "family", None) or getattr(where, "condition", None),
-                       failure_phase=where.phase, failure_knot=where.knot)
-        plan = outcome.failed_plan(diagnosis) if keep_plans == "all" else None
-    if plan is not None and out_dir is not None and keep_plans != "none":
-        path = os.path.join(out_dir, PLANS_DIR, f"{point.point_id}.plan.json")
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        plan.write(path)
-        row["plan_file"] = os.path.join(PLANS_DIR, f"{point.point_id}.plan.json")
+    if result.plan_path is not None:
+        row["plan_file"] = f"{PLANS_DIR}/{name}"
+    if budget.expired:
+        row.update(status=TIMEOUT, message=f"stopped after {timeout_s:g} s (the sweep's timeout_s)", cost=None,
+                   failure_family=None, failure_phase=None, failure_knot=None)
+    return row
