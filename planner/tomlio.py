@@ -16,15 +16,18 @@ from .textfile import read_user_text
 _REQUIRED = object()
 
 
-def load_document(path):
-    """Parse the TOML file at ``path`` into a root `Table`; any unreadable file is a ScenarioError."""
-    path = Path(path)
-    text = read_user_text(path, ScenarioError, "a .toml file")
+def read_toml(path):
+    """The data (a dict) of the TOML file at ``path``; any unreadable or invalid file is a ScenarioError."""
+    text = read_user_text(Path(path), ScenarioError, "a .toml file")
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError(f"{path}: is not valid TOML ({error})") from None
-    return Table(data, path, "")
+
+
+def load_document(path):
+    """Parse the TOML file at ``path`` into a root `Table`; any unreadable file is a ScenarioError."""
+    return Table(read_toml(path), Path(path), "")
 
 
 def _describe(value):

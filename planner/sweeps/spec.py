@@ -28,16 +28,14 @@ import hashlib
 import itertools
 import json
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ScenarioError
-from ..scenario import load_scenario, scenario_from_data
-from ..textfile import read_user_text
-from ..tomlio import Table, load_document
+from ..scenario import scenario_from_data
+from ..tomlio import Table, load_document, read_toml
 
 KEEP_PLANS = ("none", "planned", "all")
 DEFAULT_TIMEOUT_S = 600.0
@@ -183,8 +181,9 @@ def load_sweep(path):
     root = load_document(path)
     root.allow("base", "axes", "sample", "sweep")
     base_path = path.parent / root.string("base")
-    scenario = load_scenario(base_path)     # a base that is no valid scenario is named as climb plan names it
-    base = tomllib.loads(read_user_text(base_path, ScenarioError, "a .toml file"))
+    base = read_toml(base_path)
+    # a base that is no valid scenario is named as climb plan names it
+    scenario = scenario_from_data(copy.deepcopy(base), base_path)
     axes = tuple(_axis(table, base) for table in root.tables("axes"))
     keys = [key for axis in axes for key in (axis.key, *(linked.key for linked in axis.also))]
     repeated = sorted({key for key in keys if keys.count(key) > 1})

@@ -15,12 +15,12 @@ number of samples or [sweep] is fine, since a point's id depends only on what it
 
 import json
 import os
-import shutil
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..atomic import temporary_beside, write_atomically
 from ..errors import OutputError
 from .point import COLUMNS
 
@@ -37,11 +37,16 @@ def table_schema(axis_keys):
     return pa.schema(fields)
 
 
-def _write_atomically(table, path):
-    path = Path(path)
-    temporary = path.with_name(f".{path.name}.tmp")
-    pq.write_table(table, temporary)
-    os.replace(temporary, path)
+def _write_table_atomically(table, path):
+    """Write the Parquet ``table`` to ``path`` through a temporary file beside it (a dot name: `_part_files`
+    skips it) and `os.replace`."""
+    temporary = temporary_beside(path)
+    try:
+        pq.write_table(table, temporary)
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
 
 
 class SweepStore:
@@ -69,10 +74,8 @@ class SweepStore:
                                   f"only its missing points, or choose another directory")
             self._check_resumable(meta)
         self.parts.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(spec.path, self.directory / f".{SPEC_COPY}.tmp")
-        os.replace(self.directory / f".{SPEC_COPY}.tmp", self.directory / SPEC_COPY)
-        (self.directory / f".{META}.tmp").write_text(json.dumps(meta, indent=2) + "\n")
-        os.replace(self.directory / f".{META}.tmp", self.directory / META)
+        write_atomically(self.directory / SPEC_COPY, Path(spec.path).read_bytes())
+        write_atomically(self.directory / META, json.dumps(meta, indent=2) + "\n")
 
     def _check_resumable(self, meta):
         try:
@@ -87,7 +90,7 @@ class SweepStore:
 
     def write_row(self, row):
         """Store one finished point's row: parts/<point_id>.parquet, atomically."""
-        _write_atomically(pa.Table.from_pylist([row], schema=self.schema), self.parts / f"{row['point_id']}.parquet")
+        _write_table_atomically(pa.Table.from_pylist([row], schema=self.schema), self.parts / f"{row['point_id']}.parquet")
 
     def _part_files(self):
         if not self.parts.is_dir():
@@ -112,7 +115,7 @@ class SweepStore:
     def consolidate(self, points=None):
         """Write results.parquet (the table of `read_table`) atomically; its path."""
         path = self.directory / RESULTS
-        _write_atomically(self.read_table(points), path)
+        _write_table_atomically(self.read_table(points), path)
         return path
 
 
