@@ -71,6 +71,7 @@ def run(args):
         if key is not None and key not in spec.axis_keys:
             raise UsageError(f"{option} {key}: is not an axis of {spec.path}; its axes: {', '.join(spec.axis_keys)}")
     from ..sweeps.run import run_sweep      # imports dask: only when a sweep runs
+    from ..sweeps.store import RESULTS, result_rows
 
     progress = SweepProgress()
     try:
@@ -81,9 +82,9 @@ def run(args):
         print(summary(progress, interrupted=True), flush=True)
         raise
     progress.close()
-    results = store.directory / "results.parquet"
+    results = store.directory / RESULTS
     written("results", results)
-    print(summary(progress, rows=store.read_table().num_rows))
+    print(summary(progress, rows=result_rows(store.directory)))
     if args.figure:
         from viz.sweep_map import draw_sweep_map, sweep_necessary_condition
 

@@ -119,6 +119,11 @@ class SweepStore:
         return path
 
 
+def result_rows(directory):
+    """The number of rows of the consolidated table (results.parquet), read from its footer."""
+    return pq.read_metadata(Path(directory) / RESULTS).num_rows
+
+
 def read_results(directory):
     """The consolidated table of a sweep directory (results.parquet) as an Arrow table."""
     return pq.read_table(Path(directory) / RESULTS)
