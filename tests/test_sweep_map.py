@@ -112,6 +112,7 @@ def test_random_samples_are_dots(tmp_path, captured):
     assert np.allclose(dots.get_offsets(), [(a, m) for a, m, _ in planned])
     assert np.allclose(dots.get_array(), [c for _, _, c in planned])
     assert artists(fig, BOUNDARY) and "timed out" in legend_texts(fig)
+    assert {"planned (colour: cost)", "feasibility boundary"} <= set(legend_texts(fig))   # the drawn line is named
     assert fig.axes[0].get_xlabel() == "slope angle [deg]"
 
 

@@ -295,6 +295,8 @@ def _draw_map(fig, ax, xs, ys, costs, planned, converged):
     else:
         mesh = ax.scatter(xs[planned], ys[planned], c=costs[planned], cmap="viridis", vmin=limits[0],
                           vmax=limits[1], s=40, edgecolors="none", gid=COST_DOTS)
+        # scattered samples have no grey "not planned" cells: the planned dots' entry stands first instead
+        handles = [Line2D([], [], marker="o", linestyle="", color="#2A788E", label="planned (colour: cost)")]
         if planned.any() and not planned.all():
             try:
                 ax.tricontour(xs, ys, planned.astype(float), levels=[0.5], colors=to_hex(BLUE),
@@ -302,7 +304,6 @@ def _draw_map(fig, ax, xs, ys, costs, planned, converged):
                 handles.append(Line2D([], [], color=to_hex(BLUE), linewidth=1.5, label="feasibility boundary"))
             except (ValueError, RuntimeError):   # too few or collinear samples: no triangulation
                 pass
-        handles = [Line2D([], [], marker="o", linestyle="", color="#2A788E", label="planned (colour: cost)")]
     above = bool(np.any(costs[planned] > limits[1]))
     fig.colorbar(mesh, ax=ax, label="plan cost (lower is better)", extend="max" if above else "neither")
     unconverged = planned & ~converged
