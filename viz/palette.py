@@ -10,6 +10,14 @@ ORANGE, SKY_BLUE, BLUISH_GREEN, YELLOW = (230, 159, 0), (86, 180, 233), (0, 158,
 BLUE, VERMILLION, REDDISH_PURPLE, BLACK = (0, 114, 178), (213, 94, 0), (204, 121, 167), (0, 0, 0)
 
 LEG_COLORS = (ORANGE, SKY_BLUE, BLUISH_GREEN)     # legs 0, 1, 2, as RGB 0-255
+BASE_COLOR = (52, 73, 94)
+ICE, GRIP = (120, 190, 235), (110, 80, 50)      # the terrain's colour at mu = 0 and at mu >= 1
+
+
+def friction_color(mu):
+    """RGB of a terrain segment: pale blue for ice (mu = 0) to brown for mu >= 1."""
+    t = min(max(mu, 0.0), 1.0)
+    return tuple(int(round(ice + t * (grip - ice))) for ice, grip in zip(ICE, GRIP))
 
 
 def to_hex(rgb):

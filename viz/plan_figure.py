@@ -39,9 +39,8 @@ from matplotlib.transforms import blended_transform_factory  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import regions as R  # noqa: E402
-from .palette import BASE_HEX, COM_HEX, ROBUST_EDGE_HEX, ROBUST_HEX, leg_hex  # noqa: E402
+from .palette import BASE_COLOR, BASE_HEX, COM_HEX, ROBUST_EDGE_HEX, ROBUST_HEX, friction_color, leg_hex  # noqa: E402
 from .png import save_png  # noqa: E402
-from .recording import BASE_COLOR, friction_color, swing_knots  # noqa: E402
 
 DPI = 160
 ROW_ASPECT = 3.0          # widest width/height of one row; a wider plan is split into rows (x windows)
@@ -74,12 +73,12 @@ def _swings(plan):
     knots = [k for _, _, k in plan.knots]
     return [(leg, np.array([knots[g].base for g in along], dtype=float),
              np.array([knots[g].pads for g in along], dtype=float))
-            for leg, along in swing_knots(plan) if len(along) >= 2]
+            for leg, along in R.swing_knots(plan) if len(along) >= 2]
 
 
 def is_detailed(plan):
     """Whether the plan is short enough for every key pose and ghost leg (module doc)."""
-    return len(swing_knots(plan)) <= DETAILED_SWINGS
+    return len(R.swing_knots(plan)) <= DETAILED_SWINGS
 
 
 def _draw_motion(plan, ax, detailed):

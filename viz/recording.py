@@ -35,10 +35,10 @@ from planner.plan import MARGINS
 from . import entities as E
 from . import regions as R
 from .blueprint import default_blueprint
-from .palette import BLACK, BLUE, BLUISH_GREEN, LEG_COLORS, ORANGE, REDDISH_PURPLE, SKY_BLUE, VERMILLION
+from .palette import (BASE_COLOR, BLACK, BLUE, BLUISH_GREEN, LEG_COLORS, ORANGE, REDDISH_PURPLE, SKY_BLUE, VERMILLION,
+                      friction_color)
 
 # one hue per kind of drawing, from the colour-blind-safe palette of viz.palette
-BASE_COLOR = (52, 73, 94)
 COM_COLOR = BLACK
 CONE_COLOR = (170, 150, 0)      # friction-cone edges at the contacts (a dark yellow)
 FORCE_COLOR = (140, 70, 20)     # nominal contact forces (brown)
@@ -50,7 +50,6 @@ SERIES_COLORS = (BLUE, VERMILLION, BLUISH_GREEN, REDDISH_PURPLE, ORANGE, SKY_BLU
 INERTIAL_COLOR = BLUE
 BOX_COLOR = VERMILLION          # the disturbance box's bounds in the inertial plots
 BUDGET_COLOR = ORANGE           # the inertial budget's (box minus external)
-ICE, GRIP = np.array((120, 190, 235)), np.array((110, 80, 50))   # terrain colour at mu = 0 and mu >= 1
 # the colour key drawn in the world view (`log_legend`) and checked in screenshots: (colour, label)
 LEGEND = ((ROBUST_COLOR, "robust region"), (STRIP_COLOR, "frictional strip"), (STABLE_COLOR, "stable region"),
           (CONE_REGION_COLOR, "sliding cone"), (CONE_COLOR, "friction cones"), (FORCE_COLOR, "contact forces"),
@@ -78,12 +77,6 @@ def new_recording(recording_id=None):
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)
     return rec
-
-
-def friction_color(mu):
-    """RGB of a terrain segment: pale blue for ice (mu = 0) to brown for mu >= 1."""
-    t = min(max(mu, 0.0), 1.0)
-    return tuple(int(v) for v in np.round(ICE + t * (GRIP - ICE)))
 
 
 def log_world(rec, scenario):
@@ -129,7 +122,7 @@ def log_plan(rec, plan, box=None):
     knots = plan.knots
     com_path = np.array([k.com for _, _, k in knots], dtype=float)
     base_path = np.array([k.base for _, _, k in knots], dtype=float)
-    swing_of = {g: (leg, along) for leg, along in swing_knots(plan) for g in along}
+    swing_of = {g: (leg, along) for leg, along in R.swing_knots(plan) for g in along}
     times = knot_times(plan)
     for g, (p, i, knot) in enumerate(knots):
         rec.set_time(E.KNOT_TIMELINE, sequence=g)
@@ -261,18 +254,6 @@ def _log_inertial(rec, plan, index):
                 rec.log(f"{path}/{child}", rr.SeriesLines(colors=color, widths=1.0, names=f"{axis}_{side} {what}"),
                         static=True)
                 rec.send_columns(f"{path}/{child}", span, rr.Scalars.columns(scalars=[bound, bound]))
-
-
-def swing_knots(plan):
-    """``[(leg, (g, ...))]``, one per swing: the swinging leg and the plan-order indices (as in `plan.knots`) of
-    the swing's knots from its liftoff through its touchdown, the first knot of the next phase."""
-    out, g = [], 0
-    for p, phase in enumerate(plan.phases):
-        if phase.kind == "swing":
-            end = g + len(phase.knots) + (1 if p + 1 < len(plan.phases) else 0)
-            out.append((phase.swing_leg, tuple(range(g, end))))
-        g += len(phase.knots)
-    return out
 
 
 def _log_swing_path(rec, knots, swing):

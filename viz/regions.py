@@ -235,6 +235,18 @@ def _clip_segment(a, b, bounds):
     return None if t0 > t1 else (a + t0 * d, a + t1 * d)
 
 
+def swing_knots(plan):
+    """``[(leg, (g, ...))]``, one per swing: the swinging leg and the plan-order indices (as in `plan.knots`) of
+    the swing's knots from its liftoff through its touchdown, the first knot of the next phase."""
+    out, g = [], 0
+    for p, phase in enumerate(plan.phases):
+        if phase.kind == "swing":
+            end = g + len(phase.knots) + (1 if p + 1 < len(plan.phases) else 0)
+            out.append((phase.swing_leg, tuple(range(g, end))))
+        g += len(phase.knots)
+    return out
+
+
 def swing_liftoffs(plan):
     """``{global knot index: liftoff PlanKnot}`` for every knot of a swing and the touchdown knot after it."""
     out, liftoff = {}, None
