@@ -73,15 +73,10 @@ def maneuver_panels(plan):
     """The `Panel` of every key posture of ``plan``, in plan order (module doc)."""
     knots = plan.knots
     last = len(knots) - 1
-    starts = np.cumsum([0] + [len(phase.knots) for phase in plan.phases])
     raw = [("stance", 0, (0,), None, "initial three-legged stance, COM inside $E^S$")]
-    for p, phase in enumerate(plan.phases):
-        if phase.kind != "swing":
-            continue
-        leg, liftoff = phase.swing_leg, int(starts[p])
-        lands = p + 1 < len(plan.phases)                  # a plan cut off in a swing has no touchdown
-        touchdown = int(starts[p + 1]) if lands else last
-        along = tuple(range(liftoff, touchdown + 1))
+    for leg, along in R.swing_knots(plan):
+        liftoff, touchdown = along[0], along[-1]
+        lands = knots[touchdown][0] != knots[liftoff][0]   # a plan cut off in a swing has no touchdown
         highest = max(along[1:-1] or along, key=lambda g: knots[g][2].pads[leg][1])
         raw += [("liftoff", liftoff, (liftoff,), leg, f"liftoff of leg {leg}: COM on the two-leg line, {CONE}"),
                 ("swing", highest, along, leg, f"swing of leg {leg}: bounded sliding, COM path")]
@@ -96,11 +91,6 @@ def maneuver_panels(plan):
         title = f"({letter}) plan knot {g} (phase {p}, knot {i}): {caption}"
         panels.append(Panel(letter, kind, g, covered, leg, title))
     return panels
-
-
-def _weight(plan):
-    robot = plan.scenario["robot"]
-    return (robot["base_mass"] + robot["legs"] * robot["pad_mass"]) * plan.scenario["gravity"]
 
 
 def _draw_contacts(ax, knot, box, weight):
@@ -167,7 +157,7 @@ def draw_panel(ax, plan, panel, bounds):
         ax.plot(*np.array([k.com for k in swing]).T, "-", color=COM_HEX, lw=1.4, marker=".", ms=4, zorder=7,
                 gid=COM_PATH)
         _draw_excursions(ax, knots, panel.knots)
-    _draw_contacts(ax, knot, R.box_of(plan), _weight(plan))
+    _draw_contacts(ax, knot, R.box_of(plan), R.weight(plan))
     draw_pose(ax, knot, lifted=panel.leg if panel.kind == "liftoff" else None)
     loaded = np.array([c.point for c in knot.contacts], dtype=float)
     ax.plot(*loaded.T, "o", mfc="white", mec="black", ms=5, zorder=6)

@@ -116,8 +116,7 @@ def log_plan(rec, plan, box=None):
                 static=True)
     _log_series_styles(rec, plan)
     liftoffs = R.swing_liftoffs(plan)
-    box_of, robot = R.box_of(plan), plan.scenario["robot"]
-    weight = (robot["base_mass"] + robot["legs"] * robot["pad_mass"]) * plan.scenario["gravity"]
+    box_of, weight = R.box_of(plan), R.weight(plan)
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
     knots = plan.knots
     com_path = np.array([k.com for _, _, k in knots], dtype=float)

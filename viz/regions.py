@@ -90,6 +90,12 @@ def box_of(plan):
     return WrenchBox(tuple(plan.disturbance["p"]), tuple(plan.disturbance["q"]))
 
 
+def weight(plan):
+    """[N] the robot's weight M g: base and pads."""
+    robot = plan.scenario["robot"]
+    return (robot["base_mass"] + robot["legs"] * robot["pad_mass"]) * plan.scenario["gravity"]
+
+
 def nominal_forces(knot, box, weight):
     """[N] (contacts, 2): contact forces holding the nominal wrench (the weight ``weight`` [N] alone, p = q = 0).
 
