@@ -44,7 +44,6 @@ FORCE_SCALE = 0.45        # [m] arrow length of a force equal to the robot's wei
 # the COM black; none of them is a leg's
 STABLE_HEX = to_hex(REDDISH_PURPLE)
 SLIDING_HEX = to_hex(VERMILLION)
-SLIDING_EDGE_HEX = SLIDING_HEX
 COM_HEX = "black"
 CONE_HEX = "0.55"
 FORCE_HEX = "black"
@@ -122,7 +121,7 @@ def _draw_sliding_cone(ax, liftoff, plan, bounds):
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
     cone = R.sliding_polygon(liftoff, tolerance, bounds)
     if len(cone):
-        ax.add_patch(Polygon(cone, closed=True, fc=SLIDING_HEX, alpha=0.3, ec=SLIDING_EDGE_HEX, lw=1.0, zorder=1.5))
+        ax.add_patch(Polygon(cone, closed=True, fc=SLIDING_HEX, alpha=0.3, ec=SLIDING_HEX, lw=1.0, zorder=1.5))
 
 
 def _draw_excursions(ax, knots, along):
@@ -180,7 +179,7 @@ def legend_handles(plan):
                Line2D([], [], color=COM_HEX, mec="black", ls="none", marker="o", ms=8, label="COM"),
                Line2D([], [], color=COM_HEX, lw=1.4, marker=".", label="COM path during the swing"),
                Patch(fc=STABLE_HEX, alpha=0.4, ec=STABLE_HEX, label="stable region $E^S$ (strip or half-line)"),
-               Patch(fc=SLIDING_HEX, alpha=0.4, ec=SLIDING_EDGE_HEX, label=r"bounded-sliding cone $A(\theta_{max})$"),
+               Patch(fc=SLIDING_HEX, alpha=0.4, ec=SLIDING_HEX, label=r"bounded-sliding cone $A(\theta_{max})$"),
                Patch(fc=CONE_HEX, alpha=0.5, label="friction cone"),
                Line2D([], [], color=FORCE_HEX, lw=1.3, marker=">", ms=5, label="contact force (weight alone)")])
 

@@ -3,7 +3,8 @@
 Everything a user must tell apart uses the Okabe-Ito colour-blind-safe palette (Okabe & Ito, "Color
 Universal Design", 2008). The legs are orange, sky blue and bluish green in the viewer, the plan figure
 and Fig. 10 alike; the viewer's regions take the palette's other hues (blue, vermillion, reddish purple),
-the figures' COM is the reddish purple and their robust region the yellow.
+and so do Fig. 10's (E^S reddish purple, the sliding cone vermillion, the COM black, as in the viewer). The
+plan figure's COM is the reddish purple and its robust region the yellow.
 """
 
 ORANGE, SKY_BLUE, BLUISH_GREEN, YELLOW = (230, 159, 0), (86, 180, 233), (0, 158, 115), (240, 228, 66)

@@ -30,9 +30,6 @@ class Bounds:
     ymin: float
     ymax: float
 
-    def padded(self, margin):
-        return Bounds(self.xmin - margin, self.xmax + margin, self.ymin - margin, self.ymax + margin)
-
     @property
     def box(self):
         return self.xmin, self.xmax, self.ymin, self.ymax
