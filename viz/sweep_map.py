@@ -45,6 +45,9 @@ import pyarrow.parquet as pq  # noqa: E402
 from models.errors import ModelInputError  # noqa: E402
 from models.necessary import necessary_condition_holds  # noqa: E402
 from planner.errors import UsageError  # noqa: E402
+from planner.sweeps.point import COLUMNS, PLANNED  # noqa: E402
+from planner.sweeps.point import OPTIMAL as CONVERGED  # noqa: E402  (verified, Ipopt converged; "feasible": not)
+from planner.sweeps.store import META as SWEEP_META  # noqa: E402  (beside results.parquet; "base": the scenario)
 
 from .palette import BLACK, BLUE, REDDISH_PURPLE, VERMILLION, to_hex  # noqa: E402
 from .png import save_png  # noqa: E402
@@ -53,18 +56,14 @@ DPI = 160
 LOG_SPAN = 20.0            # an axis of positive values spanning this factor or more is drawn on a log scale
 MAX_VALUE_TICKS = 12       # an axis of at most this many distinct values is ticked at them
 OVERLAY_SAMPLES = 160      # per axis, where a necessary condition is evaluated
-CONVERGED = "optimal"       # a verified plan at which Ipopt converged; "feasible": verified, not converged
-PLANNED = (CONVERGED, "feasible")
 STATUS_LABELS = {"infeasible": "certified infeasible", "not_solved": "not solved", "bad_input": "bad input",
                  "crashed": "crashed", "timeout": "timed out", "error": "error"}
 STATUS_COLORS = {"infeasible": to_hex(VERMILLION), "not_solved": to_hex(BLACK), "bad_input": "#999999",
                  "crashed": to_hex(REDDISH_PURPLE), "timeout": to_hex(REDDISH_PURPLE), "error": to_hex(REDDISH_PURPLE)}
 FAMILY_MARKERS = ("X", "s", "^", "D", "v", "P", "h", "<", ">", "*", "p", "d")   # by sorted family name
 NO_FAMILY_MARKER = "o"
-SWEEP_META = "sweep.json"  # written by `climb sweep` beside results.parquet; its "base" names the base scenario
-# Columns of the sweep table that are not axes (the contract of `climb sweep`).
-RESULT_COLUMNS = {"point", "point_id", "status", "cost", "iterations", "climb_time_s", "build_time_s", "failure_family",
-                  "failure_phase", "failure_knot", "message", "plan_file", "wall_s", "worker"}
+# Columns of the sweep table that are not axes (the contract of `climb sweep`, planner.sweeps.point).
+RESULT_COLUMNS = {"point", "point_id", *(name for name, _ in COLUMNS)}
 RESULT_PREFIXES = ("cost_", "margin_")
 KEY_LABELS = {"terrain.mu": "friction mu", "terrain.segments[0][1]": "slope angle [deg]",
               "robot.pad_radius": "pad radius [m]", "robot.base_mass": "base mass [kg]",
