@@ -8,7 +8,6 @@ import argparse
 import os
 import signal
 import sys
-from importlib.metadata import PackageNotFoundError, version
 
 from models.errors import ClimbError, ModelInputError
 
@@ -23,19 +22,29 @@ plan found; 130 interrupted.
 climb COMMAND --help describes each command and its exit status."""
 
 
-def _version():
-    """The installed distribution's version ("climb 0.1.0"); a source tree that was never installed says so."""
-    try:
-        return f"climb {version('climb')}"
-    except PackageNotFoundError:
-        return "climb (not installed: no version)"
+class _VersionAction(argparse.Action):
+    """--version: the installed distribution's version ("climb 0.1.0"), looked up only when asked for (reading
+    the package metadata costs every other command tens of milliseconds); a never-installed tree says so."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, help="print climb's version and exit", **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            text = f"climb {version('climb')}"
+        except PackageNotFoundError:
+            text = "climb (not installed: no version)"
+        print(text)                 # a result: on stdout, as argparse's own version action prints it
+        parser.exit()
 
 
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="climb", description="Plan quasi-static climbs of a multi-legged robot and inspect them.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=_version())
+    parser.add_argument("--version", action=_VersionAction)
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
         command.register(subparsers)
