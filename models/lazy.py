@@ -1,7 +1,7 @@
 """Public names of a package, imported on first use (PEP 562 module ``__getattr__``).
 
-`import planner` (and so `climb --help`) stays light: casadi, rerun and matplotlib are imported only
-when a name that needs them is used. Each package's ``__init__`` lists its names by defining module.
+`import planner` stays light: casadi, rerun and matplotlib are imported only when a name that needs
+them is used (the CLI imports its commands, and so casadi, whatever it is asked). Each package's ``__init__`` lists its names by defining module.
 """
 
 import importlib
