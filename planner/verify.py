@@ -84,6 +84,13 @@ from .verify_timing import TIMING_CONDITIONS, check_timing
 TOL = 1e-6        # [m] / [-] a condition fails when violated by more than this (Ipopt's solution accuracy)
 MATCH_TOL = 1e-6  # [m] / [-] a stored copy of a derived number must match its recomputed value to this
 
+def margin_text(value):
+    """A margin as the user reads it (the summary, the viewer): within `TOL` of 0 it is at its bound (the solver's
+    accuracy, the tolerance of every condition here), so a -9.9e-09 that holds does not read as a violation;
+    otherwise its value."""
+    return "0 at its bound" if abs(value) <= TOL else f"{value:.3g}"
+
+
 CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "contact", "com",
               "robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line",
               "liftoff_curvature", "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values",

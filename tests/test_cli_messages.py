@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from planner import cli
-from planner.commands.plan import margin_text, summary
+from planner.commands.plan import summary
 from planner.plan import MARGINS
-from planner.verify import TOL
+from planner.verify import TOL, margin_text
 from planning import scenario_path, solved
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -15,6 +15,7 @@ import pytest
 from models.sliding import sliding_cone, theta_max_from_tolerance
 from models.stability import stable_region
 from planner.plan import MARGINS
+from planner.verify import TOL, margin_text
 from tests.test_recording import plan, plan_rrd  # noqa: F401  (the module fixtures: the default plan, its .rrd)
 from tests.test_recording import blueprint, column, read_chunks, rows_by_time, views
 from tests.test_recording_timing import time_rows
@@ -184,3 +185,10 @@ def test_series_break_where_their_value_does_not_apply(plan, plan_rrd):
         expected = {g for g, (_, _, knot) in enumerate(plan.knots) if applies(knot)}
         assert valued == expected and cleared == set(range(len(plan.knots))) - expected, entity
         assert cleared                                          # the default plan swings leg 0
+
+
+def test_summary_panel_reads_the_smallest_margin_as_the_cli_summary_does(plan):
+    worst = plan.worst_margin()
+    line = next(line for line in recording.summary_markdown(plan).splitlines() if line.startswith("smallest margin"))
+    assert line.startswith(f"smallest margin: {worst['name']} {margin_text(worst['value'])} ")
+    assert ("0 at its bound" in line) == (abs(worst["value"]) <= TOL)

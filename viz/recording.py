@@ -31,6 +31,7 @@ import rerun as rr
 
 from planner.atomic import temporary_beside
 from planner.plan import MARGINS
+from planner.verify import margin_text
 
 from . import entities as E
 from . import regions as R
@@ -450,7 +451,7 @@ def summary_markdown(plan):
     lines += [f"| {name} | {t['weight']:g} | {t['value']:.4g} | {t['weighted']:.4g} |"
               for name, t in plan.cost_terms.items()]
     worst = plan.worst_margin()
-    lines += ["", f"smallest margin: {worst['name']} {worst['value']:.3g} "
+    lines += ["", f"smallest margin: {worst['name']} {margin_text(worst['value'])} "
                   f"(phase {worst['phase']}, knot {worst['knot']}; 0-based, as in the plan file)", "",
               "### colour key of the world view", "", "| drawing | colour | meaning |", "|---|---|---|"]
     lines += [f"| {name} | {color} | {meaning} |" for name, color, meaning in KEY]

@@ -34,7 +34,7 @@ from viz.options import add_viewer_arguments, wants_viewer
 
 from ..scenario import load_scenario
 from ..strategy import plan_scenario
-from ..verify import TOL
+from ..verify import TOL, margin_text
 from .outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
 from .plan_batch import is_batch, run_batch
 from .progress import ProgressLine
@@ -147,12 +147,6 @@ def summary(plan):
         f"the tolerance of climb verify): {margins}",
         timing_line(plan),
     ])
-
-
-def margin_text(value):
-    """A margin for the summary: within `TOL` of 0 it is at its bound (the solver's accuracy, the tolerance of
-    climb verify), so a -9.9e-09 that holds does not read as a violation; otherwise its value."""
-    return "0 at its bound" if abs(value) <= TOL else f"{value:.3g}"
 
 
 def _phase_name(phase):
