@@ -78,38 +78,48 @@ def check_first_liftoff(scenario, schedule, points):
 def check_later_liftoffs(scenario, schedule):
     """Raise `InfeasibleError` (family "certificate") when a liftoff after the first fails for every placement
     of its chosen footholds (module docstring); called when no solve attempt found a plan."""
-    terrain, margin = scenario.terrain_model, scenario.robot.foothold_margin
-    if not _graph(terrain):
+    if not _graph(scenario.terrain_model):
         return
     points = foothold_points(scenario, schedule, new_footholds(scenario, schedule))
     liftoffs = [knot for knot in schedule.knots if knot.kind == LIFTOFF]
     for knot in liftoffs[1:]:
-        free = sorted({f for f in knot.footholds if f >= schedule.start_count})
-        grids = [np.linspace(margin, terrain.length(schedule.segments[f]) - margin, SCAN_POINTS[len(free)])
-                 for f in free]
-        amounts, least = np.empty([len(g) for g in grids]), None
-        for index in itertools.product(*(range(len(g)) for g in grids)):
-            placed = points.copy()
-            for f, grid, i in zip(free, grids, index):
-                placed[f] = terrain.point(schedule.segments[f], grid[i])
-            where = ", ".join(f"foothold {f} at s = {grid[i]:.4g} m" for f, grid, i in zip(free, grids, index))
-            violation = liftoff_violation(scenario, schedule, knot, placed, strong=False, placed=where)
-            if violation is None:
-                break                            # a placement passes: no certificate for this liftoff
-            amounts[index] = violation.amount
-            if least is None or violation.amount < least.amount:
-                least = violation
-        else:
-            jump = max((float(np.abs(np.diff(amounts, axis=axis)).max(initial=0.0)) for axis in range(amounts.ndim)),
-                       default=0.0)
-            if amounts.min() > 2 * jump + SLACK:
-                ranges = "; ".join(f"foothold {f} on segment {schedule.segments[f]}, s in [{g[0]:.4g}, {g[-1]:.4g}] m"
-                                   for f, g in zip(free, grids))
-                raise InfeasibleError(
-                    f"{_where(scenario, knot)}: for every placement of its chosen footholds ({ranges}; scanned at "
-                    f"{amounts.size} placements, every one fails by at least {amounts.min():.3g} m, more than twice "
-                    f"the largest change between neighbours, {jump:.3g} m), e.g. the least violated: {least.message}",
-                    phase=knot.phase, knot=knot.index, family=FAMILY, violation=float(amounts.min()))
+        certify_later_liftoff(scenario, schedule, knot, points)
+
+
+def certify_later_liftoff(scenario, schedule, knot, points):
+    """Raise `InfeasibleError` when the later liftoff ``knot`` fails for every placement of its chosen footholds
+    (module docstring; ``points``: every foothold's point, the chosen ones anywhere on their segments). It
+    depends only on the segments of the pads at that liftoff, the lifted leg and the start footholds among
+    them (the contact-sequence search caches it by those, `planner.footholds.search`)."""
+    terrain, margin = scenario.terrain_model, scenario.robot.foothold_margin
+    if not _graph(terrain):
+        return
+    free = sorted({f for f in knot.footholds if f >= schedule.start_count})
+    grids = [np.linspace(margin, terrain.length(schedule.segments[f]) - margin, SCAN_POINTS[len(free)])
+             for f in free]
+    amounts, least = np.empty([len(g) for g in grids]), None
+    for index in itertools.product(*(range(len(g)) for g in grids)):
+        placed = points.copy()
+        for f, grid, i in zip(free, grids, index):
+            placed[f] = terrain.point(schedule.segments[f], grid[i])
+        where = ", ".join(f"foothold {f} at s = {grid[i]:.4g} m" for f, grid, i in zip(free, grids, index))
+        violation = liftoff_violation(scenario, schedule, knot, placed, strong=False, placed=where)
+        if violation is None:
+            break                            # a placement passes: no certificate for this liftoff
+        amounts[index] = violation.amount
+        if least is None or violation.amount < least.amount:
+            least = violation
+    else:
+        jump = max((float(np.abs(np.diff(amounts, axis=axis)).max(initial=0.0)) for axis in range(amounts.ndim)),
+                   default=0.0)
+        if amounts.min() > 2 * jump + SLACK:
+            ranges = "; ".join(f"foothold {f} on segment {schedule.segments[f]}, s in [{g[0]:.4g}, {g[-1]:.4g}] m"
+                               for f, g in zip(free, grids))
+            raise InfeasibleError(
+                f"{_where(scenario, knot)}: for every placement of its chosen footholds ({ranges}; scanned at "
+                f"{amounts.size} placements, every one fails by at least {amounts.min():.3g} m, more than twice "
+                f"the largest change between neighbours, {jump:.3g} m), e.g. the least violated: {least.message}",
+                phase=knot.phase, knot=knot.index, family=FAMILY, violation=float(amounts.min()))
 
 
 def _graph(terrain):

@@ -137,6 +137,7 @@ class Plan:
     # per-phase durations, total [s] (null with "untimed" naming why); None in failed and climb.plan/1 plans
     trajectory: dict | None = None   # {"rate" [Hz], "samples": [{"t", "phase", "base", "com", "pads", "loaded",
     # "inertial"}]} (`planner.timing.trajectory`); None when untimed
+    search: dict | None = None       # [goal] plans: what the contact-sequence search did (`planner.footholds`)
     schema: str = field(default=SCHEMA)
 
     @property
@@ -269,7 +270,8 @@ def plan_from_solution(solution, diagnosis=None, status=None):
     phases = [PlanPhase(phase.kind, phase.swing_leg, tuple(group)) for phase, group in zip(schedule.phases, knots)]
     if status is None:
         status = "optimal" if solution.success else "failed"
-    plan = Plan(status=status, cost=solution.objective, cost_terms=solution.cost_terms,
+    cost, cost_terms = _with_swing_cost(scenario, solution.objective, solution.cost_terms)
+    plan = Plan(status=status, cost=cost, cost_terms=cost_terms,
                 disturbance={"p": list(scenario.disturbance.p), "q": list(scenario.disturbance.q)},
                 solver={"return_status": solution.return_status, "iterations": solution.iterations,
                         "solve_time_s": solution.solve_time_s, "build_time_s": solution.build_time_s,
@@ -279,6 +281,17 @@ def plan_from_solution(solution, diagnosis=None, status=None):
         return plan
     timing, trajectory = time_plan(plan, scenario)
     return replace(plan, timing=timing, trajectory=trajectory)
+
+
+def _with_swing_cost(scenario, objective, terms):
+    """(cost, cost terms) of a plan: the NLP's, plus ``goal.swing_cost`` per swing for a goal scenario (a constant
+    of each NLP; it prices the number of swings the search chooses, `planner.footholds.search`)."""
+    if scenario.goal is None:
+        return objective, terms
+    swings = scenario.gait.swings
+    weighted = scenario.goal.swing_cost * swings
+    return objective + weighted, {**terms, "swings": {"weight": scenario.goal.swing_cost, "value": float(swings),
+                                                      "weighted": weighted}}
 
 
 def _per_knot(tr, report):

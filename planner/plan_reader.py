@@ -29,8 +29,8 @@ from models.errors import ModelInputError
 from .errors import PlanFileError, ScenarioError
 from .motion import MODEL
 from .plan import MARGINS, READABLE_SCHEMAS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
-from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions,
-                       Stability, TerrainSpec, TimingOptions)
+from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Goal, Knots, Robot, Scenario,
+                       SolverOptions, Stability, TerrainSpec, TimingOptions)
 from .textfile import read_user_text
 
 STATUSES = ("optimal", "feasible", "failed")
@@ -382,10 +382,14 @@ def scenario_from_dict(node_or_data, source="<plan>"):
         t = node.get("timing")
         timing = TimingOptions() if t is None else TimingOptions(**{
             f.name: _unlimited(t[f.name].number(allow_null=True)) for f in dataclasses.fields(TimingOptions)})
+        goal_node = node.get("goal")        # absent before issue 15, null without a goal
+        goal = None if goal_node is None else Goal(
+            x=goal_node["x"].number(), swing_cost=goal_node["swing_cost"].number(),
+            max_swings=goal_node["max_swings"].integer(lo=1), evaluations=goal_node["evaluations"].integer(lo=1))
         return Scenario(name=node["name"].string(), description=node["description"].string(),
                         gravity=node["gravity"].number(), terrain=terrain, robot=robot, start=start, gait=gait,
                         disturbance=disturbance, stability=stability, knots=knots, cost=cost, solver=solver,
-                        external=external, timing=timing)
+                        external=external, timing=timing, goal=goal)
     except ScenarioError as error:      # a FieldError of the scenario dataclasses: "key 'robot.reach': ..."
         key = getattr(error, "key", None)
         detail = getattr(error, "detail", str(error))

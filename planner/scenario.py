@@ -38,6 +38,7 @@ MU_STRATEGIES = ("adaptive", "monotone")   # solver.mu_strategy: Ipopt's barrier
 MAX_ATTEMPTS = 5          # solver.attempts: the length of `planner.strategy.ATTEMPTS`
 MAX_RATE = 1000.0         # [Hz] timing.rate (a 100 s climb at 1 kHz is 10^5 samples)
 MAX_PLAN_KNOTS = 3000     # knots of the whole plan (the default knots give 9 per swing)
+MAX_EVALUATIONS = 1000    # goal.evaluations: candidate sequences solved by the search
 
 
 class FieldError(ScenarioError):
@@ -129,15 +130,18 @@ class Foothold:
 class Gait:
     """The swings of the 3-2-3 gait: which leg moves, and onto which segment."""
 
-    swings: int               # number of swings (two-legged phases), >= 1
+    swings: int | None        # number of swings (two-legged phases), >= 1; None: chosen by the search ([goal])
     order: tuple              # legs to swing, cycled: swing j moves leg order[j % len(order)]
     targets: tuple | None = None   # target segment per swing; None: the segment after the front-most foothold
 
     def __post_init__(self):
-        _require(1 <= self.swings <= MAX_SWINGS, "gait.swings",
-                 f"must be an integer in [1, {MAX_SWINGS}], got {self.swings}")
         _require(len(self.order) >= 1 and all(0 <= leg < LEGS for leg in self.order), "gait.order",
                  f"must be a non-empty list of leg indices in [0, {LEGS - 1}], got {list(self.order)}")
+        if self.swings is None:
+            _require(self.targets is None, "gait.targets", "needs gait.swings (or a [goal], which chooses both)")
+            return
+        _require(1 <= self.swings <= MAX_SWINGS, "gait.swings",
+                 f"must be an integer in [1, {MAX_SWINGS}], got {self.swings}")
         if self.targets is not None:
             _require(len(self.targets) >= self.swings, "gait.targets",
                      f"needs a target segment for each of the {self.swings} swings, got {len(self.targets)} "
@@ -146,6 +150,27 @@ class Gait:
     def leg(self, swing):
         """The leg that moves in swing ``swing`` (0-based)."""
         return self.order[swing % len(self.order)]
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Where the climb ends (``[goal]``): the contact-sequence search (`planner.footholds`) chooses the target
+    segments and the number of swings. The goal is reached when every pad's last foothold is at x >= ``x``."""
+
+    x: float                  # [m] every pad ends at a foothold at or beyond this abscissa
+    swing_cost: float = 0.1   # [1 per swing] > 0, the cost of one swing: the other terms favour many short swings
+    max_swings: int = 24      # the search considers sequences of at most this many swings
+    evaluations: int = 16     # at most this many candidate sequences are planned (solved with Ipopt)
+
+    def __post_init__(self):
+        _require(math.isfinite(self.x), "goal.x", f"must be a finite abscissa in m, got {self.x!r}")
+        _require(self.swing_cost > 0 and math.isfinite(self.swing_cost), "goal.swing_cost",
+                 f"must be > 0 (without a price per swing the cheapest climb takes as many short swings as "
+                 f"goal.max_swings allows), got {self.swing_cost:g}")
+        _require(1 <= self.max_swings <= MAX_SWINGS, "goal.max_swings",
+                 f"must be an integer in [1, {MAX_SWINGS}], got {self.max_swings}")
+        _require(1 <= self.evaluations <= MAX_EVALUATIONS, "goal.evaluations",
+                 f"must be an integer in [1, {MAX_EVALUATIONS}], got {self.evaluations}")
 
 
 @dataclass(frozen=True)
@@ -250,6 +275,7 @@ class Scenario:
     external: WrenchBox = field(default_factory=WrenchBox)   # the box's external-disturbance part; the rest
     # of the box is the inertial budget of a timed plan (`planner.timing`)
     timing: TimingOptions = field(default_factory=TimingOptions)
+    goal: Goal | None = None  # with a goal, the search chooses gait.swings and gait.targets (`planner.footholds`)
 
     def __post_init__(self):
         _require(self.gravity > 0, "gravity", f"must be > 0 m/s^2, got {self.gravity:g}")
@@ -263,11 +289,16 @@ class Scenario:
         for leg, foothold in enumerate(self.start):
             self._check_foothold(foothold, f"start.footholds[{leg}]")
         self._check_start_stance()
-        total = self.knots.stance * (self.gait.swings + 1) + self.knots.swing * self.gait.swings
-        _require(total <= MAX_PLAN_KNOTS, "gait.swings",
-                 f"{self.gait.swings} swings with knots.stance = {self.knots.stance} and knots.swing = "
+        swings, key = ((self.gait.swings, "gait.swings") if self.gait.swings is not None
+                       else (self.goal.max_swings, "goal.max_swings") if self.goal is not None else (None, None))
+        _require(swings is not None, "gait.swings", "is required (or give a [goal] and let the planner choose)")
+        total = self.knots.stance * (swings + 1) + self.knots.swing * swings
+        _require(total <= MAX_PLAN_KNOTS, key,
+                 f"{swings} swings with knots.stance = {self.knots.stance} and knots.swing = "
                  f"{self.knots.swing} make {total} knots; at most {MAX_PLAN_KNOTS} are allowed")
         self.swing_targets()  # validates the gait against the terrain
+        if self.goal is not None and self.gait.swings is not None:
+            self._check_goal_reachable()
 
     def _check_foothold(self, foothold, key):
         count = self.terrain.segment_count
@@ -294,6 +325,31 @@ class Scenario:
                  f"no base position is within robot.reach[1] = {self.robot.reach[1]:g} m of all three pads "
                  f"(their smallest enclosing circle has radius {radius:.3g} m); move the footholds closer")
 
+    def _check_goal_reachable(self):
+        """A resolved goal scenario (a chosen sequence): every pad's last foothold can be at x >= goal.x."""
+        final = {leg: ("start", foothold) for leg, foothold in enumerate(self.start)}
+        for leg, target in self.swing_targets():
+            final[leg] = ("target", target)
+        for leg, (kind, where) in sorted(final.items()):
+            if kind == "start":
+                x = self.terrain_model.point(where.segment, where.s)[0]
+                _require(x >= self.goal.x, "goal.x", f"leg {leg} never swings and stays at x = {x:g} m, before "
+                                                     f"the goal x = {self.goal.x:g} m")
+            else:
+                x = self.terrain_model.point(where, self.terrain_model.length(where) - self.robot.foothold_margin)[0]
+                _require(x >= self.goal.x, "goal.x", f"leg {leg} ends on segment {where}, whose footholds end at "
+                                                     f"x = {x:g} m, before the goal x = {self.goal.x:g} m")
+
+    @property
+    def needs_search(self):
+        """Whether the contact-sequence search must choose the swings first (a [goal] without a sequence)."""
+        return self.gait.swings is None
+
+    def with_sequence(self, targets):
+        """The scenario of one candidate contact sequence: ``len(targets)`` swings onto ``targets``."""
+        return dataclasses.replace(self, gait=dataclasses.replace(self.gait, swings=len(targets),
+                                                                  targets=tuple(targets)))
+
     @cached_property
     def terrain_model(self):
         """The `models.Terrain` built from `terrain`."""
@@ -304,7 +360,7 @@ class Scenario:
         count = self.terrain.segment_count
         segments = [f.segment for f in self.start]
         result = []
-        for swing in range(self.gait.swings):
+        for swing in range(self.gait.swings or 0):
             leg = self.gait.leg(swing)
             if self.gait.targets is not None:
                 target, key = self.gait.targets[swing], f"gait.targets[{swing}]"
@@ -325,6 +381,8 @@ class Scenario:
 
     def with_swings(self, swings):
         """A copy with ``swings`` swings (``climb plan --steps``), validated like the original."""
+        _require(self.goal is None, "goal", f"the planner chooses the number of swings to reach the goal; remove "
+                                            f"--steps {swings} or the [goal] table")
         return dataclasses.replace(self, gait=dataclasses.replace(self.gait, swings=swings))
 
     def to_dict(self):
@@ -382,7 +440,7 @@ def scenario_from_data(data, path):
 
 
 TOP_LEVEL_KEYS = ("name", "description", "gravity", "terrain", "robot", "start", "gait", "disturbance", "stability",
-                  "knots", "cost", "solver", "timing")
+                  "knots", "cost", "solver", "timing", "goal")
 TERRAIN_KEYS = ("vertices", "segments", "start", "repeat", "mu")
 DISTURBANCE_KEYS = ("p", "q", "external_p", "external_q")
 
@@ -400,7 +458,8 @@ def _scenario(root, path):
     terrain = _terrain(root.table("terrain"))
     robot = _robot(root.table("robot"))
     start = _start(root.table("start"))
-    gait = _gait(root.table("gait"))
+    goal = _goal(root.table("goal", default=None))
+    gait = _gait(root.table("gait"), goal)
     disturbance, external = _disturbance(root.table("disturbance", default=None))
     stability = _stability(root.table("stability"))
     knots = _knots(root.table("knots"))
@@ -410,7 +469,7 @@ def _scenario(root, path):
     root.finish()
     return Scenario(name=name, description=description, gravity=gravity, terrain=terrain, robot=robot,
                     start=start, gait=gait, disturbance=disturbance, stability=stability, knots=knots,
-                    cost=cost, solver=solver, external=external, timing=timing)
+                    cost=cost, solver=solver, external=external, timing=timing, goal=goal)
 
 
 def _terrain(table):
@@ -494,13 +553,32 @@ def _start(table):
     return tuple(footholds)
 
 
-def _gait(table):
+def _gait(table, goal):
     table.allow(*_field_names(Gait))
-    swings = table.integer("swings", minimum=1, maximum=MAX_SWINGS)
+    if goal is not None:
+        for key in ("swings", "targets"):
+            if table.has(key):
+                raise table.error(key, "is chosen by the planner when the scenario has a [goal]; remove it (or "
+                                       "remove [goal] to fix the swings yourself)")
+    swings = None if goal is not None else table.integer("swings", minimum=1, maximum=MAX_SWINGS)
     order = tuple(_integers(table, "order", default=(0, 1, 2)))
     targets = _integers(table, "targets", default=None)
     table.finish()
     return Gait(swings=swings, order=order, targets=None if targets is None else tuple(targets))
+
+
+def _goal(table):
+    if table is None:
+        return None
+    table.allow(*_field_names(Goal))
+    defaults = Goal(x=0.0)
+    goal = Goal(x=table.number("x"),
+                swing_cost=table.number("swing_cost", positive=True, default=defaults.swing_cost),
+                max_swings=table.integer("max_swings", minimum=1, maximum=MAX_SWINGS, default=defaults.max_swings),
+                evaluations=table.integer("evaluations", minimum=1, maximum=MAX_EVALUATIONS,
+                                          default=defaults.evaluations))
+    table.finish()
+    return goal
 
 
 def _integers(table, key, default):

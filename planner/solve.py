@@ -21,6 +21,7 @@ from models.stability import equilibrium_region
 from models.sweep import leg_sweeps, path_clearances
 
 from .certificates import check_first_liftoff
+from .constraints import goal
 from .constraints.clearance import peak_vertices, peaks_between, planes_under
 from .cost import TERMS
 from .errors import InfeasibleError
@@ -372,13 +373,15 @@ def parameters(scenario, transcription):
 
 
 def bounds(scenario, transcription):
-    """(lbx, ubx): footholds on their segments minus the margin; force margins and excesses >= 0."""
+    """(lbx, ubx): footholds on their segments minus the margin (and beyond the goal, `constraints.goal`); force
+    margins and excesses >= 0."""
     terrain = scenario.terrain_model
     schedule = transcription.schedule
     layout = transcription.x_layout
     margin = scenario.robot.foothold_margin
     new = schedule.segments[schedule.start_count:]
-    lower = {"foothold_s": [margin] * len(new), "forces3": 0.0, "forces2": 0.0, "forces_td": 0.0, "sigma": 0.0}
+    lower = {"foothold_s": goal.lower_bounds(scenario, schedule, [margin] * len(new)), "forces3": 0.0,
+             "forces2": 0.0, "forces_td": 0.0, "sigma": 0.0}
     upper = {"foothold_s": [terrain.length(s) - margin for s in new]}
     return layout.join(lower, fill=-math.inf), layout.join(upper, fill=math.inf)
 

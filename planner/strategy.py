@@ -82,6 +82,10 @@ def plan_scenario(scenario, listener=None):
     `InfeasibleError` of `check_later_liftoffs` when no attempt verified and a later liftoff is certified
     infeasible (its ``attempts`` attribute lists the attempts).
     """
+    if scenario.needs_search:      # a [goal]: the search chooses the sequence and plans its candidates here
+        from .footholds.search import plan_to_goal
+
+        return plan_to_goal(scenario, listener)
     attempts, first = [], None
     for attempt in ATTEMPTS[:scenario.solver.attempts]:
         barrier = scenario.solver.mu_strategy

@@ -24,6 +24,7 @@ disturbance            the plan's box is its scenario's box                     
 foothold_on_segment    foothold point on its segment's line, at its arc           every foothold
                        parameter ``s``
 foothold_margin        ``s`` in [foothold_margin, length - foothold_margin]       every foothold
+goal                   every leg's last foothold at x >= goal.x ([goal] only)     last footholds
 contact                each loaded pad on its foothold; the file's contact        every knot
                        point, normal, mu and pad curvature match the terrain
 com                    COM = (m_base base + m_pad sum pads) / M                   every knot
@@ -73,7 +74,7 @@ from models.errors import ModelInputError
 from models.sliding import sliding_cone, theta_max_from_tolerance
 from models.stability import frictionless_multipliers, normal_intersection, relative_curvature
 
-from .errors import SolverError
+from .errors import PlanFileError, ScenarioError, SolverError
 from .plan_reader import margins_not_stored, scenario_from_dict
 from .scenario_diff import differences, format_difference
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion, equilibrium_ranges
@@ -91,7 +92,7 @@ def margin_text(value):
     return "0 at its bound" if abs(value) <= TOL else f"{value:.3g}"
 
 
-CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "contact", "com",
+CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "goal", "contact", "com",
               "robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line",
               "liftoff_curvature", "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values",
               "evaluation",
@@ -241,6 +242,8 @@ def verify_plan(plan, tol=TOL, scenario=None):
     if scenario is None:
         scenario = embedded
     else:
+        if scenario.needs_search:     # the file names the goal; the plan, the sequence the search chose for it
+            scenario = _with_chosen_sequence(scenario, embedded)
         report.scenario_source, report.differences = "file", differences(embedded, scenario)
     check = _Checker(report, tol)
     if plan.status not in ("optimal", "feasible"):
@@ -252,6 +255,7 @@ def verify_plan(plan, tol=TOL, scenario=None):
     points = _check_footholds(plan, scenario, check)
     if not _check_schedule(plan, scenario, check):
         return report
+    _check_goal(scenario, points, check)
     # the stances of every knot, and their strong-equilibrium decisions in one batch, for the checks below
     knots = stored_knots(plan, scenario, points)
     decisions = (StrongDecisions(scenario, strong_stances(knots, scenario), tol)
@@ -297,6 +301,30 @@ def _check_footholds(plan, scenario, check):
             f"but the file says s = {s:.6g} m"))
         points.append(start + min(max(s, 0.0), length) * direction)
     return points
+
+
+def _with_chosen_sequence(scenario, embedded):
+    """The user's goal scenario with the plan's swings (their targets: what the search chose); refused when the
+    plan has no sequence or one the goal scenario cannot have."""
+    targets = embedded.gait.targets or ()
+    try:
+        return scenario.with_sequence(targets)
+    except ScenarioError as error:
+        raise PlanFileError(f"the plan's swing targets {list(targets)} do not fit the scenario file's goal: "
+                            f"{error}") from None
+
+
+def _check_goal(scenario, points, check):
+    """[goal]: every leg's last foothold (recomputed from its segment and s) at x >= goal.x."""
+    if scenario.goal is None:
+        return
+    last = dict(enumerate(range(scenario.robot.legs)))
+    for swing, (leg, _) in enumerate(scenario.swing_targets()):
+        last[leg] = scenario.robot.legs + swing
+    for leg, foothold in sorted(last.items()):
+        x = float(points[foothold][0])
+        check.slack("goal", x - scenario.goal.x, lambda: (
+            f"leg {leg} ends at foothold {foothold}, x = {x:.6g} m, before the goal x = {scenario.goal.x:g} m"))
 
 
 def _check_schedule(plan, scenario, check):

@@ -1,6 +1,10 @@
-"""climb plan SCENARIO... [-o FILE|DIR] [--steps N] [--keep-failed] [--rrd FILE | --spawn | --serve] [--figure PNG]
+"""climb plan SCENARIO... [-o FILE|DIR] [--steps N] [--keep-failed] [--explain] [--rrd FILE | --spawn | --serve]
+[--figure PNG]
 
-Plans a climb with the 3-2-3 gait.
+Plans a climb with the 3-2-3 gait. A scenario with a [goal] has its target segments
+and number of swings chosen by a search over contact sequences, each candidate
+planned like a fixed one; the summary says which sequence won and why the search
+stopped, and --explain lists why every other segment was skipped.
 
 One scenario: shows a live progress line (iteration, objective, infeasibility) on
 stderr, prints a summary (status, cost and its terms, iterations, times, smallest
@@ -32,6 +36,8 @@ import argparse
 
 from viz.options import add_viewer_arguments, wants_viewer
 
+from ..errors import UsageError
+from ..footholds.explain import explain, search_line
 from ..scenario import load_scenario
 from ..strategy import plan_scenario
 from ..verify import TOL, margin_text
@@ -62,6 +68,9 @@ def register(subparsers):
                         help="number of swings (overrides gait.swings; of every scenario in batch mode)")
     parser.add_argument("--keep-failed", action="store_true", help="write the plan file, marked failed, "
                                                                    "even when no plan was found")
+    parser.add_argument("--explain", action="store_true",
+                        help="for a scenario with a [goal]: after the summary, print why each segment was skipped "
+                             "and every candidate sequence the search solved")
     add_viewer_arguments(parser)
     parser.set_defaults(run=run)
 
@@ -81,6 +90,9 @@ def run(args):
         return run_batch(args)
     output = args.output or DEFAULT_OUTPUT
     scenario = load_scenario(args.scenario[0], swings=args.steps)
+    if args.explain and scenario.goal is None:
+        raise UsageError(f"--explain: {args.scenario[0]} has no [goal], so no search chooses its footholds; "
+                         f"add a [goal] table or drop --explain")
     check_plan_outputs(args, output)
     recorder = None
     if wants_viewer(args):
@@ -106,6 +118,8 @@ def run(args):
             raise error
         plan.write(output)
         print(summary(plan), flush=True)
+        if args.explain:
+            print(explain(plan.search, scenario.terrain_model), flush=True)
         written("plan", output)
         if args.figure:
             from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
@@ -146,6 +160,7 @@ def summary(plan):
         f"  smallest margins (a margin >= 0 means its condition holds; \"0 at its bound\" means within {TOL:g} of 0, "
         f"the tolerance of climb verify): {margins}",
         timing_line(plan),
+        *([] if plan.search is None else [search_line(plan.search)]),
     ])
 
 

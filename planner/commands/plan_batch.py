@@ -20,7 +20,8 @@ from .outputs import check_batch_directory
 from .progress import ProgressLine
 
 EXIT_NOT_ALL_PLANNED = 1
-PER_PLAN = {"rrd": "--rrd", "spawn": "--spawn", "serve": "--serve", "figure": "--figure"}   # refused in batch mode
+PER_PLAN = {"rrd": "--rrd", "spawn": "--spawn", "serve": "--serve", "figure": "--figure",
+            "explain": "--explain"}   # refused in batch mode
 COLUMNS = ("scenario", "status", "cost", "iterations", "wall [s]")
 
 
