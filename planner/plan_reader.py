@@ -31,6 +31,7 @@ from .motion import MODEL
 from .plan import MARGINS, READABLE_SCHEMAS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
 from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Knots, Robot, Scenario, SolverOptions,
                        Stability, TerrainSpec, TimingOptions)
+from .terrain_profile import TerrainProfile
 from .textfile import read_user_text
 
 STATUSES = ("optimal", "feasible", "failed")
@@ -338,6 +339,35 @@ def _unlimited(value):
     return math.inf if value is None else value
 
 
+def _terrain(node):
+    """The `TerrainSpec` of a plan's ``scenario.terrain``; a profile's simplification is recomputed, and a terrain
+    that differs from it is refused (by `TerrainSpec`)."""
+    vertices = tuple(v.vector(2) for v in node["vertices"].items(minimum=2))
+    mu = tuple(m.number(minimum=0.0) for m in node["mu"].items(minimum=1))
+    profile_node = node.get("profile")          # absent before terrain profiles, null without one
+    return TerrainSpec(vertices=vertices, mu=mu, profile=None if profile_node is None else _profile(profile_node))
+
+
+def _profile(node):
+    """The `TerrainProfile` of the embedded raw points, its ``kept`` and ``error`` recomputed and compared."""
+    point_mu = node.get("mu")
+    try:
+        profile = TerrainProfile(path=node["path"].string(), tolerance=node["tolerance"].number(),
+                                 points=tuple(p.vector(2) for p in node["points"].items(minimum=2)),
+                                 mu=None if point_mu is None else tuple(m.number() for m in point_mu.items()))
+    except ScenarioError as error:
+        raise node.error(str(error)) from None
+    kept = tuple(k.integer(lo=0) for k in node["kept"].items(minimum=2))
+    if kept != profile.kept:
+        raise node["kept"].error(f"must be the {len(profile.kept)} indices Douglas-Peucker keeps from the points "
+                                 f"at tolerance {profile.tolerance:g} m, got {len(kept)} other ones")
+    error = node["error"].number(minimum=0.0)
+    if not math.isclose(error, profile.error, rel_tol=1e-9, abs_tol=1e-12):
+        raise node["error"].error(f"must be the largest distance of the points to the simplified polyline, "
+                                  f"{profile.error:.6g} m, got {error:.6g} m")
+    return profile
+
+
 def scenario_from_dict(node_or_data, source="<plan>"):
     """Rebuild the validated `Scenario` embedded in a plan (``Scenario.to_dict`` inverted).
 
@@ -346,10 +376,7 @@ def scenario_from_dict(node_or_data, source="<plan>"):
     node = node_or_data if isinstance(node_or_data, _Node) else _Node(node_or_data, source, "scenario")
     node.obj()
     try:
-        terrain_node = node["terrain"]
-        vertices = tuple(v.vector(2) for v in terrain_node["vertices"].items(minimum=2))
-        terrain = TerrainSpec(vertices=vertices, mu=tuple(m.number(minimum=0.0)
-                                                          for m in terrain_node["mu"].items(minimum=1)))
+        terrain = _terrain(node["terrain"])
         r = node["robot"]
         robot = Robot(base_mass=r["base_mass"].number(), pad_mass=r["pad_mass"].number(),
                       pad_radius=r["pad_radius"].number(), reach=r["reach"].vector(2),

@@ -23,6 +23,7 @@ from models.errors import ModelInputError
 from models.stability import equilibrium_region
 
 from .errors import ScenarioError
+from .terrain_profile import TerrainProfile, read_profile
 from .tomlio import Table, load_document
 
 LEGS = 3  # the 3-2-3 gait of Rimon et al. Sec. VI-C is for a three-legged robot
@@ -59,6 +60,7 @@ class TerrainSpec:
 
     vertices: tuple   # [m] ((x, y), ...), at least two
     mu: tuple         # [-] friction coefficient per segment, >= 0
+    profile: TerrainProfile | None = None   # the measured profile the vertices simplify, if any
 
     def __post_init__(self):
         _require(len(self.vertices) >= 2, "terrain.vertices", "needs at least 2 points")
@@ -66,10 +68,29 @@ class TerrainSpec:
                  f"must have at most {MAX_SEGMENTS} segments, got {len(self.vertices) - 1}")
         _require(len(self.mu) == len(self.vertices) - 1, "terrain.mu",
                  f"needs one value per segment ({len(self.vertices) - 1}), got {len(self.mu)}")
+        if self.profile is not None:
+            self._check_profile()
         try:
             self.build()
         except ModelInputError as error:
             raise FieldError("terrain", str(error)) from None
+
+    def _check_profile(self):
+        """The vertices and mu must be the profile's simplification, recomputed (`planner.terrain_profile`)."""
+        profile, vertices = self.profile, tuple(map(tuple, self.vertices))
+        if vertices != profile.vertices:
+            differ = next((i for i, (a, b) in enumerate(zip(vertices, profile.vertices)) if a != b),
+                          min(len(vertices), len(profile.vertices)))
+            raise FieldError("terrain.vertices", f"must be the {len(profile.kept)} points of terrain.profile kept by "
+                                                 f"Douglas-Peucker at tolerance {profile.tolerance:g} m; vertex "
+                                                 f"{differ} differs")
+        segment_mu = profile.segment_mu()
+        if segment_mu is None:
+            _require(len(set(self.mu)) == 1, "terrain.mu",
+                     "must be one value for every segment (the profile has no mu column)")
+        else:
+            _require(tuple(self.mu) == segment_mu, "terrain.mu",
+                     "must be, per segment, the least mu of the profile points it spans")
 
     def build(self):
         """The `models.Terrain` of this spec."""
@@ -252,6 +273,13 @@ class Scenario:
     timing: TimingOptions = field(default_factory=TimingOptions)
 
     def __post_init__(self):
+        if self.terrain.profile is not None:   # the clearances hold against the polyline; the rock is within tolerance
+            tolerance, robot = self.terrain.profile.tolerance, self.robot
+            _require(tolerance < min(robot.pad_clearance, robot.base_clearance), "terrain.tolerance",
+                     f"must be < robot.pad_clearance = {robot.pad_clearance:g} m and robot.base_clearance = "
+                     f"{robot.base_clearance:g} m: the clearances are enforced against the simplified polyline and "
+                     f"the measured points lie up to the tolerance from it, so a tolerance as large as a clearance "
+                     f"voids it; got {tolerance:g} m")
         _require(self.gravity > 0, "gravity", f"must be > 0 m/s^2, got {self.gravity:g}")
         for name in ("p", "q"):
             (lo, hi), (box_lo, box_hi) = getattr(self.external, name), getattr(self.disturbance, name)
@@ -383,7 +411,7 @@ def scenario_from_data(data, path):
 
 TOP_LEVEL_KEYS = ("name", "description", "gravity", "terrain", "robot", "start", "gait", "disturbance", "stability",
                   "knots", "cost", "solver", "timing")
-TERRAIN_KEYS = ("vertices", "segments", "start", "repeat", "mu")
+TERRAIN_KEYS = ("vertices", "segments", "profile", "tolerance", "start", "repeat", "mu")
 DISTURBANCE_KEYS = ("p", "q", "external_p", "external_q")
 
 
@@ -415,14 +443,17 @@ def _scenario(root, path):
 
 def _terrain(table):
     table.allow(*TERRAIN_KEYS)
-    if table.has("vertices") == table.has("segments"):
-        raise table.error("segments", "give exactly one of 'vertices' ([[x, y], ...] in m) or "
-                                      "'segments' ([[length m, angle deg], ...])")
+    if [table.has(key) for key in ("vertices", "segments", "profile")].count(True) != 1:
+        raise table.error("segments", "give exactly one of 'vertices' ([[x, y], ...] in m), "
+                                      "'segments' ([[length m, angle deg], ...]) or 'profile' (a CSV file of "
+                                      "measured x, y [m] and optionally mu, with 'tolerance')")
+    for key, needs in (("start", "segments"), ("repeat", "segments"), ("tolerance", "profile")):
+        if table.has(key) and not table.has(needs):
+            raise table.error(key, f"only applies with '{needs}'")
+    if table.has("profile"):
+        return _profile_terrain(table)
     repeat = table.integer("repeat", minimum=1, maximum=MAX_SEGMENTS, default=1)
     if table.has("vertices"):
-        for key in ("start", "repeat"):
-            if table.has(key):
-                raise table.error(key, "only applies with 'segments', not 'vertices'")
         vertices = _pairs(table, "vertices", "[x, y] points in m")
         per_pattern = len(vertices) - 1
     else:
@@ -453,6 +484,25 @@ def _terrain(table):
         mu = [table.number("mu", minimum=0.0)] * count
     table.finish()
     return TerrainSpec(vertices=tuple(vertices), mu=tuple(mu))
+
+
+def _profile_terrain(table):
+    """The terrain of ``profile`` (a CSV file relative to the scenario file's directory) and ``tolerance``."""
+    written = table.string("profile")
+    tolerance = table.number("tolerance", positive=True)
+    try:
+        points, point_mu = read_profile(table.path.parent / written)
+        profile = TerrainProfile(path=written, tolerance=tolerance, points=points, mu=point_mu)
+    except ScenarioError as error:
+        raise table.error("profile", str(error)) from None
+    if point_mu is None:
+        mu = (table.number("mu", minimum=0.0),) * (len(profile.kept) - 1)
+    elif table.has("mu"):
+        raise table.error("mu", f"the profile {written} has a mu column; give friction there or here, not both")
+    else:
+        mu = profile.segment_mu()
+    table.finish()
+    return TerrainSpec(vertices=profile.vertices, mu=mu, profile=profile)
 
 
 def _pairs(table, key, what):

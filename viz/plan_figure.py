@@ -53,6 +53,7 @@ HALO = [pe.withStroke(linewidth=2.5, foreground="white")]    # keeps a label rea
 # gid of the artists that tests and later tools find
 SWING_PATH, BASE_PATH, GHOST_LEG, POSE_LEG, POSE_BASE, LIFT_LABEL = (
     "swing_path", "base_path", "ghost_leg", "pose_leg", "pose_base", "lift_label")
+PROFILE_POINTS = "profile_points"   # the measured points of a terrain profile
 
 
 def _rgb(color):
@@ -105,13 +106,29 @@ def _draw_motion(plan, ax, detailed):
 
 
 def draw_terrain(plan, ax, floor):
-    """The terrain of ``plan``: solid ground down to y = ``floor`` [m], each segment coloured by its friction."""
+    """The terrain of ``plan``: solid ground down to y = ``floor`` [m], each segment coloured by its friction;
+    with a measured profile, its points as small dots over the simplified polyline (`draw_profile_points`)."""
     vertices = np.asarray(plan.scenario["terrain"]["vertices"], dtype=float)
     ax.fill(np.r_[vertices[:, 0], vertices[-1, 0], vertices[0, 0]], np.r_[vertices[:, 1], floor, floor],
             color="#e8e2d8", zorder=0)
     for i, m in enumerate(plan.scenario["terrain"]["mu"]):
         ax.plot(*vertices[i:i + 2].T, color=_rgb(friction_color(m)), lw=3, zorder=2,
                 label="terrain (colour: friction)" if i == 0 else None)
+    profile = plan.scenario["terrain"].get("profile")
+    if profile is not None:
+        draw_profile_points(ax, profile)
+
+
+def profile_label(profile):
+    """The legend label of a profile's points: how far they are from the polyline drawn, and the tolerance."""
+    return (f"measured points, largest error {1000 * profile['error']:.1f} mm from the polyline "
+            f"(tolerance {1000 * profile['tolerance']:g} mm)")
+
+
+def draw_profile_points(ax, profile):
+    """The measured points of ``profile`` (a plan's scenario.terrain.profile) as small dark dots."""
+    points = np.asarray(profile["points"], dtype=float)
+    ax.plot(*points.T, ".", color="0.15", ms=1.5, zorder=2.5, gid=PROFILE_POINTS, label=profile_label(profile))
 
 
 def draw_pose(ax, knot, lifted=None, alpha=1.0, lw=1.6):

@@ -1,7 +1,8 @@
 """Log a `Plan` to a rerun recording along the `knot` timeline, in the fixed tree of `viz.entities`.
 
 Static: the y-flip of `world` (gravity down the screen), the terrain (friction as colour, segment
-ids as labels), the colour key (`LEGEND`, labelled markers above the drawings), the plan summary, the
+ids as labels; a measured profile's points as dots, `TERRAIN_POINTS`), the colour key (`LEGEND`,
+labelled markers above the drawings), the plan summary, the
 weighted cost terms (a bar per term) and every series' colour and name. Per knot: the robot (base and its
 path, legs, pads, COM and its path), during a swing and at its touchdown the swinging pad's whole
 path (liftoff foothold, air knots, touchdown foothold; cleared at the other knots), the supporting
@@ -80,6 +81,9 @@ def new_recording(recording_id=None):
     return rec
 
 
+TERRAIN_POINTS = f"{E.TERRAIN}/measured"   # a terrain profile's measured points (static)
+
+
 def log_world(rec, scenario):
     """Static: the y-flip of `world` and the terrain of ``scenario`` (a scenario dict, as in plan files)."""
     rec.log(E.WORLD, rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
@@ -91,6 +95,10 @@ def log_world(rec, scenario):
                                        class_ids=list(range(len(mu))), draw_order=10.0), static=True)
     rec.log(f"{E.TERRAIN}/ground", rr.LineStrips2D(_hatch(vertices), radii=0.004, colors=[(150, 130, 110)],
                                                    draw_order=9.0), static=True)
+    profile = scenario["terrain"].get("profile")
+    if profile is not None:         # the measured points the polyline simplifies, over it
+        rec.log(TERRAIN_POINTS, rr.Points2D(profile["points"], radii=0.006, colors=[(40, 40, 40)], draw_order=11.0),
+                static=True)
 
 
 def _hatch(vertices, spacing=0.08, depth=0.06):
