@@ -216,10 +216,19 @@ def plan_from_dict(data, source="<plan>"):
                          if trajectory is None else "must be null in an untimed plan", "trajectory")
     if trajectory is not None:
         trajectory = _trajectory(trajectory, legs, len(phases))
+    search = root.get("search")        # [goal] plans only; absent before issue 15
+    if search is not None:
+        chosen = search["chosen"].integer(lo=0)
+        candidates = search["candidates"].items(minimum=chosen + 1)
+        if candidates[chosen]["status"].string(("planned",)) and (scenario.gait.targets is None or list(
+                scenario.gait.targets) != [t.integer(lo=0) for t in candidates[chosen]["targets"].items()]):
+            raise search.error("the chosen candidate's targets must be the gait.targets of the plan's scenario",
+                               f"{search.path}.candidates[{chosen}].targets")
     return Plan(status=status, cost=math.nan if cost is None else cost, cost_terms=cost_terms,
                 disturbance=disturbance, solver=solver_info, scenario=data["scenario"], footholds=footholds,
                 phases=phases, diagnosis=None if diagnosis is None else diagnosis.obj().value,
-                timing=timing, trajectory=trajectory, schema=schema.value)
+                timing=timing, trajectory=trajectory, search=None if search is None else search.obj().value,
+                schema=schema.value)
 
 
 def _margin_names(schema):

@@ -623,7 +623,7 @@ def _goal(table):
     table.allow(*_field_names(Goal))
     defaults = Goal(x=0.0)
     goal = Goal(x=table.number("x"),
-                swing_cost=table.number("swing_cost", positive=True, default=defaults.swing_cost),
+                swing_cost=table.number("swing_cost", default=defaults.swing_cost),
                 max_swings=table.integer("max_swings", minimum=1, maximum=MAX_SWINGS, default=defaults.max_swings),
                 evaluations=table.integer("evaluations", minimum=1, maximum=MAX_EVALUATIONS,
                                           default=defaults.evaluations))

@@ -14,6 +14,7 @@ import difflib
 import math
 import random
 import re
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -216,8 +217,9 @@ def mutations(path, rng):
 
 _KNOWN = {
     "": ["name", "description", "gravity", "terrain", "robot", "start", "gait", "disturbance", "stability",
-         "knots", "cost", "solver"],
-    "terrain": ["vertices", "segments", "start", "repeat", "mu"],
+         "knots", "cost", "solver", "goal"],
+    "terrain": ["vertices", "segments", "profile", "tolerance", "start", "repeat", "mu"],
+    "goal": ["x", "swing_cost", "max_swings", "evaluations"],
     "robot": ["legs", "base_mass", "pad_mass", "pad_radius", "reach", "base_clearance", "pad_clearance",
               "foothold_margin", "base_inertia"],
     "start": ["footholds"], "gait": ["swings", "order", "targets"], "disturbance": ["p", "q"],
@@ -277,6 +279,8 @@ CORPUS = _corpus()
 
 def _write(tmp_path, mutation):
     path = tmp_path / "mutant.toml"
+    shutil.copytree(Path(__file__).resolve().parent.parent / "scenarios" / "profiles", tmp_path / "profiles",
+                    dirs_exist_ok=True)     # a scenario's terrain profile, found beside it
     if isinstance(mutation.text, bytes):
         path.write_bytes(mutation.text)
     else:

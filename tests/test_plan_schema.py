@@ -96,7 +96,8 @@ def test_every_field_is_described_with_its_unit(schema):
 # --- every shipped plan validates -------------------------------------------------------------------------------
 
 def test_every_shipped_scenario_is_covered():
-    assert {path.stem for path in SCENARIOS.glob("*.toml")} == set(FEASIBLE) | {INFEASIBLE}
+    # a [goal] scenario's plan is validated by tests/test_goal_search.py (the search plans it)
+    assert {path.stem for path in SCENARIOS.glob("*.toml")} == set(FEASIBLE) | {INFEASIBLE, "rocky_climb"}
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=() if n in FAST else pytest.mark.slow) for n in FEASIBLE])

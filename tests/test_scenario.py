@@ -30,7 +30,8 @@ def variant(tmp_path):
 def test_every_shipped_scenario_loads(path):
     scenario = load_scenario(path)
     assert scenario.name == path.stem
-    assert len(scenario.swing_targets()) == scenario.gait.swings
+    assert len(scenario.swing_targets()) == (scenario.gait.swings or 0)      # a [goal]: chosen by the search
+    assert (scenario.gait.swings is None) == (scenario.goal is not None)
     assert scenario.to_dict()["name"] == path.stem
 
 

@@ -68,6 +68,8 @@ def test_accepts_every_shipped_scenarios_plan(tmp_path, capsys, name):
     report = verify_plan(read_plan(path))                              # and through the file
     assert report.ok and report.knots == len(plan.knots)
     unchecked = {"status", "schedule", "disturbance", "evaluation", "timing_limits"}   # no [timing] limits
+    if plan.scenario["goal"] is None:
+        unchecked.add("goal")
     if plan.scenario["stability"]["equilibrium"] == "weak":
         unchecked.add("strong_equilibrium")
     assert set(report.worst) >= set(CONDITIONS) - unchecked

@@ -39,6 +39,7 @@ from viz.options import add_viewer_arguments, wants_viewer
 from ..errors import UsageError
 from ..footholds.explain import explain, search_line
 from ..scenario import load_scenario
+from ..terrain_profile import profile_summary
 from ..strategy import plan_scenario
 from ..verify import TOL, margin_text
 from .outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
@@ -118,6 +119,9 @@ def run(args):
             raise error
         plan.write(output)
         print(summary(plan), flush=True)
+        terrain_line = profile_summary(scenario.terrain)
+        if terrain_line is not None:
+            print(terrain_line, flush=True)
         if args.explain:
             print(explain(plan.search, scenario.terrain_model), flush=True)
         written("plan", output)

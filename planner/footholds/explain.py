@@ -17,6 +17,12 @@ def _number(value):
     return "none" if value is None or (isinstance(value, float) and not math.isfinite(value)) else f"{value:.6g}"
 
 
+def _suspects(search):
+    count = search["suspect"]
+    return "" if not count else (f", {count} skipped for sharing the swings of a failed solve, which proves "
+                                 f"nothing, so they are not ruled out")
+
+
 def search_line(search):
     """The summary line: the chosen sequence, how many candidates, why the search stopped, its time."""
     chosen = search["candidates"][search["chosen"]]
@@ -24,7 +30,7 @@ def search_line(search):
     stop = STOPS[search["stop"]].format(bound=_number(search["next_lower_bound"]), gap=_number(search["gap"]))
     return (f"  goal x = {search['goal_x']:g} m: {len(chosen['targets'])} swings onto segments {chosen['targets']} "
             f"(legs {' '.join(map(str, chosen['legs']))}), the best of {solved} candidate(s) solved "
-            f"({search['certified']} more certified infeasible before solving); {stop}; search "
+            f"({search['certified']} more certified infeasible before solving{_suspects(search)}); {stop}; search "
             f"{search['time_s']:.3g} s ({search['states']} stances in the graph, built in "
             f"{search['graph_time_s']:.3g} s); climb plan --explain says why segments were skipped")
 
@@ -37,6 +43,8 @@ def explain(search, terrain):
         lines.append(f"    {reason:10s} {count:6d}  {PRUNE_REASONS[reason]}")
     lines.append(f"  liftoffs certified infeasible: {search['dead_states']}, dropping {search['certified']} "
                  f"candidate(s) before solving")
+    lines.append(f"  candidates skipped for sharing the swings up to a failed solve's diagnosed phase: "
+                 f"{search['suspect']} (not ruled out: a failed solve proves nothing)")
     lines.append("  segments ahead of the start not used by the chosen sequence:")
     if not search["skipped"]:
         lines.append("    none")

@@ -18,6 +18,11 @@ The algorithm, and why (README "Planning to a goal" has the user's view):
    to Ipopt's local optima, the same for any evaluation). Or after ``goal.evaluations`` solves: the gap
    ``best cost - next lower bound`` bounds how much better an unsolved candidate could be; it is in the
    plan file and the summary.
+4. Two shortcuts keep the solves few. A candidate with a liftoff that `planner.certificates` proves
+   infeasible is dropped before solving, and so is every candidate through that liftoff's stance (a
+   proof: the certificate depends on the stance only). A candidate that shares the swings up to the
+   phase where an earlier candidate's solve failed is skipped (``suspect``): not a proof - a failed solve
+   proves nothing - so "proved" then holds over the candidates not skipped, and the summary says so.
 
 Mixed-integer alternative considered (bonmin, bundled with casadi): the segment of each foothold becomes
 binaries with big-M disjunctions on the terrain, the number of swings an outer loop, and the NLP is
@@ -53,6 +58,7 @@ class Candidate:
     time_s: float = 0.0
     iterations: int = 0
     states: tuple = field(default=(), repr=False)   # the graph states before each swing, then the last
+    failed_swings: int | None = None   # not solved: the swings up to the diagnosed phase (`failed_prefix`)
 
     def to_dict(self):
         return {"targets": list(self.targets), "legs": list(self.legs), "lower_bound": _finite(self.lower_bound),
@@ -73,6 +79,7 @@ class SearchRecord:
     pruned: dict = field(default_factory=dict)        # swings refused, by reason
     skipped: list = field(default_factory=list)       # {"segment", "reason", "detail"} of segments never used
     certified: int = 0                                # candidates dropped by a liftoff certificate, not solved
+    suspect: int = 0                                  # candidates skipped: they share a failed solve's prefix
     dead_states: int = 0                              # liftoff states certified infeasible
     graph_time_s: float = 0.0
     time_s: float = 0.0
@@ -92,6 +99,7 @@ class SearchRecord:
         return {"algorithm": ALGORITHM, "goal_x": self.goal_x, "chosen": self.chosen, "stop": self.stop,
                 "gap": _finite(self.gap), "next_lower_bound": _finite(self.next_lower_bound),
                 "states": self.states, "pruned": dict(self.pruned), "certified": self.certified,
+                "suspect": self.suspect,
                 "dead_states": self.dead_states, "skipped": list(self.skipped),
                 "graph_time_s": self.graph_time_s, "time_s": self.time_s,
                 "candidates": [c.to_dict() for c in self.candidates]}
@@ -198,7 +206,10 @@ class SequenceSearch:
                              "detail": f"{length:.3g} m long; a foothold needs more than 2 x {self.graph.margin:g} m"})
             elif segment not in used:
                 refused = self.graph.refused_onto.get(segment, {})
-                if refused:
+                if self.scenario.terrain_model.vertices[segment][0] >= self.scenario.goal.x:
+                    reason, detail = "beyond the goal", ("a sequence ends at its first stance with every pad "
+                                                         "beyond the goal, which needs no foothold this far")
+                elif refused:
                     reason = max(sorted(refused), key=refused.get)
                     detail = "; ".join(f"{PRUNE_REASONS[r]} ({n} swing(s))" for r, n in sorted(refused.items()))
                 else:
@@ -227,7 +238,7 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
     search = SequenceSearch(scenario)
     record = SearchRecord(goal_x=scenario.goal.x, states=len(search.states), pruned=dict(search.graph.pruned),
                           graph_time_s=time.perf_counter() - began)
-    outcomes, candidates = {}, search.candidates()
+    outcomes, candidates, suspects = {}, search.candidates(), set()
     record.stop = "exhausted"
     for candidate in candidates:
         best = record.best
@@ -240,10 +251,15 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
         if search.certified(candidate) is not None:
             record.certified += 1
             continue
+        if any(candidate.targets[:n] == prefix for n, prefix in suspects):
+            record.suspect += 1
+            continue
         report_stage(listener, f"candidate {len(record.candidates) + 1} of at most {scenario.goal.evaluations}: "
                                f"{len(candidate.targets)} swings onto segments {list(candidate.targets)}")
         outcome = _evaluate(candidate, scenario, listener, plan_sequence)
         record.candidates.append(candidate)
+        if candidate.failed_swings is not None:
+            suspects.add((candidate.failed_swings, candidate.targets[:candidate.failed_swings]))
         if outcome is not None:
             outcomes[len(record.candidates) - 1] = outcome
             if best is None or candidate.cost < best.cost:
@@ -256,6 +272,15 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
         raise _no_plan(scenario, record)
     outcome = outcomes[record.chosen]
     return replace(outcome, plan=replace(outcome.plan, search=record.to_dict()))
+
+
+def failed_prefix(diagnosis, swings):
+    """How many leading swings hold the phase where a failed solve was diagnosed: swing phases are 1, 3, ...
+    (swing j is phase 2 j + 1) and the stance after swing j is phase 2 j + 2. None for the first stance or
+    without a diagnosis: the failure then says nothing about a prefix."""
+    if diagnosis is None or diagnosis.phase == 0:
+        return None
+    return min(swings, (diagnosis.phase + 1) // 2)
 
 
 def _evaluate(candidate, scenario, listener, plan_sequence):
@@ -271,7 +296,9 @@ def _evaluate(candidate, scenario, listener, plan_sequence):
     candidate.time_s = time.perf_counter() - began
     candidate.iterations = sum(a["iterations"] for a in outcome.attempts)
     if outcome.plan is None:
-        candidate.status, candidate.detail = "not solved", str(outcome.failure()[1])
+        diagnosis, error = outcome.failure()
+        candidate.status, candidate.detail = "not solved", str(error)
+        candidate.failed_swings = failed_prefix(diagnosis, len(candidate.targets))
         return None
     candidate.status, candidate.cost = "planned", outcome.plan.cost
     return outcome
