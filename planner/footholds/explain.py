@@ -19,8 +19,8 @@ def _number(value):
 
 def _suspects(search):
     count = search["suspect"]
-    return "" if not count else (f", {count} skipped for sharing the swings of a failed solve, which proves "
-                                 f"nothing, so they are not ruled out")
+    return "" if not count else (f"; {count} swing(s) set aside, with every candidate making them, after a "
+                                 f"solve failed there, which proves nothing, so they are not ruled out")
 
 
 def search_line(search):
@@ -43,7 +43,7 @@ def explain(search, terrain):
         lines.append(f"    {reason:10s} {count:6d}  {PRUNE_REASONS[reason]}")
     lines.append(f"  liftoffs certified infeasible: {search['dead_states']}, dropping {search['certified']} "
                  f"candidate(s) before solving")
-    lines.append(f"  candidates skipped for sharing the swings up to a failed solve's diagnosed phase: "
+    lines.append(f"  swings set aside (with every candidate making them) after a solve failed at them: "
                  f"{search['suspect']} (not ruled out: a failed solve proves nothing)")
     lines.append("  segments ahead of the start not used by the chosen sequence:")
     if not search["skipped"]:

@@ -20,9 +20,12 @@ The algorithm, and why (README "Planning to a goal" has the user's view):
    plan file and the summary.
 4. Two shortcuts keep the solves few. A candidate with a liftoff that `planner.certificates` proves
    infeasible is dropped before solving, and so is every candidate through that liftoff's stance (a
-   proof: the certificate depends on the stance only). A candidate that shares the swings up to the
-   phase where an earlier candidate's solve failed is skipped (``suspect``): not a proof - a failed solve
-   proves nothing - so "proved" then holds over the candidates not skipped, and the summary says so.
+   proof: the certificate depends on the stance only). The swing at which an earlier candidate's solve
+   failed (the phase of its diagnosis, from that stance onto that target) is set aside (``suspect``), and
+   so is every candidate that makes it: not a proof - a failed solve proves nothing - so "proved" then
+   holds over the candidates not set aside, and the summary says so. On a long climb the candidates of
+   nearly equal bound differ in their first swings and share the rest, so one failure late in the climb
+   would otherwise cost one solve per variant of the beginning.
 
 Mixed-integer alternative considered (bonmin, bundled with casadi): the segment of each foothold becomes
 binaries with big-M disjunctions on the terrain, the number of swings an outer loop, and the NLP is
@@ -79,7 +82,7 @@ class SearchRecord:
     pruned: dict = field(default_factory=dict)        # swings refused, by reason
     skipped: list = field(default_factory=list)       # {"segment", "reason", "detail"} of segments never used
     certified: int = 0                                # candidates dropped by a liftoff certificate, not solved
-    suspect: int = 0                                  # candidates skipped: they share a failed solve's prefix
+    suspect: int = 0                                  # swings set aside after a failed solve at them
     dead_states: int = 0                              # liftoff states certified infeasible
     graph_time_s: float = 0.0
     time_s: float = 0.0
@@ -120,6 +123,7 @@ class SequenceSearch:
         self.to_goal = self._distances_to_goal()
         self.robustness = self.graph.robustness_bound()
         self.dead, self.alive = {}, set()     # liftoff states certified infeasible (with why), and not
+        self.suspect = set()                  # (state, target) swings at which a solve failed
 
     def _reachable(self):
         """Every state within ``max_swings`` swings of the start (goal states are not expanded)."""
@@ -156,8 +160,9 @@ class SequenceSearch:
         heap = [(self.to_goal[start], (), 0.0, (), (start,))]
         while heap:
             _, targets, cost, legs, states = heapq.heappop(heap)
-            if not self.dead.keys().isdisjoint(states):
-                continue               # a liftoff on the way was certified infeasible after this was queued
+            if not self.dead.keys().isdisjoint(states) or any(
+                    swing in self.suspect for swing in zip(states, targets)):
+                continue               # certified, or set aside after a failed solve, since this was queued
             if self.graph.reached(states[-1]):
                 yield Candidate(targets, legs, cost + self.robustness, states=states)
                 continue
@@ -165,7 +170,8 @@ class SequenceSearch:
                 continue
             for swing in self.graph.swings(states[-1]):
                 rest = self.to_goal.get(swing.state, math.inf)
-                if math.isfinite(rest) and swing.state not in self.dead:
+                if math.isfinite(rest) and swing.state not in self.dead and (states[-1], swing.target) \
+                        not in self.suspect:
                     g = cost + swing.bound
                     heapq.heappush(heap, (g + rest, targets + (swing.target,), g, legs + (swing.leg,),
                                           states + (swing.state,)))
@@ -238,7 +244,7 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
     search = SequenceSearch(scenario)
     record = SearchRecord(goal_x=scenario.goal.x, states=len(search.states), pruned=dict(search.graph.pruned),
                           graph_time_s=time.perf_counter() - began)
-    outcomes, candidates, suspects = {}, search.candidates(), set()
+    outcomes, candidates = {}, search.candidates()
     record.stop = "exhausted"
     for candidate in candidates:
         best = record.best
@@ -251,15 +257,14 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
         if search.certified(candidate) is not None:
             record.certified += 1
             continue
-        if any(candidate.targets[:n] == prefix for n, prefix in suspects):
-            record.suspect += 1
-            continue
         report_stage(listener, f"candidate {len(record.candidates) + 1} of at most {scenario.goal.evaluations}: "
                                f"{len(candidate.targets)} swings onto segments {list(candidate.targets)}")
         outcome = _evaluate(candidate, scenario, listener, plan_sequence)
         record.candidates.append(candidate)
         if candidate.failed_swings is not None:
-            suspects.add((candidate.failed_swings, candidate.targets[:candidate.failed_swings]))
+            j = candidate.failed_swings - 1
+            search.suspect.add((candidate.states[j], candidate.targets[j]))
+            record.suspect = len(search.suspect)
         if outcome is not None:
             outcomes[len(record.candidates) - 1] = outcome
             if best is None or candidate.cost < best.cost:
