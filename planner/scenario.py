@@ -325,6 +325,8 @@ class Scenario:
                  f"{swings} swings with knots.stance = {self.knots.stance} and knots.swing = "
                  f"{self.knots.swing} make {total} knots; at most {MAX_PLAN_KNOTS} are allowed")
         self.swing_targets()  # validates the gait against the terrain
+        if self.goal is not None:
+            self._check_goal_on_terrain()
         if self.goal is not None and self.gait.swings is not None:
             self._check_goal_reachable()
 
@@ -352,6 +354,14 @@ class Scenario:
         _require(radius <= self.robot.reach[1], "start.footholds",
                  f"no base position is within robot.reach[1] = {self.robot.reach[1]:g} m of all three pads "
                  f"(their smallest enclosing circle has radius {radius:.3g} m); move the footholds closer")
+
+    def _check_goal_on_terrain(self):
+        """Some segment must hold a foothold at x >= goal.x."""
+        terrain, margin = self.terrain_model, self.robot.foothold_margin
+        furthest = max(max(terrain.point(i, margin)[0], terrain.point(i, terrain.length(i) - margin)[0])
+                       for i in range(terrain.segment_count) if terrain.length(i) > 2 * margin)
+        _require(self.goal.x <= furthest, "goal.x", f"must be at most {furthest:g} m, the furthest x a foothold can "
+                                                    f"have on this terrain, got {self.goal.x:g} m")
 
     def _check_goal_reachable(self):
         """A resolved goal scenario (a chosen sequence): every pad's last foothold can be at x >= goal.x."""

@@ -184,6 +184,7 @@ def test_failed_prefix_maps_phases_to_swings():
     (("swing_cost = 0.1", "swing_cost = 0"), "key 'goal.swing_cost': must be > 0"),
     (("max_swings = 4", "max_swings = 0"), "key 'goal.max_swings'"),
     (("x = 2.7", "x = \"far\""), "key 'goal.x'"),
+    (("x = 2.7", "x = 30.0"), "key 'goal.x': must be at most 5.02295 m, the furthest x a foothold can have"),
     (("max_swings = 4", "max_swing = 4"), "did you mean 'max_swings'"),
 ])
 def test_a_bad_goal_table_exits_2_naming_the_key(tmp_path, capsys, edit, message):

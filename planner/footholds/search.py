@@ -309,17 +309,27 @@ def _evaluate(candidate, scenario, listener, plan_sequence):
     return outcome
 
 
+def _skipped_counts(record):
+    counts = {}
+    for row in record.skipped:
+        counts[row["reason"]] = counts.get(row["reason"], 0) + 1
+    return ", ".join(f"{n} {reason}" for reason, n in sorted(counts.items())) or "none"
+
+
 def _no_plan(scenario, record):
     """The error when no candidate was planned: a proof only when the graph was exhausted and every candidate
     it had was certified infeasible."""
     goal = f"x = {scenario.goal.x:g} m"
+    if not record.candidates and record.certified:
+        return InfeasibleError(f"{scenario.name}: every one of the {record.certified} candidate sequences to the goal "
+                               f"{goal} has a liftoff certified infeasible ({record.dead_states} liftoff stances)",
+                               family="goal")
     if not record.candidates:
         pruned = ", ".join(f"{n} by {reason}" for reason, n in sorted(record.pruned.items()) if n)
         return InfeasibleError(
             f"{scenario.name}: no sequence of at most goal.max_swings = {scenario.goal.max_swings} swings reaches "
             f"the goal {goal} through stances that pass the necessary conditions ({record.states} states reached; "
-            f"swings refused: {pruned or 'none'}); climb plan --explain lists why each segment was skipped",
-            family="goal")
+            f"swings refused: {pruned or 'none'}); segments skipped: {_skipped_counts(record)}", family="goal")
     first = record.candidates[0]
     tried = len(record.candidates)
     if record.stop == "exhausted" and all(c.status == "infeasible" for c in record.candidates):
