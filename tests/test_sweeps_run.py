@@ -190,8 +190,11 @@ def test_ctrl_c_in_a_terminal_stops_climb_sweep_cleanly(tmp_path):
     import subprocess
     path = sweep_file(tmp_path, MASSES.replace("[10.0, 10.3, 10.6]", "[9.0, 9.2, 9.4, 9.6, 9.8, 10.0, 10.2, 10.4]"))
     climb = Path(sys.executable).with_name("climb")
+    # a shell starts a foreground job with SIGINT at its default action; this process's may be ignored (an
+    # ignored SIGINT is inherited, and Python then keeps it ignored), so the child gets the default back
     process = subprocess.Popen([climb, "sweep", path, "-o", tmp_path / "out", "--workers", "1"], text=True,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     first = process.stderr.readline()          # the progress line of the first point
     os.killpg(process.pid, signal.SIGINT)
     out, err = process.communicate(timeout=60)
