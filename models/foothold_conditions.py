@@ -25,6 +25,7 @@ import math
 from .contact import WrenchBox
 from .errors import ModelInputError
 from .geometry import finite_scalar, finite_vector
+from .stability import PARALLEL_TOL
 
 __all__ = ["force_margin_bound", "pair_force_closure", "pair_spans_vertical", "segment_distance"]
 
@@ -40,12 +41,13 @@ def _slope(value, name):
 
 
 def pair_spans_vertical(slope_a, slope_b):
-    """Whether two frictionless contacts on faces of slopes ``slope_a``, ``slope_b`` [rad] can balance the
-    weight: the upward vertical ``(0, 1)`` lies in the cone of their normals (Rimon et al. Prop. 5.1 for two
-    contacts). The normals are at ``pi/2 + beta``, so this holds iff one slope is <= 0 and the other >= 0:
-    one face leans each way, or one is level."""
+    """Whether two frictionless contacts on faces of slopes ``slope_a``, ``slope_b`` [rad] hold the weight with
+    an equilibrium line: the upward vertical ``(0, 1)`` lies in the cone of their normals (Rimon et al.
+    Prop. 5.1 for two contacts) and the normal lines meet (eq. 20 puts the COM above their intersection).
+    The normals are at ``pi/2 + beta``, so this holds iff one slope is <= 0 and the other >= 0 and the two
+    differ (parallel normals, e.g. two level faces, have no intersection; `PARALLEL_TOL`)."""
     low, high = sorted((_slope(slope_a, "slope_a"), _slope(slope_b, "slope_b")))
-    return low <= 0.0 <= high
+    return low <= 0.0 <= high and abs(math.sin(high - low)) > PARALLEL_TOL
 
 
 def pair_force_closure(slope_a, mu_a, slope_b, mu_b, box):

@@ -356,8 +356,17 @@ class Scenario:
                  f"(their smallest enclosing circle has radius {radius:.3g} m); move the footholds closer")
 
     def _check_goal_on_terrain(self):
-        """Some segment must hold a foothold at x >= goal.x."""
+        """The terrain is walked left to right (x grows along every segment: the goal is a bound on the arc
+        parameter, `constraints.goal`), some segment holds a foothold at x >= goal.x, and some start pad is
+        before it (else there is nothing to plan)."""
         terrain, margin = self.terrain_model, self.robot.foothold_margin
+        back = [i for i in range(terrain.segment_count) if terrain.direction(i)[0] <= 0]
+        if back:
+            raise FieldError("goal", f"needs a terrain whose x grows along every segment; segment {back[0]} does "
+                                     f"not (vertical or walked right to left)")
+        start_x = min(terrain.point(f.segment, f.s)[0] for f in self.start)
+        _require(start_x < self.goal.x, "goal.x", f"must be beyond the rear start pad (x = {start_x:g} m), "
+                                                  f"or every pad is there already; got {self.goal.x:g} m")
         furthest = max(max(terrain.point(i, margin)[0], terrain.point(i, terrain.length(i) - margin)[0])
                        for i in range(terrain.segment_count) if terrain.length(i) > 2 * margin)
         _require(self.goal.x <= furthest, "goal.x", f"must be at most {furthest:g} m, the furthest x a foothold can "

@@ -126,11 +126,13 @@ def test_pair_force_closure_agrees_with_the_lp_of_or_rimon():
 
 def test_pair_spans_vertical_is_a_nonnegative_combination_of_the_normals():
     rng = random.Random(3)
+    assert not pair_spans_vertical(0.0, 0.0) and not pair_spans_vertical(0.3, 0.3)
     for _ in range(500):
         a, b = rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)
         na, nb = (-math.sin(a), math.cos(a)), (-math.sin(b), math.cos(b))
         det = na[0] * nb[1] - na[1] * nb[0]
         if abs(det) < 1e-9:
+            assert not pair_spans_vertical(a, b)          # parallel normals: no equilibrium line (eq. 20)
             continue
         wa, wb = (0 * nb[1] - 1 * nb[0]) / det, (na[0] * 1 - na[1] * 0) / det    # Cramer: wa na + wb nb = (0, 1)
         assert pair_spans_vertical(a, b) == (wa >= 0 and wb >= 0)
@@ -144,6 +146,10 @@ def test_force_margin_bound_bounds_the_lp_margin():
     edges = [e for s, m in zip(slopes, mus) for e in _face_contact(s, m).edges]
     assert bound == pytest.approx(1.0 / sum(e[1] for e in edges))
     assert math.isinf(force_margin_bound((1.2,), (1.0,)))      # an edge pointing down: no bound
+    # a floor, a face at -40 deg and a steep one at 75 deg (mu 1): the pads can squeeze, so sigma has no bound
+    # although the first two alone bound it
+    assert math.isfinite(force_margin_bound((0.0, -0.7), (0.5, 0.5)))
+    assert math.isinf(force_margin_bound((0.0, -0.7, 1.31), (0.5, 0.5, 1.0)))
     # with every multiplier equal to sigma, the vertical balance is sigma * sum(e_y) = 1 exactly at the bound
     assert bound * sum(e[1] for e in edges) == pytest.approx(1.0)
 
@@ -185,6 +191,7 @@ def test_failed_prefix_maps_phases_to_swings():
     (("max_swings = 4", "max_swings = 0"), "key 'goal.max_swings'"),
     (("x = 2.7", "x = \"far\""), "key 'goal.x'"),
     (("x = 2.7", "x = 30.0"), "key 'goal.x': must be at most 5.02295 m, the furthest x a foothold can have"),
+    (("x = 2.7", "x = 0.2"), "key 'goal.x': must be beyond the rear start pad (x = 0.433013 m)"),
     (("max_swings = 4", "max_swing = 4"), "did you mean 'max_swings'"),
 ])
 def test_a_bad_goal_table_exits_2_naming_the_key(tmp_path, capsys, edit, message):

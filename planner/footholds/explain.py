@@ -6,7 +6,7 @@ import math
 from .graph import PRUNE_REASONS
 
 STOPS = {
-    "proved": "proved the cheapest of every candidate (the next lower bound {bound} is not below the cost)",
+    "proved": "no candidate left unsolved can be cheaper (the next lower bound {bound} is not below the cost)",
     "exhausted": "every candidate of the graph was tried",
     "budget": "stopped after goal.evaluations solves; an unsolved candidate could cost at most {gap} less "
               "(the next lower bound is {bound})",
@@ -23,11 +23,24 @@ def _suspects(search):
                                  f"solve failed there, which proves nothing, so they are not ruled out")
 
 
+def _stop(search):
+    """Why the search stopped, and what its claim leaves open: candidates of lower bound below the chosen
+    cost whose solve failed were not ruled out (a failed solve proves nothing)."""
+    text = STOPS[search["stop"]].format(bound=_number(search["next_lower_bound"]), gap=_number(search["gap"]))
+    cost = search["candidates"][search["chosen"]]["cost"]
+    open_ = sum(c["status"] == "not solved" and c["lower_bound"] is not None and c["lower_bound"] < cost
+                for c in search["candidates"])
+    if open_:
+        text += (f"; but {open_} solved candidate(s) of lower bound below the chosen cost found no plan and have "
+                 f"no certificate, so they are not ruled out")
+    return text
+
+
 def search_line(search):
     """The summary line: the chosen sequence, how many candidates, why the search stopped, its time."""
     chosen = search["candidates"][search["chosen"]]
     solved = len(search["candidates"])
-    stop = STOPS[search["stop"]].format(bound=_number(search["next_lower_bound"]), gap=_number(search["gap"]))
+    stop = _stop(search)
     return (f"  goal x = {search['goal_x']:g} m: {len(chosen['targets'])} swings onto segments {chosen['targets']} "
             f"(legs {' '.join(map(str, chosen['legs']))}), the best of {solved} candidate(s) solved "
             f"({search['certified']} more certified infeasible before solving{_suspects(search)}); {stop}; search "
@@ -59,6 +72,5 @@ def explain(search, terrain):
         detail = "" if c["detail"] is None else f"; {c['detail']}"
         lines.append(f"    {i:3d} {mark:11s} segments {c['targets']}, lower bound {_number(c['lower_bound'])}, "
                      f"cost {_number(c['cost'])}, {c['iterations']} iterations, {c['time_s']:.3g} s{detail}")
-    stop = STOPS[search["stop"]].format(bound=_number(search["next_lower_bound"]), gap=_number(search["gap"]))
-    lines.append(f"  stop: {stop}")
+    lines.append(f"  stop: {_stop(search)}")
     return "\n".join(lines)

@@ -69,7 +69,6 @@ class Graph:
         self.air_intervals = scenario.knots.swing   # pad intervals from liftoff to touchdown (`planner.schedule`)
         count = self.terrain.segment_count
         self.usable = tuple(self.terrain.length(i) > 2 * self.margin for i in range(count))
-        self.x_grows = all(self.terrain.direction(i)[0] > 0 for i in range(count))   # along the walk
         self.start_points = tuple(self.terrain.point(f.segment, f.s) for f in scenario.start)
         self.pruned = {PROP_5_1: 0, FRICTION: 0, REACH: 0}      # swings refused, by reason
         self.refused_onto = {}       # target segment -> {reason: count} of the swings refused onto it
@@ -138,7 +137,7 @@ class Graph:
             region = self.extent(target)
             if any(self._apart(regions[o], region) > 2 * self.reach for o in staying):
                 self._refuse(REACH, [target])
-                if self.x_grows and min(p[0] for p in region) > min(
+                if min(p[0] for p in region) > min(
                         max(q[0] for q in r) for r in regions.values()) + 2 * self.reach:
                     self._refuse(REACH, targets[targets.index(target) + 1:])
                     break               # every later target is further right still
@@ -162,12 +161,18 @@ class Graph:
         d = segment_distance(*old, *new)
         return self.swing_cost + self.smoothness * d * d / self.air_intervals
 
-    def robustness_bound(self):
-        """A lower bound of the weighted robustness term, ``-w max sigma``, over every sequence of the graph
-        explored so far: each knot's force margin is at most the bound of the pair that stays at the next (or
-        the last) swing, which its stance contains (`force_margin_bound`). -inf when a bound is infinite."""
+    def stance_bound(self, state):
+        """`force_margin_bound` of the three contacts of ``state``: a bound of sigma at its three-legged knots."""
+        segments = state.segments
+        return force_margin_bound([self.terrain.angle(s) for s in segments], [self.terrain.mu(s) for s in segments])
+
+    def robustness_bound(self, states):
+        """A lower bound of the weighted robustness term, ``-w max sigma``, over every sequence through
+        ``states``: a two-legged knot's force margin is at most the bound of the pair that stays, a
+        three-legged knot's the bound of its stance (`force_margin_bound`; infinite when a cone edge points
+        down, since the pads may then squeeze). -inf when any bound is infinite."""
         weight = self.scenario.cost.robustness
         if weight == 0.0:
             return 0.0
-        sigma = max(self.pair_bounds.values(), default=0.0)
+        sigma = max([*self.pair_bounds.values(), *(self.stance_bound(s) for s in states)], default=0.0)
         return -math.inf if math.isinf(sigma) else -weight * sigma

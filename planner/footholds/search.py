@@ -18,9 +18,10 @@ The algorithm, and why (README "Planning to a goal" has the user's view):
    to Ipopt's local optima, the same for any evaluation). Or after ``goal.evaluations`` solves: the gap
    ``best cost - next lower bound`` bounds how much better an unsolved candidate could be; it is in the
    plan file and the summary.
-4. Two shortcuts keep the solves few. A candidate with a liftoff that `planner.certificates` proves
-   infeasible is dropped before solving, and so is every candidate through that liftoff's stance (a
-   proof: the certificate depends on the stance only). The swing at which an earlier candidate's solve
+4. Two shortcuts keep the solves few. A candidate with a liftoff that `planner.certificates` certifies
+   infeasible is dropped before solving, and so is every candidate through that liftoff's stance (the
+   certificate depends on the stance only; for later liftoffs it is the scan with a safety factor that
+   `planner.certificates` describes, as trusted as when `climb plan` reports it after failed attempts). The swing at which an earlier candidate's solve
    failed (the phase of its diagnosis, from that stance onto that target) is set aside (``suspect``), and
    so is every candidate that makes it: not a proof - a failed solve proves nothing - so "proved" then
    holds over the candidates not set aside, and the summary says so. On a long climb the candidates of
@@ -121,7 +122,7 @@ class SequenceSearch:
         self.max_swings = scenario.goal.max_swings
         self.states = self._reachable()
         self.to_goal = self._distances_to_goal()
-        self.robustness = self.graph.robustness_bound()
+        self.robustness = self.graph.robustness_bound(self.states)
         self.dead, self.alive = {}, set()     # liftoff states certified infeasible (with why), and not
         self.suspect = set()                  # (state, target) swings at which a solve failed
 
