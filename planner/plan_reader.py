@@ -217,6 +217,8 @@ def plan_from_dict(data, source="<plan>"):
     if trajectory is not None:
         trajectory = _trajectory(trajectory, legs, len(phases))
     search = root.get("search")        # [goal] plans only; absent before issue 15
+    if (search is None) != (scenario.goal is None) and status != "failed":
+        raise root.error("must be the search record of a plan with a [goal], and null without one", "search")
     if search is not None:
         chosen = search["chosen"].integer(lo=0)
         candidates = search["candidates"].items(minimum=chosen + 1)

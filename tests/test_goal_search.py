@@ -18,6 +18,7 @@ from models.contact import Wrench
 from models.equilibrium import feasible_region
 from models.foothold_conditions import force_margin_bound, pair_force_closure, pair_spans_vertical, segment_distance
 from planner import cli
+from planner.errors import PlanFileError
 from planner.footholds.search import SequenceSearch, failed_prefix
 from planner.plan import schema_path
 from planner.plan_reader import read_plan
@@ -254,3 +255,21 @@ def test_the_shipped_profile_is_planned_to_its_goal_with_figure_and_replay(tmp_p
     assert cli.main(["verify", str(plan_path), "--scenario", str(scenario_file)]) == 0
     validator = jsonschema.Draft202012Validator(json.loads(schema_path().read_text()))
     assert list(validator.iter_errors(json.loads(plan_path.read_text()))) == []
+
+
+def test_a_goal_plan_without_its_search_record_is_refused(tmp_path):
+    path = tmp_path / "goal.plan.json"
+    searched("goal_zigzag").plan.write(path)
+    data = json.loads(path.read_text())
+    data["search"] = None
+    path.write_text(json.dumps(data))
+    with pytest.raises(PlanFileError, match="field 'search': must be the search record of a plan with a"):
+        read_plan(path)
+
+
+def test_the_live_view_frames_the_terrain_up_to_the_goal():
+    from viz.live import scenario_bounds
+
+    scenario = load_scenario(ROOT / "scenarios" / "rocky_climb.toml")
+    bounds = scenario_bounds(scenario)
+    assert bounds.xmin < 0.3 and bounds.xmax >= scenario.goal.x

@@ -113,10 +113,13 @@ def _spawn_native_viewer(timeout=15.0):
 
 
 def scenario_bounds(scenario, margin=0.5):
-    """World box of the terrain the gait walks on (start to last target segment), before a plan exists."""
+    """World box of the terrain the gait walks on (start to last target segment, or, for a [goal] whose
+    targets the search has not chosen yet, to the goal), before a plan exists."""
     vertices = np.asarray(scenario.terrain.vertices, dtype=float)
     segments = [f.segment for f in scenario.start] + [target for _, target in scenario.swing_targets()]
-    used = vertices[min(segments):max(segments) + 2]
+    if scenario.goal is not None:
+        segments.append(int(np.searchsorted(vertices[:, 0], scenario.goal.x)))
+    used = vertices[min(segments):min(max(segments) + 2, len(vertices))]
     height = scenario.robot.reach[1]
     return Bounds(float(used[:, 0].min() - margin), float(used[:, 0].max() + margin),
                   float(used[:, 1].min() - margin), float(used[:, 1].max() + height))
