@@ -367,10 +367,15 @@ class Scenario:
         start_x = min(terrain.point(f.segment, f.s)[0] for f in self.start)
         _require(start_x < self.goal.x, "goal.x", f"must be beyond the rear start pad (x = {start_x:g} m), "
                                                   f"or every pad is there already; got {self.goal.x:g} m")
-        furthest = max(max(terrain.point(i, margin)[0], terrain.point(i, terrain.length(i) - margin)[0])
-                       for i in range(terrain.segment_count) if terrain.length(i) > 2 * margin)
+        furthest = max(self._last_foothold_x(i) for i in range(terrain.segment_count)
+                       if terrain.length(i) > 2 * margin)
         _require(self.goal.x <= furthest, "goal.x", f"must be at most {furthest:g} m, the furthest x a foothold can "
                                                     f"have on this terrain, got {self.goal.x:g} m")
+
+    def _last_foothold_x(self, segment):
+        """[m] the largest x of a foothold on ``segment``: its far end less the margin (x grows along it)."""
+        terrain = self.terrain_model
+        return terrain.point(segment, terrain.length(segment) - self.robot.foothold_margin)[0]
 
     def _check_goal_reachable(self):
         """A resolved goal scenario (a chosen sequence): every pad's last foothold can be at x >= goal.x."""
@@ -383,7 +388,7 @@ class Scenario:
                 _require(x >= self.goal.x, "goal.x", f"leg {leg} never swings and stays at x = {x:g} m, before "
                                                      f"the goal x = {self.goal.x:g} m")
             else:
-                x = self.terrain_model.point(where, self.terrain_model.length(where) - self.robot.foothold_margin)[0]
+                x = self._last_foothold_x(where)
                 _require(x >= self.goal.x, "goal.x", f"leg {leg} ends on segment {where}, whose footholds end at "
                                                      f"x = {x:g} m, before the goal x = {self.goal.x:g} m")
 

@@ -318,7 +318,7 @@ def _check_goal(scenario, points, check):
     """[goal]: every leg's last foothold (recomputed from its segment and s) at x >= goal.x."""
     if scenario.goal is None:
         return
-    last = dict(enumerate(range(scenario.robot.legs)))
+    last = {leg: leg for leg in range(scenario.robot.legs)}   # start footholds 0-2, until the leg swings
     for swing, (leg, _) in enumerate(scenario.swing_targets()):
         last[leg] = scenario.robot.legs + swing
     for leg, foothold in sorted(last.items()):

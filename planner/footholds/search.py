@@ -37,6 +37,7 @@ and a solution would still have to pass `planner.verify`. The graph search keeps
 """
 
 import heapq
+from collections import Counter
 import math
 import time
 from dataclasses import dataclass, field, replace
@@ -177,11 +178,11 @@ class SequenceSearch:
                     heapq.heappush(heap, (g + rest, targets + (swing.target,), g, legs + (swing.leg,),
                                           states + (swing.state,)))
 
-    def certified(self, candidate):
-        """The infeasibility certificate (`planner.certificates`) of a liftoff of ``candidate``, or None. A
-        liftoff's certificate depends only on its state, so a certified state is dead for every candidate
-        (A* stays exact: removing swings only raises the true distances the heuristic bounds)."""
-        scenario = self.scenario.with_sequence(candidate.targets)
+    def certified(self, candidate, scenario):
+        """The infeasibility certificate (`planner.certificates`) of a liftoff of ``candidate`` (whose scenario
+        is ``scenario``), or None. A liftoff's certificate depends only on its state, so a certified state is
+        dead for every candidate (A* stays exact: removing swings only raises the true distances the heuristic
+        bounds)."""
         schedule = build_schedule(scenario)
         points = foothold_points(scenario, schedule, new_footholds(scenario, schedule))
         liftoffs = [knot for knot in schedule.knots if knot.kind == LIFTOFF]
@@ -245,9 +246,9 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
     search = SequenceSearch(scenario)
     record = SearchRecord(goal_x=scenario.goal.x, states=len(search.states), pruned=dict(search.graph.pruned),
                           graph_time_s=time.perf_counter() - began)
-    outcomes, candidates = {}, search.candidates()
+    outcomes = {}
     record.stop = "exhausted"
-    for candidate in candidates:
+    for candidate in search.candidates():
         best = record.best
         if best is not None and candidate.lower_bound >= best.cost:
             record.stop, record.next_lower_bound = "proved", candidate.lower_bound
@@ -255,12 +256,13 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
         if len(record.candidates) == scenario.goal.evaluations:
             record.stop, record.next_lower_bound = "budget", candidate.lower_bound
             break
-        if search.certified(candidate) is not None:
+        candidate_scenario = scenario.with_sequence(candidate.targets)
+        if search.certified(candidate, candidate_scenario) is not None:
             record.certified += 1
             continue
         report_stage(listener, f"candidate {len(record.candidates) + 1} of at most {scenario.goal.evaluations}: "
                                f"{len(candidate.targets)} swings onto segments {list(candidate.targets)}")
-        outcome = _evaluate(candidate, scenario, listener, plan_sequence)
+        outcome = _evaluate(candidate, candidate_scenario, listener, plan_sequence)
         record.candidates.append(candidate)
         if candidate.failed_swings is not None:
             j = candidate.failed_swings - 1
@@ -290,10 +292,11 @@ def failed_prefix(diagnosis, swings):
 
 
 def _evaluate(candidate, scenario, listener, plan_sequence):
-    """Plan one candidate; fill its status, cost and detail; its `Outcome` when it has a plan."""
+    """Plan one candidate (its scenario ``scenario``); fill its status, cost and detail; its `Outcome` when it has
+    a plan."""
     began = time.perf_counter()
     try:
-        outcome = plan_sequence(scenario.with_sequence(candidate.targets), listener)
+        outcome = plan_sequence(scenario, listener)
     except InfeasibleError as error:       # a certificate: this sequence has no plan
         candidate.status, candidate.detail = "infeasible", str(error)
         candidate.time_s = time.perf_counter() - began
@@ -311,9 +314,7 @@ def _evaluate(candidate, scenario, listener, plan_sequence):
 
 
 def _skipped_counts(record):
-    counts = {}
-    for row in record.skipped:
-        counts[row["reason"]] = counts.get(row["reason"], 0) + 1
+    counts = Counter(row["reason"] for row in record.skipped)
     return ", ".join(f"{n} {reason}" for reason, n in sorted(counts.items())) or "none"
 
 
@@ -322,9 +323,9 @@ def _no_plan(scenario, record):
     it had was certified infeasible."""
     goal = f"x = {scenario.goal.x:g} m"
     if not record.candidates and record.certified:
-        return InfeasibleError(f"{scenario.name}: every one of the {record.certified} candidate sequences to the goal "
-                               f"{goal} has a liftoff certified infeasible ({record.dead_states} liftoff stances)",
-                               family="goal")
+        return InfeasibleError(f"{scenario.name}: every candidate sequence to the goal {goal} has a liftoff certified "
+                               f"infeasible ({record.certified} checked; {record.dead_states} liftoff stances "
+                               f"certified, dropping every sequence through them)", family="goal")
     if not record.candidates:
         pruned = ", ".join(f"{n} by {reason}" for reason, n in sorted(record.pruned.items()) if n)
         return InfeasibleError(
