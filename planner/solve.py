@@ -23,6 +23,7 @@ from models.sweep import leg_sweeps, path_clearances
 from .certificates import check_first_liftoff
 from .constraints import goal
 from .constraints.clearance import peak_vertices, peaks_between, planes_under
+from .constraints.legs import ABOVE, BASE, leg_rows
 from .cost import TERMS
 from .errors import InfeasibleError
 from .initial_guess import NOMINAL_HEIGHT, contacts_of, foothold_points, initial_guess, new_footholds
@@ -168,7 +169,7 @@ class Solution:
     solve_time_s: float       # Ipopt alone
     build_time_s: float       # transcription and solver, 0 when both were cached
     ipopt_history: dict       # Ipopt's per-iteration record: obj, inf_pr, inf_du, mu, ... as lists
-    selection_rounds: int = 1  # solves run: the first plus re-selections of planes and leg pairs (`solve`)
+    selection_rounds: int = 1  # solves run: the first plus re-selections of planes, leg pairs and modes (`solve`)
 
     @property
     def cost_terms(self):
@@ -226,10 +227,11 @@ def structure_of(scenario, schedule, base, air, points, strong_threshold=SELECT)
             _path_rows(terrain, start, end, pad_planes, k, pad_discs)
     base_planes = [tuple(sorted(base_planes[k])) for k in sorted(base_planes)]
     pad_planes = [tuple(sorted(pad_planes[k])) for k in sorted(pad_planes)]
-    ends, middles = leg_vertices(terrain, schedule, base, air, points)
+    sides, ends, middles = leg_vertices(terrain, schedule, base, air, points)
     base_discs, pad_discs = tuple(sorted(base_discs)), tuple(sorted(pad_discs))
     return Structure(schedule=schedule, base_planes=tuple(base_planes), pad_planes=tuple(pad_planes),
-                     base_discs=base_discs, pad_discs=pad_discs, leg_ends=ends, leg_middles=middles,
+                     base_discs=base_discs, pad_discs=pad_discs, leg_sides=sides, leg_ends=ends,
+                     leg_middles=middles,
                      strong_modes=_strong_modes(scenario, schedule, base, air, points, strong_threshold))
 
 
@@ -260,6 +262,13 @@ def _merge(*groups):
     return tuple(sorted(set().union(*groups)))
 
 
+def _merge_sided(old, new):
+    """Leg entries ``old`` plus those of ``new`` for (knot, leg, vertex) keys not in ``old``: a pair keeps the side
+    it was selected with (the solution it is re-selected at satisfies it; a second side would pin the pad)."""
+    kept = {entry[:3] for entry in old}
+    return _merge(old, [entry for entry in new if entry[:3] not in kept])
+
+
 def _pad_at(schedule, air, points, k, leg):
     """Position of ``leg``'s pad at knot ``k`` (an air knot or a foothold)."""
     knot = schedule.knots[k]
@@ -271,32 +280,79 @@ def _pads(schedule, air, points, k):
 
 
 def leg_vertices(terrain, schedule, base, air, points):
-    """``(ends, middles)`` of `constraints.legs`: (knot, leg, vertex) for peaks within a leg's span.
+    """``(sides, ends, middles)`` of `constraints.legs` at a configuration, for peaks within a leg's span.
 
     A peak within the span of a leg at either end of an interval is kept below that leg at both ends and
-    between them (the Bernstein rows of the interval).
+    between them, in the form `_interval_form` chooses. ``sides`` are (knot, leg, reference, sign); ``ends``
+    and ``middles`` (knot, leg, vertex, sign), sign 0 for the product form and ABOVE for the height rows.
+    Where two intervals would give one knot's (leg, peak) row both signs, the interval whose reference is the
+    base takes the product form (both signs would pin the leg onto the peak).
     """
     vertices = peak_vertices(terrain)
     count = len(schedule.knots)
     if not vertices or count < 2:
-        return (), ()
-    peaks = np.array([terrain.vertices[v][0] for v in vertices])
-    pads = np.array([[p[0] for p in _pads(schedule, air, points, k)] for k in range(count)])   # (knots, legs)
-    bases = np.asarray(base, dtype=float)[:, 0]
-    low, high = np.minimum(bases[:, None], pads), np.maximum(bases[:, None], pads)
-    inside = (low[:, :, None] < peaks) & (peaks < high[:, :, None])                           # (knots, legs, peaks)
+        return (), (), ()
+    pads = np.array([_pads(schedule, air, points, k) for k in range(count)], dtype=float)       # (knots, legs, 2)
+    base = np.asarray(base, dtype=float)
+    peaks = np.array([terrain.vertices[v] for v in vertices])
+    low, high = np.minimum(base[:, None, 0], pads[:, :, 0]), np.maximum(base[:, None, 0], pads[:, :, 0])
+    inside = (low[:, :, None] < peaks[:, 0]) & (peaks[:, 0] < high[:, :, None])                # (knots, legs, peaks)
     within = inside[:-1] | inside[1:]                                                           # (intervals, ...)
-    middles = {(int(k), int(leg), vertices[v]) for k, leg, v in zip(*np.nonzero(within))}
-    ends = {(k + j, leg, v) for k, leg, v in middles for j in (0, 1)}
-    return tuple(sorted(ends)), tuple(sorted(middles))
+    forms = {(int(k), int(leg), vertices[v]): _interval_form(base[k:k + 2], pads[k:k + 2, leg], peaks[v], vertices[v])
+             for k, leg, v in zip(*np.nonzero(within))}
+    signs = {}
+    for (k, leg, vertex), (reference, sign) in forms.items():
+        if reference is not None:
+            for j in (k, k + 1):
+                signs.setdefault((j, leg, vertex), set()).add(sign)
+    for (k, leg, vertex), (reference, sign) in forms.items():
+        if reference == BASE and any(len(signs[(j, leg, vertex)]) > 1 for j in (k, k + 1)):
+            forms[(k, leg, vertex)] = (None, 0)
+    sides, ends, middles = set(), set(), set()
+    for (k, leg, vertex), (reference, sign) in forms.items():
+        middles.add((k, leg, vertex, sign))
+        for j in (k, k + 1):
+            if sign != ABOVE:
+                ends.add((j, leg, vertex, sign))
+            if reference is not None:
+                sides.add((j, leg, reference, sign))
+    return tuple(sorted(sides)), tuple(sorted(ends)), tuple(sorted(middles))
 
 
-def _leg_vertices_parameter(terrain, structure):
-    """(2 x n): the peak of every leg row, ends then middles."""
-    entries = list(structure.leg_ends) + list(structure.leg_middles)
-    if not entries:
-        return np.zeros((2, 1))
-    return np.array([terrain.vertices[v] for _, _, v in entries]).T
+def _interval_form(base, pad, peak, vertex):
+    """``(reference, sign)`` of the leg rows of one interval (`constraints.legs`), from the base and pad at its two
+    knots (2 x 2 each) and the peak (2,), vertex index ``vertex``.
+
+    The pad's side of the base (reference BASE) when it does not pass under the base, unless it passes over the
+    peak's x; then both ends of the leg above the peak's height (None, ABOVE) when they are, else the side of the
+    base still if it holds. The pad's side of the peak when it passes under the base but not over the peak; else
+    (None, 0), the product form.
+    """
+    of_base = np.sign(pad[:, 0] - base[:, 0]).astype(int)
+    of_peak = np.sign(pad[:, 0] - peak[0]).astype(int)
+    base_kept, peak_kept = of_base[0] == of_base[1] != 0, of_peak[0] == of_peak[1] != 0
+    above = min(pad[:, 1].min(), base[:, 1].min()) >= peak[1]
+    if base_kept and peak_kept:
+        return BASE, int(of_base[0])
+    if not peak_kept and above:
+        return None, ABOVE
+    if base_kept:
+        return BASE, int(of_base[0])
+    if peak_kept:
+        return vertex, int(of_peak[0])
+    return None, 0
+
+
+def _leg_vertex_parameters(terrain, structure):
+    """``(leg_vertex 3 x n, leg_reference 3 x m)``: the peak and sign of every peak row, ends then middles
+    (`constraints.legs.leg_rows`), and of every side row the reference vertex's x (0 for the base), 1 where the
+    reference is the base (0 else) and the sign."""
+    entries = leg_rows(structure)
+    vertex = (np.array([[*terrain.vertices[v], side] for _, _, v, side in entries]).T if entries
+              else np.zeros((3, 1)))
+    reference = (np.array([[0.0, 1.0, side] if r == BASE else [terrain.vertices[r][0], 0.0, side]
+                           for _, _, r, side in structure.leg_sides]).T if structure.leg_sides else np.zeros((3, 1)))
+    return vertex, reference
 
 
 def _disc_parameters(terrain, discs, clearances):
@@ -340,6 +396,7 @@ def parameters(scenario, transcription):
     structure = transcription.structure
     segments = structure.schedule.segments
     box = np.array([[w.force[0], w.force[1], w.torque] for w in scenario.disturbance.vertices()]).T
+    leg_vertex, leg_reference = _leg_vertex_parameters(terrain, structure)
 
     def planes(assignments):
         columns = [list(terrain.vertices[s]) + list(terrain.normal(s)) for group in assignments for s in group]
@@ -367,7 +424,8 @@ def parameters(scenario, transcription):
         "base_discs": _disc_parameters(terrain, structure.base_discs, lambda k: [robot.base_clearance] * 2),
         "pad_discs": _disc_parameters(terrain, structure.pad_discs,
                                       lambda k: structure.schedule.pad_clearances(k, robot.pad_clearance)),
-        "leg_vertex": _leg_vertices_parameter(terrain, structure),
+        "leg_vertex": leg_vertex,
+        "leg_reference": leg_reference,
         "weights": [getattr(scenario.cost, name) for name in TERMS],
     })
 
@@ -421,9 +479,10 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
     The clearance planes, leg-terrain pairs and strong-equilibrium modes are chosen at the initial guess
     (`structure_of`). When the exact checks of the motion between knots (`models.sweep`, what `climb
     verify` runs) fail on some intervals of the solution, the rows of those intervals are selected again
-    at the solution, and so are the contact modes excluded there by less than SELECT / 2
-    (`planner.strong_selection`); rows are added, never removed, and Ipopt starts again from that
-    solution, up to SELECTION_ROUNDS solves.
+    at the solution, and so are the contact modes excluded there by less than the strong margin
+    (`planner.strong_selection`); rows are added, never removed, and Ipopt starts again from that solution, up
+    to SELECTION_ROUNDS solves. Either happens only where the solution fails a condition: a mode without a row
+    that the solution excludes by the strong margin is an inactive constraint there.
     Raises `InfeasibleError` before solving when the contact normals of a stance cannot hold the robot at
     all (`check_normals`).
     """
@@ -481,7 +540,7 @@ def unsafe_intervals(scenario, schedule, base, air, points):
 
 def _refine(scenario, schedule, structure, configuration, unsafe):
     """``structure`` plus the rows that a selection at ``configuration`` gives to the ``unsafe`` intervals."""
-    fresh = structure_of(scenario, schedule, *configuration, strong_threshold=SELECT / 2)
+    fresh = structure_of(scenario, schedule, *configuration, strong_threshold=scenario.stability.strong_margin)
     knots = {j for k in unsafe for j in (k, k + 1)}
     air = [k for k, knot in enumerate(schedule.knots) if knot.air is not None]
     base_planes = [_merge(old, new) if k in knots else old
@@ -492,8 +551,9 @@ def _refine(scenario, schedule, structure, configuration, unsafe):
         schedule=schedule, base_planes=tuple(base_planes), pad_planes=tuple(pad_planes),
         base_discs=_merge(structure.base_discs, [d for d in fresh.base_discs if d[0] in unsafe]),
         pad_discs=_merge(structure.pad_discs, [d for d in fresh.pad_discs if d[0] in unsafe]),
-        leg_ends=_merge(structure.leg_ends, [e for e in fresh.leg_ends if e[0] in knots]),
-        leg_middles=_merge(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]),
+        leg_sides=_merge_sided(structure.leg_sides, [e for e in fresh.leg_sides if e[0] in knots]),
+        leg_ends=_merge_sided(structure.leg_ends, [e for e in fresh.leg_ends if e[0] in knots]),
+        leg_middles=_merge_sided(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]),
         strong_modes=_merge(structure.strong_modes, fresh.strong_modes))
 
 

@@ -5,12 +5,14 @@ closed-form exclusion margin. Most modes are excluded by a wide margin everywher
 a plan can go (free fall on a slope, a pivot that pushes the other pad into its
 face), and their rows would only cost evaluation time: on the default scenario all
 22 x 4 rows per three-legged knot made each Ipopt iteration ten times slower. So a
-mode gets a row where its margin at the configuration is below `SELECT`; `planner.solve`
-selects at the initial guess and again at each solution (adding rows, never removing
-them) until every mode left without a row keeps a margin of at least `SELECT` / 2
-at the solution. Modes without rows are then excluded there with that margin, so
-the plan is strongly balanced wherever the closed form is conclusive (`climb verify`
-decides the rest exactly).
+mode gets a row where its margin at the initial guess is below `SELECT`. At each solution
+`planner.solve` adds rows (never removing any) for the modes excluded there by less than
+``stability.strong_margin``, the margin the rows ask for, and solves again. A mode without a row
+that is excluded by at least that margin at the solution is an inactive constraint there: the
+solution is optimal with or without its row, and no re-solve is needed (a row would also be
+stricter than the condition: it bounds a soft-min above the mode's minimum). So every mode is
+excluded by the strong margin at the solution, and the plan is strongly balanced wherever the
+closed form is conclusive (`climb verify` decides the rest exactly).
 """
 
 from models.contact_modes import mode_exclusions_of

@@ -55,7 +55,10 @@ class Structure:
     pad_planes: tuple         # per air knot: the same for the swinging pad
     base_discs: tuple = ()    # (knot, terrain vertex): a peak the base passes between knot and knot + 1
     pad_discs: tuple = ()     # (knot, terrain vertex): the same for the swinging pad
-    leg_ends: tuple = ()      # (knot, leg, terrain vertex): a peak kept below the leg at that knot
+    leg_sides: tuple = ()     # (knot, leg, reference, sign): the pad on one side of the base (reference
+                              # constraints.legs.BASE) or of a terrain vertex at that knot
+    leg_ends: tuple = ()      # (knot, leg, terrain vertex, sign): a peak kept below the leg at that knot
+                              # (sign 0: the product form, `constraints.legs`)
     leg_middles: tuple = ()   # the same between knot and knot + 1 (Bernstein middle rows)
     strong_modes: tuple = ()  # (knot, instant, box vertex, mode): strong-equilibrium rows (`planner.strong_selection`)
 
@@ -252,7 +255,8 @@ class Transcription:
                 ("pad_planes", 4, max(1, sum(map(len, structure.pad_planes)))),
                 ("base_discs", 4, max(1, len(structure.base_discs))),   # vertex, c0, c1
                 ("pad_discs", 4, max(1, len(structure.pad_discs))),
-                ("leg_vertex", 2, max(1, len(structure.leg_ends) + len(structure.leg_middles))),
+                ("leg_vertex", 3, max(1, len(structure.leg_ends) + len(structure.leg_middles))),   # peak, sign
+                ("leg_reference", 3, max(1, len(structure.leg_sides))),   # vertex x, is the base, sign
                 ("weights", len(TERMS), 1)):     # in planner.cost.TERMS order
             p.add(name, rows, cols)
         for name, rows, cols in (("foothold_s", new, 1), ("base", 2, knot_count), ("air", 2, schedule.air_count),

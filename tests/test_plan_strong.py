@@ -17,7 +17,7 @@ from planner import cli
 from planner.body import radius_of_gyration
 from planner.plan_reader import read_plan
 from planner.scenario import load_scenario
-from planner.strong_selection import SELECT, mode_margins
+from planner.strong_selection import mode_margins
 from planner.verify import verify_plan
 from planning import scenario_path, solved
 
@@ -49,7 +49,7 @@ def test_every_knot_of_a_strong_plan_is_strong_by_the_lp_enumeration(name):
 
 
 @pytest.mark.parametrize("name", ["zigzag_30", "rough_slope"])
-def test_every_mode_without_a_row_is_excluded_by_half_the_selection_threshold(name):
+def test_every_mode_without_a_row_is_excluded_by_the_strong_margin(name):
     """`planner.strong_selection`'s guarantee at the solution, recomputed from the plan file's numbers."""
     solution, plan = solved(name)
     schedule = solution.transcription.schedule
@@ -59,11 +59,11 @@ def test_every_mode_without_a_row_is_excluded_by_half_the_selection_threshold(na
     points = [f["point"] for f in plan.footholds]
     margins = mode_margins(load_scenario(scenario_path(name)), schedule, base, pads, points)
     unselected = [value for key, value in margins.items() if key not in selected]
-    assert selected and unselected
-    assert min(unselected) >= SELECT / 2
-    # the selected ones are excluded by the NLP's margin (its rows bound a soft-min above the minimum)
+    assert unselected and (selected or name == "zigzag_30")     # the default plan needs no strong row at all
     margin = plan.scenario["stability"]["strong_margin"]
-    assert min(margins[key] for key in selected) >= margin - 1e-6
+    assert min(unselected) >= margin
+    # the selected ones are excluded by the NLP's margin (its rows bound a soft-min above the minimum)
+    assert min((margins[key] for key in selected), default=margin) >= margin - 1e-6
 
 
 def test_stored_strong_margin_is_the_closed_form_minimum_over_vertices_and_instants():
@@ -197,8 +197,8 @@ def test_the_stairs_first_liftoff_cannot_be_strong():
 
 
 def test_weak_and_strong_share_the_knot_physics_but_not_the_rows():
-    solution, _ = solved("zigzag_30")
-    scenario = load_scenario(scenario_path("zigzag_30"))
+    solution, _ = solved("rough_slope")
+    scenario = load_scenario(scenario_path("rough_slope"))
     weak = dataclasses.replace(scenario, stability=dataclasses.replace(scenario.stability, equilibrium="weak"))
     from planner.solve import solve
     weak_solution = solve(weak)

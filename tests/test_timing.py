@@ -150,7 +150,7 @@ def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(de
     good = tmp_path / "plan.json"
     plan.write(good)
     assert cli.main(["verify", str(good)]) == 0
-    assert "timing: 19." in capsys.readouterr().out
+    assert f"timing: {plan.timing['total']:.4g} s, " in capsys.readouterr().out
     fast = tmp_path / "fast.json"
     fast.write_text(json.dumps(_faster(json.loads(good.read_text()), 0.5)))
     assert cli.main(["verify", str(fast)]) == 1

@@ -217,7 +217,8 @@ def test_without_scenario_the_report_says_it_trusted_the_embedded_copy(zigzag, t
     path = write(tmp_path, zigzag, "plan.json")
     code, out, _ = run(capsys, path)
     lines = out.splitlines()
-    assert code == 0 and len(lines) == 3 and "checks hold" in lines[0] and lines[1].startswith("timing: 19.")
+    total = json.loads(path.read_text())["timing"]["total"]
+    assert code == 0 and len(lines) == 3 and "checks hold" in lines[0] and lines[1].startswith(f"timing: {total:.4g} s")
     assert lines[2].startswith("scenario: trusted the embedded scenario") and "--scenario FILE" in lines[2]
     code, out, _ = run(capsys, path, "--json")
     report = json.loads(out)

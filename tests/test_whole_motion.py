@@ -197,7 +197,7 @@ def test_rows_missed_at_the_guess_are_selected_again_at_the_solution(monkeypatch
 
     def none_at_the_guess(*args):
         calls.append(args)
-        return ((), ()) if len(calls) == 1 else real(*args)
+        return ((), (), ()) if len(calls) == 1 else real(*args)
 
     monkeypatch.setattr(planner_solve, "leg_vertices", none_at_the_guess)
     solution = planner_solve.solve(load_scenario(scenario_path("stairs")))
