@@ -1,4 +1,4 @@
-"""Plans: the result of a solve as plain data, and the plan file (JSON, ``"schema": "climb.plan/3"``).
+"""Plans: the result of a solve as plain data, and the plan file (JSON, ``"schema": "climb.plan/4"``).
 
 A `Plan` never holds CasADi objects: `plan_from_solution` evaluates the
 transcription's report function once and keeps floats. The file holds the
@@ -29,12 +29,13 @@ from .atomic import write_atomically
 from .body import radius_of_gyration, stance_internal_forces, stance_strong_margins
 from .motion import MODEL
 from .schedule import LIFTOFF, STANCE
-from .timing import collector_paused, time_plan
+from .timing import encode_samples, time_plan
 
-SCHEMA = "climb.plan/3"
-READABLE_SCHEMAS = ("climb.plan/1", "climb.plan/2", SCHEMA)
+SCHEMA = "climb.plan/4"
+READABLE_SCHEMAS = ("climb.plan/1", "climb.plan/2", "climb.plan/3", SCHEMA)
 # /1: plans from before timing (no timing, no trajectory); /1 and /2: margins under their old names
-# (`planner.plan_reader.LEGACY_MARGINS`), one combined clearance margin
+# (`planner.plan_reader.LEGACY_MARGINS`), one combined clearance margin; /1 to /3: trajectory samples as a JSON
+# object per sample (/4: encoded columns, `planner.timing.encode_samples`)
 MARGINS = ("robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "liftoff_curvature", "bounded_sliding",
            "footprint_on_segment", "reach", "base_clearance", "pad_clearance")
 """Per-knot margins, each named after the `climb verify` condition it measures (`planner.verify.CONDITIONS`),
@@ -135,8 +136,8 @@ class Plan:
     motion: str = MODEL       # how bodies move between knots (`planner.motion`)
     timing: dict | None = None       # `planner.timing`: profile, per-interval durations and what limits them,
     # per-phase durations, total [s] (null with "untimed" naming why); None in failed and climb.plan/1 plans
-    trajectory: dict | None = None   # {"rate" [Hz], "samples": [{"t", "phase", "base", "com", "pads", "loaded",
-    # "inertial"}]} (`planner.timing.trajectory`); None when untimed
+    trajectory: dict | None = None   # {"rate" [Hz], "samples": `planner.timing.Samples`} (`planner.timing.trajectory`);
+    # None when untimed
     search: dict | None = None       # [goal] plans: what the contact-sequence search did (`planner.footholds`)
     schema: str = field(default=SCHEMA)
 
@@ -161,34 +162,15 @@ class Plan:
         return {"name": name, **entry}
 
     def to_dict(self):
-        """The plan file's JSON data; the trajectory's samples hold plain finite numbers already
-        (`planner.timing`), so only their tuples become lists (a deep copy of them all costs most of a write)."""
+        """The plan file's JSON data (the trajectory's samples encoded, `planner.timing.encode_samples`)."""
         data = _json_ready(replace(self, trajectory=None))
         if self.trajectory is not None:
-            data["trajectory"] = {**self.trajectory, "samples": [
-                {**sample, "base": list(sample["base"]), "com": list(sample["com"]), "pads": [list(p) for p in sample["pads"]],
-                 "loaded": list(sample["loaded"]), "inertial": list(sample["inertial"])}
-                for sample in self.trajectory["samples"]]}
+            data["trajectory"] = {**self.trajectory, "samples": encode_samples(self.trajectory["samples"])}
         return data
 
     def write(self, path):
-        """Write the plan file atomically; trajectory samples one per line (they are most of the file).
-
-        The samples are written from the plan's own dicts (JSON writes their tuples as lists, the same text
-        as `to_dict`'s copies), with the garbage collector paused (`planner.timing.collector_paused`).
-        """
-        with collector_paused():
-            data = _json_ready(replace(self, trajectory=None))
-            samples = None if self.trajectory is None else self.trajectory["samples"]
-            if samples is not None:
-                data["trajectory"] = {**self.trajectory, "samples": _SAMPLES}
-            text = json.dumps(data, indent=1)
-            if samples is not None:
-                text = text.replace(json.dumps(_SAMPLES), "[\n" + ",\n".join(map(json.dumps, samples)) + "\n ]")
-        write_atomically(path, text + "\n")
-
-
-_SAMPLES = "@samples@"   # placeholder of `Plan.write`
+        """Write the plan file atomically."""
+        write_atomically(path, json.dumps(self.to_dict(), indent=1) + "\n")
 
 
 @lru_cache(maxsize=None)

@@ -1,6 +1,7 @@
-"""Reading plan files (``"schema": "climb.plan/3"``, written by `planner.plan.Plan.write`) for `climb verify`
+"""Reading plan files (``"schema": "climb.plan/4"``, written by `planner.plan.Plan.write`) for `climb verify`
 and `climb replay`, trusting nothing in them. Older files are read too: ``climb.plan/1`` (before timing) has no
-timing and no trajectory; ``climb.plan/1`` and ``/2`` store the margins under their old names
+timing and no trajectory; ``/2`` and ``/3`` store the trajectory's samples as one JSON object each (``/4``: encoded
+columns, `planner.timing.encode_samples`); ``climb.plan/1`` and ``/2`` store the margins under their old names
 (`LEGACY_MARGINS`), read as their `planner.plan.MARGINS` names, and one combined clearance margin, the smaller
 of base_clearance and pad_clearance: which one it was is not in the file, so it is checked for its shape and
 dropped, and those two margins read as not stored (`margins_not_stored`; `climb verify` recomputes them and
@@ -18,10 +19,14 @@ counts consistent with the robot and the phases); whether the numbers describe
 a sound plan is `planner.verify`'s job.
 """
 
+import base64
+import binascii
 import dataclasses
 import json
 import math
 from pathlib import Path
+
+import numpy as np
 
 from models import WrenchBox
 from models.errors import ModelInputError
@@ -32,6 +37,7 @@ from .plan import MARGINS, READABLE_SCHEMAS, SCHEMA, Plan, PlanContact, PlanKnot
 from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Goal, Knots, Robot, Scenario,
                        SolverOptions, Stability, TerrainSpec, TimingOptions)
 from .terrain_profile import TerrainProfile
+from .timing.trajectory import COLUMNS, ENCODING, Samples
 from .textfile import read_user_text
 
 STATUSES = ("optimal", "feasible", "failed")
@@ -215,7 +221,7 @@ def plan_from_dict(data, source="<plan>"):
         raise root.error("must be the samples of a timed plan and null in an untimed one"
                          if trajectory is None else "must be null in an untimed plan", "trajectory")
     if trajectory is not None:
-        trajectory = _trajectory(trajectory, legs, len(phases))
+        trajectory = _trajectory(trajectory, legs, len(phases), schema.value)
     search = root.get("search")        # [goal] plans only; absent before issue 15
     if (search is None) != (scenario.goal is None) and status != "failed":
         raise root.error("must be the search record of a plan with a [goal], and null without one", "search")
@@ -262,15 +268,67 @@ def _timing(node, phases):
             "total": total, "untimed": None if untimed is None else untimed.string()}
 
 
-def _trajectory(node, legs, phases):
-    samples = []
-    for sample in node["samples"].items(minimum=2):
-        samples.append({"t": sample["t"].number(), "phase": sample["phase"].integer(0, phases - 1),
-                        "base": sample["base"].vector(2), "com": sample["com"].vector(2),
-                        "pads": tuple(pad.vector(2) for pad in sample["pads"].items(length=legs)),
-                        "loaded": [leg.integer(0, legs - 1) for leg in sample["loaded"].items()],
-                        "inertial": sample["inertial"].vector(2)})
-    return {"rate": node["rate"].number(minimum=0.0), "samples": samples}
+def _trajectory(node, legs, phases, schema):
+    """``{"rate", "samples": Samples}``: encoded columns in climb.plan/4 files, a JSON object per sample before."""
+    rate = node["rate"].number(minimum=0.0)
+    columns = _sample_columns(node["samples"], legs) if schema == SCHEMA else _sample_objects(node["samples"], legs)
+    return {"rate": rate, "samples": _samples(node["samples"], columns, legs, phases)}
+
+
+def _sample_objects(node, legs):
+    """The columns of a list of sample objects (climb.plan/2 and /3)."""
+    t, phase, base, com, pads, loaded, inertial = [], [], [], [], [], [], []
+    for sample in node.items(minimum=2):
+        t.append(sample["t"].number())
+        phase.append(sample["phase"].integer(lo=0))
+        base.append(sample["base"].vector(2))
+        com.append(sample["com"].vector(2))
+        pads.append([pad.vector(2) for pad in sample["pads"].items(length=legs)])
+        mask = [0.0] * legs
+        for leg in sample["loaded"].items():
+            mask[leg.integer(0, legs - 1)] = 1.0
+        loaded.append(mask)
+        inertial.append(sample["inertial"].vector(2))
+    return {name: np.array(values, dtype=float) for name, values in
+            (("t", t), ("phase", phase), ("base", base), ("com", com), ("pads", pads), ("loaded", loaded),
+             ("inertial", inertial))}
+
+
+def _sample_columns(node, legs):
+    """The decoded columns of climb.plan/4 samples (`planner.timing.encode_samples`), each of its stated shape."""
+    node["encoding"].string((ENCODING,))
+    count = node["count"].integer(lo=2)
+    node["legs"].integer(legs, legs)
+    out = {}
+    for name, shape in COLUMNS.items():
+        shape = (count, *(legs if n == "legs" else n for n in shape))
+        column = node[name]
+        try:
+            raw = base64.b64decode(column.string(), validate=True)
+        except binascii.Error as error:
+            raise column.error(f"must be base64 text ({error})") from None
+        if len(raw) != 8 * math.prod(shape):
+            raise column.error(f"must hold {math.prod(shape)} float64 values (shape {shape}), got {len(raw) / 8:g}")
+        values = np.frombuffer(raw, dtype="<f8").reshape(shape).astype(float)
+        bad = np.flatnonzero(~np.isfinite(values.ravel()))
+        if len(bad):
+            raise column.error(f"must hold finite numbers, got {values.ravel()[bad[0]]} at value {bad[0]}")
+        out[name] = values
+    return out
+
+
+def _samples(node, columns, legs, phases):
+    """`Samples` of decoded ``columns``: phases integers in range, loaded legs 0 or 1, times from 0 (their order
+    and everything else is `climb verify`'s)."""
+    phase, loaded = columns["phase"], columns["loaded"]
+    bad = np.flatnonzero((phase != np.round(phase)) | (phase < 0) | (phase > phases - 1))
+    if len(bad):
+        raise node.error(f"sample {bad[0]}: phase must be an integer in [0, {phases - 1}], got {phase[bad[0]]:g}")
+    bad = np.flatnonzero(~np.isin(loaded, (0.0, 1.0)).all(axis=1))
+    if len(bad):
+        raise node.error(f"sample {bad[0]}: loaded must be 0 or 1 per leg, got {loaded[bad[0]].tolist()}")
+    return Samples(t=columns["t"], phase=phase.astype(int), base=columns["base"], com=columns["com"],
+                   pads=columns["pads"], loaded=loaded.astype(bool), inertial=columns["inertial"])
 
 
 def _attempt(node, old):

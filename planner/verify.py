@@ -277,7 +277,7 @@ def _timing_note(plan):
     if plan.trajectory is None:
         return f"untimed: {plan.timing['untimed']}"
     samples = plan.trajectory["samples"]
-    return (f"{samples[-1]['t']:.4g} s, {len(samples)} samples checked (inertial budget and limits recomputed "
+    return (f"{samples.t[-1]:.4g} s, {len(samples)} samples checked (inertial budget and limits recomputed "
             f"from their times and positions)")
 
 

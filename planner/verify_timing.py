@@ -59,15 +59,14 @@ def check_timing(plan, scenario, check):
         return
     samples = plan.trajectory["samples"]
     masses = masses_of(scenario.robot)
-    times = np.array([s["t"] for s in samples], dtype=float)
-    positions = np.array([[s["base"], *s["pads"]] for s in samples], dtype=float)
+    times, positions = samples.t, samples.positions
     walk = _check_samples(plan, samples, times, positions, masses, check)
     if walk is None:
         return
     exact = _profile_accelerations(plan, times, walk, check)
     velocity, acceleration = (d[1:-1] for d in _differences(times, positions))
     inner, at = positions[1:-1], times[1:-1]
-    phases = np.array([s["phase"] for s in samples[1:-1]])
+    phases = samples.phase[1:-1]
     box, gravity = scenario.disturbance, scenario.gravity
     try:
         recomputed = None if exact is None else np.column_stack(
@@ -82,7 +81,7 @@ def check_timing(plan, scenario, check):
         slack = np.min([p - box.p[0], box.p[1] - p, q - box.q[0], box.q[1] - q], axis=0)
         worse = slack < budget
         budget[worse], external[worse] = slack[worse], vertex
-    stored = np.array([s["inertial"] for s in samples[1:-1]], dtype=float)
+    stored = samples.inertial[1:-1]
     limits = _limit_slacks(scenario.timing, velocity, acceleration)
     for phase, mine in _by_phase(phases):
         check.at(phase, plan.phases[phase].kind, None)
@@ -151,21 +150,20 @@ def _check_samples(plan, samples, times, positions, masses, check):
                 f"{s[bad[0]]:.6g}"))
             return None
         which[block], along[block] = j, s
-        loaded, phase = list(interval.loaded), interval.end[0]
-        wrong = next((i for i in range(bounds[j], bounds[j + 1])
-                      if list(samples[i]["loaded"]) != loaded or samples[i]["phase"] != phase), None)
-        if wrong is not None:
-            sample = samples[wrong]
+        loaded, phase = np.isin(np.arange(samples.loaded.shape[1]), interval.loaded), interval.end[0]
+        wrong = np.flatnonzero((samples.loaded[block] != loaded).any(axis=1) | (samples.phase[block] != phase))
+        if len(wrong):
+            i = bounds[j] + int(wrong[0])
             check.fail("timing_samples", None, (
-                f"sample {wrong} at t = {times[wrong]:.6g} s: loaded legs {list(sample['loaded'])} in phase "
-                f"{sample['phase']}, but its interval loads {loaded} and ends in phase {phase}"))
+                f"sample {i} at t = {times[i]:.6g} s: loaded legs {np.flatnonzero(samples.loaded[i]).tolist()} in "
+                f"phase {samples.phase[i]}, but its interval loads {list(interval.loaded)} and ends in phase {phase}"))
             ok = False
     com = np.einsum("j,njk->nk", masses, positions) / masses.sum()
-    error = np.abs(np.array([sample["com"] for sample in samples], dtype=float) - com).max(axis=1)
+    error = np.abs(samples.com - com).max(axis=1)
     i = int(np.argmax(error))
     check.match("timing_samples", float(error[i]), lambda: (
-        f"sample {i} at t = {times[i]:.6g} s: the stored COM {tuple(samples[i]['com'])} is not the recomputed "
-        f"{tuple(com[i])}"))
+        f"sample {i} at t = {times[i]:.6g} s: the stored COM {tuple(samples.com[i].tolist())} is not the "
+        f"recomputed {tuple(com[i].tolist())}"))
     knot_times = [float(times[b]) for b in starts]
     knot_times.append(times[-1])
     stored = [d["duration"] for d in plan.timing["intervals"] if d["duration"] > 0]

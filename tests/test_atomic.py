@@ -115,7 +115,7 @@ def test_failed_climb_plan_keeps_the_previous_plan(target, capsys, tmp_path_fact
 def test_a_written_plan_is_complete_json(tmp_path):
     path = tmp_path / "plan.json"
     solved("zigzag_30")[1].write(path)
-    assert json.loads(path.read_text())["schema"] == "climb.plan/3"
+    assert json.loads(path.read_text())["schema"] == "climb.plan/4"
 
 
 def test_written_files_get_the_usual_permissions(tmp_path):

@@ -218,28 +218,6 @@ def test_path_clearances_match_one_call_each():
     assert kinds == {True, False}
 
 
-# ------------------------------------------------------------------ the plan file: the writer it replaced
-
-def _old_write_text(plan):
-    """The text `Plan.write` wrote before (to_dict, then the samples one per line)."""
-    data = plan.to_dict()
-    samples = data["trajectory"]["samples"] if data["trajectory"] else None
-    if samples is not None:
-        data["trajectory"] = {**data["trajectory"], "samples": "@samples@"}
-    text = json.dumps(data, indent=1)
-    if samples is not None:
-        text = text.replace(json.dumps("@samples@"), "[\n" + ",\n".join(json.dumps(s) for s in samples) + "\n ]")
-    return text + "\n"
-
-
-def test_plan_file_text_is_unchanged(tmp_path):
-    from tests.planning import solved
-
-    _, plan = solved("zigzag_30")
-    plan.write(tmp_path / "plan.json")
-    assert (tmp_path / "plan.json").read_text() == _old_write_text(plan)
-
-
 def test_nearest_sample_time_is_the_first_argmin():
     from planner.verify_timing import _nearest
 

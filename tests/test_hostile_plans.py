@@ -6,6 +6,7 @@ exists) ends with exit 2 and one line naming the file and the field; never a
 traceback.
 """
 
+import base64
 import copy
 import importlib.util
 import json
@@ -13,6 +14,7 @@ import math
 import random
 import re
 
+import numpy as np
 import pytest
 
 from planner import cli
@@ -114,7 +116,7 @@ def corpus(good):
 
 def test_copy_along_edits_like_a_deep_copy_and_leaves_the_original(good):
     before = json.dumps(good)
-    for path, delete in (("phases[1].knots[2].com", False), ("trajectory.samples[0]", True), ("status", False)):
+    for path, delete in (("phases[1].knots[2].com", False), ("trajectory.samples.t", True), ("status", False)):
         data, parent, key = _copy_along(good, path)
         deep = node = copy.deepcopy(good)                            # the reference: walk a deep copy by hand
         *parents, last = [int(p[1:-1]) if p.startswith("[") else p for p in re.findall(r"[^.\[\]]+|\[\d+\]", path)]
@@ -158,9 +160,10 @@ def test_corpus_covers_every_kind(corpus):
     ("{\"schema\": \"climb.plan/1\", \"status\": ", "is not valid JSON .*a truncated file"),
     (b"\x89PNG\r\n\x1a\n\x00\xff\xfe", "is not UTF-8"),
     ("[1, 2, 3]", "field '<top level>': a plan file must be a JSON object"),
-    ("{\"status\": \"optimal\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3'"),
-    ("{\"schema\": \"climb.plan/0\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3' "
-                                       ".*got \"climb.plan/0\""),
+    ("{\"status\": \"optimal\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3', "
+                                  "'climb.plan/4'"),
+    ("{\"schema\": \"climb.plan/0\"}", "field 'schema': must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3', "
+                                       "'climb.plan/4' .*got \"climb.plan/0\""),
     ("{\"schema\": \"climb.plan/1\"}", "field 'scenario': is missing"),
     ("[" * 100000, r"(is not a plan file \(JSON nested too deeply\)|is not valid JSON)"),
 ])
@@ -179,9 +182,28 @@ def test_directory(tmp_path, capsys):
     assert capsys.readouterr().err.strip() == f"climb: {tmp_path}: is a directory, expected a plan file (.json)"
 
 
+def _column(data, name, rows):
+    """Samples column ``name`` of ``data`` with its first samples replaced by ``rows``, encoded as the file holds it."""
+    samples = data["trajectory"]["samples"]
+    column = np.frombuffer(base64.b64decode(samples[name]), dtype="<f8").reshape(samples["count"], -1).copy()
+    column[:len(rows)] = np.array(rows, dtype=float).reshape(len(rows), -1)
+    return base64.b64encode(column.astype("<f8").tobytes()).decode("ascii")
+
+
 @pytest.mark.parametrize("edit, field, message", [
-    (lambda d: d.update(schema="climb.plan/4"), "schema",
-     "must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3'"),
+    (lambda d: d.update(schema="climb.plan/5"), "schema",
+     "must be one of 'climb.plan/1', 'climb.plan/2', 'climb.plan/3', 'climb.plan/4'"),
+    (lambda d: d["trajectory"]["samples"].update(t="0.0, 0.1"), "trajectory.samples.t", "must be base64 text"),
+    (lambda d: d["trajectory"]["samples"].update(count=d["trajectory"]["samples"]["count"] + 1),
+     "trajectory.samples.t", r"must hold \d+ float64 values \(shape \(\d+,\)\), got \d+"),
+    (lambda d: d["trajectory"]["samples"].update(t=_column(d, "t", [0.0, math.nan])), "trajectory.samples.t",
+     "must hold finite numbers, got nan at value 1"),
+    (lambda d: d["trajectory"]["samples"].update(phase=_column(d, "phase", [0.0, 9.0])), "trajectory.samples",
+     r"sample 1: phase must be an integer in \[0, 4\], got 9"),
+    (lambda d: d["trajectory"]["samples"].update(loaded=_column(d, "loaded", [[1.0, 1.0, 0.5]])),
+     "trajectory.samples", r"sample 0: loaded must be 0 or 1 per leg, got \[1.0, 1.0, 0.5\]"),
+    (lambda d: d["trajectory"]["samples"].update(encoding="utf-8"), "trajectory.samples.encoding",
+     "must be one of 'base64, little-endian float64, row-major'"),
     (lambda d: d["phases"][1]["knots"][2].update(com=[1.0, "x"]), "phases[1].knots[2].com",
      r"must be a list of 2 finite numbers, got \[1.0, \"x\"\]"),
     (lambda d: d["phases"][0]["knots"][0].pop("base"), "phases[0].knots[0].base", "is missing"),
@@ -226,7 +248,7 @@ def test_json_nan_literal_is_rejected(good, tmp_path, capsys):
                     reason="planner/commands/replay.py is not written yet")
 @pytest.mark.parametrize("content, message", [
     ("", "is empty"),
-    ("{\"schema\": \"climb.plan/4\"}", "schema"),
+    ("{\"schema\": \"climb.plan/5\"}", "schema"),
     ("{\"schema\": \"climb.plan/1\"}", "is missing"),
 ])
 def test_replay_says_what_is_wrong(tmp_path, capsys, monkeypatch, content, message):

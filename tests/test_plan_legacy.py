@@ -93,3 +93,12 @@ def test_a_current_file_with_old_names_is_refused(current):
     missing = r"field 'phases\[0\]\.knots\[0\]\.margins\.robust_equilibrium': is missing"
     with pytest.raises(PlanFileError, match=missing):
         plan_from_dict(data)
+
+
+def test_a_climb_plan_3_file_reads_its_sample_objects_as_the_same_columns(current):
+    """climb.plan/3 stored one JSON object per sample; read, they are the columns a climb.plan/4 file encodes, and
+    the plan verifies."""
+    old, new = plan_from_dict(as_old_file(current, "climb.plan/3")), plan_from_dict(current)
+    assert old.schema == "climb.plan/3" and len(old.trajectory["samples"]) > 1000
+    assert old.trajectory["samples"] == new.trajectory["samples"]
+    assert verify_plan(old).ok

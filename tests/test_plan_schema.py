@@ -1,4 +1,4 @@
-"""The JSON Schema of the plan file (planner/schemas/climb.plan-3.schema.json) against real plan files.
+"""The JSON Schema of the plan file (planner/schemas/climb.plan-4.schema.json) against real plan files.
 
 Every plan of every shipped scenario, as `Plan.write` writes it, validates: the feasible ones solved by the
 tests (tests/planning.py), an untimed one, and the failed plan `climb plan --keep-failed` writes for the
@@ -52,7 +52,7 @@ def errors(validator, data):
 def test_the_schema_is_draft_2020_12_of_the_current_format(schema):
     assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema"
     assert schema["properties"]["schema"] == {"const": SCHEMA, "description": "The file format."}
-    assert schema_path().name == "climb.plan-3.schema.json" and schema_path().parent.name == "schemas"
+    assert schema_path().name == "climb.plan-4.schema.json" and schema_path().parent.name == "schemas"
 
 
 def test_the_schema_ships_with_the_package():
@@ -167,7 +167,9 @@ MUTATIONS = {
     "a COM coordinate as a string": lambda d: knot(d, 0, 1)["com"].__setitem__(0, "x"),
     "liftoff as a number": lambda d: knot(d, 1, 0).update(liftoff=1),     # JSON's 1, not true
     "a negative knot index": lambda d: d["timing"]["intervals"][0].update(start=[0, -1]),
-    "a fractional phase index": lambda d: d["trajectory"]["samples"][1].update(phase=0.5),
+    "a sample column that is not base64": lambda d: d["trajectory"]["samples"].update(t="0.0, 0.1"),
+    "samples as objects (the older format)": lambda d: d["trajectory"].update(samples=[{"t": 0.0}, {"t": 0.1}]),
+    "one sample": lambda d: d["trajectory"]["samples"].update(count=1),
     "a negative segment index": lambda d: d["footholds"][0].update(segment=-1),
     "leg 3": lambda d: knot(d, 0, 0)["contacts"][0].update(leg=3),
     "a stance knot on two contacts": lambda d: knot(d, 0, 1)["contacts"].pop(),

@@ -102,7 +102,7 @@ def test_plan_file_round_trip_and_content(tmp_path):
     plan.write(path)
     assert [p.name for p in tmp_path.iterdir()] == ["plan.json"]      # no temporary left behind
     data = json.loads(path.read_text())
-    assert data["schema"] == SCHEMA == "climb.plan/3"
+    assert data["schema"] == SCHEMA == "climb.plan/4"
     for key in ("status", "cost", "cost_terms", "disturbance", "solver", "scenario", "phases"):
         assert key in data
     assert set(data["solver"]) >= {"return_status", "iterations", "solve_time_s", "build_time_s"}

@@ -56,16 +56,16 @@ def test_robot_has_one_row_per_sample_on_time(plan, chunks):
                  E.COM: "Points2D:positions"}
     for entity in ROBOT:
         rows = time_rows(chunks, entity, component[entity])
-        assert [t for t, _ in rows] == [nanos(s["t"]) for s in samples], entity
+        assert [t for t, _ in rows] == [nanos(t) for t in samples.t], entity
     last = time_rows(chunks, E.COM, "Points2D:positions")[-1][0]
     assert last * 1e-9 == pytest.approx(plan.timing["total"], abs=1e-9)
     for entity, key in ((E.BASE, "base"), (E.COM, "com")):
         logged = np.array([v[0] for _, v in time_rows(chunks, entity, "Points2D:positions")], dtype=float)
-        np.testing.assert_allclose(logged, [s[key] for s in samples], atol=1e-6)              # float32 in rerun
+        np.testing.assert_allclose(logged, getattr(samples, key), atol=1e-6)              # float32 in rerun
     pads = np.array([v for _, v in time_rows(chunks, E.PADS, "Points2D:positions")], dtype=float)
-    np.testing.assert_allclose(pads, [s["pads"] for s in samples], atol=1e-6)
+    np.testing.assert_allclose(pads, samples.pads, atol=1e-6)
     legs = np.array([v for _, v in time_rows(chunks, E.LEGS, "LineStrips2D:strips")], dtype=float)  # base -> pad
-    np.testing.assert_allclose(legs[:, :, 0], np.repeat([[s["base"]] for s in samples], 3, axis=1), atol=1e-6)
+    np.testing.assert_allclose(legs[:, :, 0], np.repeat(samples.base[:, None], 3, axis=1), atol=1e-6)
     np.testing.assert_allclose(legs[:, :, 1], pads, atol=1e-6)
 
 
@@ -77,9 +77,9 @@ def test_swinging_legs_are_drawn_apart_from_the_loaded_ones(plan, chunks):
     labels = [v for _, v in time_rows(chunks, E.PADS, "Points2D:labels")]
     lines = [v for _, v in time_rows(chunks, E.LEGS, "LineStrips2D:colors")]
     by_state, pad_colors = {}, {}
-    for sample, line_row, pad_row, text in zip(samples, lines, pads, labels):
+    for mask, line_row, pad_row, text in zip(samples.loaded, lines, pads, labels):
         for leg, (line, pad, label) in enumerate(zip(line_row, pad_row, text)):
-            loaded = leg in sample["loaded"]
+            loaded = bool(mask[leg])
             by_state.setdefault((leg, loaded), set()).add(line)
             pad_colors.setdefault(leg, set()).add(pad)
             assert label.endswith("(swinging)") != loaded
@@ -114,9 +114,9 @@ def test_inertial_series_are_the_samples_inside_the_box(plan, chunks):
     ends = [0, nanos(plan.timing["total"])]
     for column, (axis, path) in enumerate((("p", E.INERTIAL_P), ("q", E.INERTIAL_Q))):
         rows = time_rows(chunks, f"{path}/{E.INERTIAL_VALUE}", "Scalars:scalars")
-        assert [t for t, _ in rows] == [nanos(s["t"]) for s in samples]
+        assert [t for t, _ in rows] == [nanos(t) for t in samples.t]
         values = np.array([v[0] for _, v in rows])
-        np.testing.assert_allclose(values, [s["inertial"][column] for s in samples], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(values, samples.inertial[:, column], rtol=0, atol=1e-15)
         assert np.ptp(values) > 0
         lo, hi = plan.disturbance[axis]
         assert lo <= values.min() and values.max() <= hi, axis

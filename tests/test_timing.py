@@ -16,11 +16,11 @@ import pytest
 from models.inertial import acceleration_interval, homogeneous_coordinates
 from planner import cli
 from planner.motion import intervals
-from planner.plan import _json_ready
 from planner.plan_reader import read_plan, scenario_from_dict
 from planner.timing import profile, time_plan
 from planner.timing.durations import displacement, masses_of
 from legacy_plans import as_old_file
+from sample_columns import sample_columns, set_sample_columns
 from planning import scenario_path, solved
 
 G = 9.81
@@ -126,17 +126,18 @@ def test_the_default_plan_states_its_climb_time(tmp_path, capsys):
     data = json.loads(out.read_text())
     total = data["timing"]["total"]
     assert 10.0 < total < 40.0 and f"climb time {total:.4g} s" in printed
-    samples = data["trajectory"]["samples"]
-    assert samples[0]["t"] == 0.0 and samples[-1]["t"] == pytest.approx(total)
-    steps = np.diff([s["t"] for s in samples])
+    samples = sample_columns(data)
+    assert samples["t"][0] == 0.0 and samples["t"][-1] == pytest.approx(total)
+    steps = np.diff(samples["t"])
     assert steps.min() > 0 and steps.max() <= 1.0 / data["trajectory"]["rate"] + 1e-12
-    assert data["phases"][-1]["knots"][-1]["base"] == pytest.approx(samples[-1]["base"])
+    assert data["phases"][-1]["knots"][-1]["base"] == pytest.approx(samples["base"][-1])
 
 
 def _faster(data, factor):
     fast = json.loads(json.dumps(data))
-    for sample in fast["trajectory"]["samples"]:
-        sample["t"] *= factor
+    columns = sample_columns(fast)
+    columns["t"] *= factor
+    set_sample_columns(fast, columns)
     for interval in fast["timing"]["intervals"]:
         interval["duration"] *= factor
     for phase in fast["timing"]["phases"]:
@@ -185,9 +186,7 @@ def test_an_external_part_and_speed_limits_lengthen_the_climb(default, tmp_path)
     assert timing["total"] > 1.2 * plan.timing["total"]
     reasons = {t["limited_by"] for t in timing["intervals"]}
     assert "timing.max_base_speed" in reasons and any(r.startswith("inertial budget") for r in reasons)
-    data = plan.to_dict()
-    data["scenario"] = _json_ready(limited.to_dict())
-    data["timing"], data["trajectory"] = _json_ready(timing), _json_ready(trajectory)
+    data = dataclasses.replace(plan, scenario=limited.to_dict(), timing=timing, trajectory=trajectory).to_dict()
     path = tmp_path / "limited.json"
     path.write_text(json.dumps(data))
     assert cli.main(["verify", str(path)]) == 0
@@ -221,10 +220,10 @@ def test_export_writes_one_row_per_sample_with_units(default, tmp_path, capsys):
     assert header[-5:] == ["loaded0", "loaded1", "loaded2", "inertial_p [-]", "inertial_q [m]"]
     samples = plan.trajectory["samples"]
     assert len(body) == len(samples)
-    for row, sample in zip(body[::97], samples[::97]):
-        values = dict(zip(header, row))
-        assert float(values["t [s]"]) == sample["t"] and float(values["pad1_y [m]"]) == sample["pads"][1][1]
-        assert [int(values[f"loaded{leg}"]) for leg in range(3)] == [int(leg in sample["loaded"]) for leg in range(3)]
+    for i in range(0, len(samples), 97):
+        values = dict(zip(header, body[i]))
+        assert float(values["t [s]"]) == samples.t[i] and float(values["pad1_y [m]"]) == samples.pads[i, 1, 1]
+        assert [int(values[f"loaded{leg}"]) for leg in range(3)] == samples.loaded[i].astype(int).tolist()
     swinging = [int(r[header.index("loaded0")]) for r in body]
     assert 0 in swinging and 1 in swinging                       # leg 0 swings in phase 1
 

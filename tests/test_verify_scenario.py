@@ -29,7 +29,7 @@ from planner.plan_reader import plan_from_dict, scenario_from_dict
 from planner.scenario import load_scenario
 from planner.scenario_diff import differences, format_difference
 from planner.solve import solve
-from planner.timing import time_plan
+from planner.timing import encode_samples, time_plan
 from planner.verify import verify_plan
 from planning import scenario_path, solved
 
@@ -142,7 +142,9 @@ def weaken(data, box=False, mu=None, tolerance=None):
 def retime(data):
     """The timing and trajectory of ``data``'s knots under its embedded scenario, as a forger would store them."""
     timing, trajectory = time_plan(plan_from_dict(data), scenario_from_dict(data["scenario"]))
-    data["timing"], data["trajectory"] = _json_ready(timing), _json_ready(trajectory)
+    data["timing"] = _json_ready(timing)
+    data["trajectory"] = None if trajectory is None else {**trajectory,
+                                                           "samples": encode_samples(trajectory["samples"])}
 
 
 def squeeze(data, phase, knot, force=SQUEEZE):

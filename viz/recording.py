@@ -204,7 +204,7 @@ def log_trajectory(rec, plan):
     """On `time`, as columns (one row per sample, ~1900 for the default plan, so no `log` call per sample): the
     body at every trajectory sample, and the inertial p, q with their bounds."""
     samples = plan.trajectory["samples"]
-    index = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([s["t"] for s in samples]))]
+    index = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos(samples.t))]
     _log_sampled_body(rec, samples, index)
     _log_inertial(rec, plan, index)
 
@@ -218,12 +218,11 @@ def _log_sampled_body(rec, samples, index):
     """Base, legs, pads and COM per sample; a leg whose pad is off its foothold (not ``loaded``) is drawn pale, its
     pad keeps the leg's colour (a readable label, "leg i (swinging)")."""
     n = len(samples)
-    base = np.array([s["base"] for s in samples], dtype=float)
-    pads = np.array([s["pads"] for s in samples], dtype=float).reshape(n, -1, 2)
+    base, pads = samples.base, samples.pads
     legs = pads.shape[1]
     per_row = [legs] * n                            # pads and legs: one instance per leg in every row
     leg_of = [leg for _ in range(n) for leg in range(legs)]
-    lifted = [leg not in s["loaded"] for s in samples for leg in range(legs)]
+    lifted = (~samples.loaded).ravel().tolist()
     pad_colors = np.array([LEG_COLORS[leg % 3] for leg in leg_of], dtype=np.uint8)
     leg_colors = np.array([_pale(LEG_COLORS[leg % 3]) if up else LEG_COLORS[leg % 3]
                            for leg, up in zip(leg_of, lifted)], dtype=np.uint8)
@@ -236,7 +235,7 @@ def _log_sampled_body(rec, samples, index):
     rec.send_columns(E.PADS, index, [
         *rr.Points2D.columns(positions=pads.reshape(-1, 2), colors=pad_colors, labels=labels).partition(per_row),
         *_each_row(rr.Points2D, n, radii=0.04, draw_order=35.0)])
-    rec.send_columns(E.COM, index, [*rr.Points2D.columns(positions=[s["com"] for s in samples]),
+    rec.send_columns(E.COM, index, [*rr.Points2D.columns(positions=samples.com),
                                     *_each_row(rr.Points2D, n, radii=0.05, colors=COM_COLOR, labels="COM",
                                                draw_order=50.0)])
 
@@ -247,12 +246,12 @@ def _log_inertial(rec, plan, index):
     whole climb (two rows each, which the plot joins)."""
     samples = plan.trajectory["samples"]
     external = plan.scenario.get("external") or {"p": [0.0, 0.0], "q": [0.0, 0.0]}   # absent before timing
-    span = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([samples[0]["t"], samples[-1]["t"]]))]
+    span = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([samples.t[0], samples.t[-1]]))]
     for column, (axis, path, unit) in enumerate((("p", E.INERTIAL_P, "[-]"), ("q", E.INERTIAL_Q, "[m]"))):
         value = f"{path}/{E.INERTIAL_VALUE}"
         rec.log(value, rr.SeriesLines(colors=INERTIAL_COLOR, widths=1.5, names=f"{axis} inertial {unit}"),
                 static=True)
-        rec.send_columns(value, index, rr.Scalars.columns(scalars=[s["inertial"][column] for s in samples]))
+        rec.send_columns(value, index, rr.Scalars.columns(scalars=samples.inertial[:, column]))
         (lo, hi), (e_lo, e_hi) = plan.disturbance[axis], external[axis]
         lines = [(E.INERTIAL_BOX, (lo, hi), "box", BOX_COLOR)]
         if (e_lo, e_hi) != (0.0, 0.0):
@@ -417,7 +416,7 @@ def series_ranges(plan):
         for column, (axis, origin) in enumerate((("p", E.INERTIAL_P), ("q", E.INERTIAL_Q))):
             (lo, hi), (e_lo, e_hi) = plan.disturbance[axis], external[axis]
             budget = [lo - e_lo, hi - e_hi] if (e_lo, e_hi) != (0.0, 0.0) else []
-            add(origin, [lo, hi, *budget, *(s["inertial"][column] for s in plan.trajectory["samples"])],
+            add(origin, [lo, hi, *budget, *plan.trajectory["samples"].inertial[:, column]],
                 range(3 + len(budget)))
     return {origin: _with_legend_room(values, len(entries)) for origin, (values, entries) in data.items()}
 

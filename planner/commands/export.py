@@ -20,6 +20,8 @@ import csv
 import io
 import sys
 
+import numpy as np
+
 from ..atomic import write_atomically
 from ..errors import PlanFileError
 from ..plan_reader import read_plan
@@ -57,7 +59,7 @@ def run(args):
         return EXIT_VIOLATIONS
     write_atomically(args.csv, trajectory_csv(plan))
     samples = plan.trajectory["samples"]
-    written(f"{len(samples)} samples, {samples[-1]['t']:.4g} s,", args.csv)
+    written(f"{len(samples)} samples, {samples.t[-1]:.4g} s,", args.csv)
     return 0
 
 
@@ -74,8 +76,10 @@ def trajectory_csv(plan):
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(header(legs))
-    for s in plan.trajectory["samples"]:
-        writer.writerow([repr(s["t"]), s["phase"], *map(repr, s["base"]), *map(repr, s["com"]),
-                         *(repr(v) for pad in s["pads"] for v in pad),
-                         *(int(leg in s["loaded"]) for leg in range(legs)), *map(repr, s["inertial"])])
+    s = plan.trajectory["samples"]
+    n = len(s)
+    numbers = np.column_stack([s.t, s.base, s.com, s.pads.reshape(n, -1)]).tolist()
+    for row, phase, loaded, inertial in zip(numbers, s.phase.tolist(), s.loaded.astype(int).tolist(),
+                                            s.inertial.tolist()):
+        writer.writerow([repr(row[0]), phase, *map(repr, row[1:]), *loaded, *map(repr, inertial)])
     return out.getvalue()

@@ -15,9 +15,10 @@ stay, in Or & Rimon's homogeneous coordinates, inside the box the plan is robust
 from ..motion import intervals
 from .durations import interval_timings, phase_durations
 from .profile import PROFILE
-from .trajectory import collector_paused, trajectory_samples
+from .trajectory import Samples, encode_samples, trajectory_samples
 
-__all__ = ["PROFILE", "collector_paused", "interval_timings", "phase_durations", "trajectory_samples", "time_plan"]
+__all__ = ["PROFILE", "Samples", "encode_samples", "interval_timings", "phase_durations", "trajectory_samples",
+           "time_plan"]
 
 MAX_SAMPLES = 1_000_000   # trajectory samples of one plan
 

@@ -2,20 +2,23 @@
 
 Each interval of duration T is sampled at ``max(MIN_STEPS, ceil(T * rate))`` equal steps (so at least
 ``timing.rate`` samples per second), from its start knot included to its end knot excluded; the last knot closes the
-list. Intervals without motion (duration 0) add no sample. A sample holds
+list. Intervals without motion (duration 0) add no sample. The samples are columns (`Samples`), one row per sample:
 
     t        [s] from the first knot, increasing
     phase    the phase of the interval's end knot (`planner.timing.durations.phase_durations`)
     base, com, pads   [m] on the straight motion of the interval (`planner.motion`) at the profile's
              path parameter (`planner.timing.profile`)
-    loaded   the legs whose pads rest on a foothold over the interval
+    loaded   per leg, whether its pad rests on a foothold over the interval
     inertial (p, q) [-], [m]: the homogeneous coordinates of gravity plus the inertial wrench of the moving
              masses, without the external part (`models.inertial.homogeneous_coordinates`)
+
+Columns, not a dict per sample: a 256-swing climb has a quarter of a million samples, and dicts of tuples of them
+cost most of a plan's memory and of the time to write and read its file (`planner.plan`, `planner.plan_reader`).
 """
 
-import gc
+import base64
 import math
-from contextlib import contextmanager
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -27,29 +30,37 @@ from .durations import displacement, masses_of
 MIN_STEPS = 8    # samples per moving interval, at least: the differences of `climb verify` need a few
 
 
-@contextmanager
-def collector_paused():
-    """The cyclic garbage collector off for a while: building (or serialising) a long plan's tens of thousands of
-    sample dicts makes no reference cycles, but triggers collections that scan every container of the plan, half
-    of the time of a 64-swing trajectory."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
+@dataclass(frozen=True, eq=False)
+class Samples:
+    """The trajectory's samples as columns (module docstring); ``n`` samples of ``legs`` legs."""
+
+    t: np.ndarray          # (n,) [s]
+    phase: np.ndarray      # (n,) int
+    base: np.ndarray       # (n, 2) [m]
+    com: np.ndarray        # (n, 2) [m]
+    pads: np.ndarray       # (n, legs, 2) [m]
+    loaded: np.ndarray     # (n, legs) bool
+    inertial: np.ndarray   # (n, 2) [-], [m]
+
+    def __len__(self):
+        return len(self.t)
+
+    def __eq__(self, other):
+        return isinstance(other, Samples) and all(np.array_equal(getattr(self, f.name), getattr(other, f.name))
+                                                  for f in fields(self))
+
+    __hash__ = None
+
+    @property
+    def positions(self):
+        """(n, legs + 1, 2) [m]: the base, then every pad (the masses of `planner.timing.durations.masses_of`)."""
+        return np.concatenate([self.base[:, None, :], self.pads], axis=1)
 
 
 def trajectory_samples(motions, timings, scenario):
-    """The list of sample dicts of the module docstring, for intervals ``motions`` timed by ``timings``."""
-    with collector_paused():
-        return _trajectory_samples(motions, timings, scenario)
-
-
-def _trajectory_samples(motions, timings, scenario):
+    """The `Samples` of the module docstring, for intervals ``motions`` timed by ``timings``."""
     masses = masses_of(scenario.robot)
-    samples, t0, last = [], 0.0, motions[-1]
+    blocks, t0, last = [], 0.0, motions[-1]
     for interval, timing in zip(motions, timings):
         if timing.duration == 0.0:
             continue
@@ -59,18 +70,34 @@ def _trajectory_samples(motions, timings, scenario):
         tau = np.arange(steps) / steps
         positions = start + profile.position(tau)[:, None, None] * delta
         accelerations = (profile.acceleration(tau) / timing.duration ** 2)[:, None, None] * delta
-        samples += _samples(t0 + tau * timing.duration, interval, positions, accelerations, masses, scenario.gravity)
+        blocks.append((t0 + tau * timing.duration, interval, positions, accelerations))
         t0 += timing.duration
     end = np.vstack([last.base[1], last.pads[1]])[None]
-    return samples + _samples(np.array([t0]), last, end, np.zeros_like(end), masses, scenario.gravity)
-
-
-def _samples(times, interval, positions, accelerations, masses, gravity):
-    """Sample dicts at ``times`` (n,) of bodies at ``positions`` with ``accelerations`` (n, bodies, 2)."""
-    p, q = homogeneous_coordinates(masses, positions, accelerations, gravity)
+    blocks.append((np.array([t0]), last, end, np.zeros_like(end)))
+    times = np.concatenate([b[0] for b in blocks])
+    positions = np.concatenate([b[2] for b in blocks])
+    accelerations = np.concatenate([b[3] for b in blocks])
+    legs = positions.shape[1] - 1
+    phase = np.concatenate([np.full(len(b[0]), b[1].end[0]) for b in blocks])
+    loaded = np.concatenate([np.repeat(np.isin(np.arange(legs), b[1].loaded)[None], len(b[0]), axis=0)
+                             for b in blocks])
+    p, q = homogeneous_coordinates(masses, positions, accelerations, scenario.gravity)
     com = np.einsum("j,njk->nk", masses, positions) / masses.sum()
-    loaded = list(interval.loaded)
-    return [{"t": t, "phase": interval.end[0], "base": tuple(x[0]), "com": tuple(c), "pads": tuple(map(tuple, x[1:])),
-             "loaded": list(loaded), "inertial": (pi, qi)}
-            for t, x, c, pi, qi in zip(times.tolist(), positions.tolist(), com.tolist(), np.atleast_1d(p).tolist(),
-                                       np.atleast_1d(q).tolist())]
+    return Samples(t=times, phase=phase, base=positions[:, 0], com=com, pads=positions[:, 1:], loaded=loaded,
+                   inertial=np.column_stack([p, q]))
+
+
+ENCODING = "base64, little-endian float64, row-major"   # the plan file's samples (`encode_samples`)
+COLUMNS = {"t": (), "phase": (), "base": (2,), "com": (2,), "pads": ("legs", 2), "loaded": ("legs",),
+           "inertial": (2,)}
+"""The columns of `Samples` in the plan file, with the shape of one sample's entry ("legs": the number of legs)."""
+
+
+def encode_samples(samples):
+    """The plan file's ``samples``: every column as ``ENCODING`` text (one JSON string per column, no per-number
+    formatting: a 256-swing trajectory writes and reads in milliseconds)."""
+    data = {"encoding": ENCODING, "count": len(samples), "legs": samples.pads.shape[1]}
+    for name in COLUMNS:
+        column = np.ascontiguousarray(getattr(samples, name), dtype="<f8")
+        data[name] = base64.b64encode(column.tobytes()).decode("ascii")
+    return data
