@@ -14,7 +14,8 @@ paper's recipe:
   base moves against the pad, so the guess predicts no sliding at all;
 - the final stance moves it to the middle of the last three-leg strip.
 
-The base follows from the COM and the pads. The swinging pad lifts off along
+The base follows from the COM and the pads, raised (with the COM) where that puts it less than
+``robot.base_clearance`` above the terrain under it. The swinging pad lifts off along
 its old segment's normal to the pad clearance plus ARC_HEIGHT, travels on the
 straight line to the same point above its new foothold, raised above the highest
 terrain of its neighbouring intervals, and comes down along the new segment's
@@ -26,8 +27,9 @@ the touchdown instant, floored at FORCE_FLOOR so that Ipopt starts inside the
 bounds; ``sigma`` starts at 0.
 
 Measured on the shipped scenarios (Ipopt iterations from this guess, adaptive
-barrier, AMD ordering): zigzag_30 47, rough_slope 56, stairs 40, ledge 110, long_zigzag 107;
-the infeasible icy_infeasible is detected in 78. A half-sine pad arc with
+barrier, AMD ordering): zigzag_30 31, rough_slope 39, stairs 36, ledge 56, long_zigzag 32. Without
+the raised base, ledge took 181 (its guess put the base 5 mm over the top of its wall); ledge is the
+sensitive one: a guess height of 0.55 or 0.65 m instead of 0.6 takes it to 249 or 176. A half-sine pad arc with
 uniformly spaced abscissae put its first air knot over the next segment, across a
 ridge from the old foothold, which the knot-only plans never noticed. Two further
 alternatives were tried and rejected before the checks between knots: all
@@ -111,10 +113,18 @@ def initial_guess(scenario, schedule, height=NOMINAL_HEIGHT, foothold_fraction=0
             air[knot.air] = _arc_point(scenario, schedule, points, knot)
             pads[k, knot.lifted_leg] = air[knot.air]
     base = (robot.total_mass * com - robot.pad_mass * pads.sum(axis=1)) / robot.base_mass
-    forces = tuple(_forces(scenario, schedule, points, [knot.footholds[leg] for leg in knot.support], com[k])
-                   for k, knot in enumerate(knots))
-    touchdown_forces = {k: _forces(scenario, schedule, points, carried_footholds(schedule, knot), com[k])
-                        for k, knot in enumerate(knots) if knot.touchdown}
+    # no base in the ground: where the COM path puts it below robot.base_clearance over the terrain under it (the
+    # ledge's wall), raise it to that height, and the COM with it
+    terrain = scenario.terrain_model
+    lift = np.maximum([terrain.height(x) + robot.base_clearance - y for x, y in base], 0.0)
+    base[:, 1] += lift
+    com[:, 1] += lift * robot.base_mass / robot.total_mass
+    touchdowns = [k for k, knot in enumerate(knots) if knot.touchdown]
+    stances = ([([knot.footholds[leg] for leg in knot.support], com[k]) for k, knot in enumerate(knots)]
+               + [(carried_footholds(schedule, knots[k]), com[k]) for k in touchdowns])
+    forces = _forces(scenario, schedule, points, stances)
+    touchdown_forces = dict(zip(touchdowns, forces[len(knots):]))
+    forces = tuple(forces[:len(knots)])
     return Guess(foothold_s=new_s, base=base, air=air, com=com, forces=forces, touchdown_forces=touchdown_forces,
                  sigma=np.zeros(len(knots)))
 
@@ -223,20 +233,31 @@ def _highest(terrain, lo, hi):
     return max([terrain.height(lo), terrain.height(hi), *inside])
 
 
-def _forces(scenario, schedule, points, support, com):
-    """Least-norm cone-edge multipliers of eq. (1) for the footholds ``support``, per box vertex, floored at
-    FORCE_FLOOR."""
-    k = len(support)
+def _forces(scenario, schedule, points, stances):
+    """Least-norm cone-edge multipliers of eq. (1), per box vertex (2k, 4), floored at FORCE_FLOOR, of every stance
+    ``(footholds, com)`` of ``stances``; the stances of one size in one evaluation of the linear twin."""
     terrain = scenario.terrain_model
-    xs = np.array([points[f] for f in support]).T
-    normals = np.array([terrain.normal(schedule.segments[f]) for f in support]).T
-    mu = np.array([[terrain.mu(schedule.segments[f]) for f in support]])
-    out = np.zeros((2 * k, 4))
-    for v, wrench in enumerate(scenario.disturbance.vertices()):
-        w = np.array([wrench.force[0], wrench.force[1], wrench.torque])
-        matrix, offset = (np.array(value) for value in _linearised_residual(k)(xs, normals, mu, com, w))
-        f, *_ = np.linalg.lstsq(matrix, -offset.ravel(), rcond=None)
-        out[:, v] = np.maximum(f, FORCE_FLOOR)
+    wrenches = np.array([[w.force[0], w.force[1], w.torque] for w in scenario.disturbance.vertices()]).T
+    out = [None] * len(stances)
+    by_size = {}
+    for i, (support, _) in enumerate(stances):
+        by_size.setdefault(len(support), []).append(i)
+    for k, members in by_size.items():
+        footholds = [f for i in members for f in stances[i][0]]
+        xs = points[footholds].T                                                          # (2, k n)
+        normals = np.array([terrain.normal(schedule.segments[f]) for f in footholds]).T
+        mu = np.array([[terrain.mu(schedule.segments[f]) for f in footholds]])
+        coms = np.array([stances[i][1] for i in members]).T
+        repeat = np.repeat(np.arange(len(members)), wrenches.shape[1])                    # every stance x vertex
+        columns = np.concatenate([np.arange(k) + k * j for j in repeat])
+        calls = len(repeat)
+        matrix, offset = (np.array(v) for v in _linearised_residual(k).map(calls)(
+            xs[:, columns], normals[:, columns], mu[:, columns], coms[:, repeat], np.tile(wrenches, len(members))))
+        matrices = matrix.reshape(3, calls, 2 * k).transpose(1, 0, 2)                    # (calls, 3, 2k)
+        least = np.einsum("nij,nj->ni", np.linalg.pinv(matrices), -offset.T)               # (calls, 2k)
+        least = np.maximum(least, FORCE_FLOOR).reshape(len(members), wrenches.shape[1], 2 * k)
+        for i, values in zip(members, least):
+            out[i] = values.T
     return out
 
 

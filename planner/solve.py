@@ -10,7 +10,7 @@ problem shape only pays for Ipopt.
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import casadi as ca
@@ -22,7 +22,7 @@ from models.sweep import leg_sweeps, path_clearances
 
 from .certificates import check_first_liftoff
 from .constraints import goal
-from .constraints.clearance import peak_vertices, peaks_between, planes_under
+from .constraints.clearance import nearest_segments, peak_vertices, peaks_spanned, planes_beside, turns_of
 from .constraints.legs import ABOVE, BASE, leg_rows
 from .cost import TERMS
 from .errors import InfeasibleError
@@ -215,16 +215,25 @@ def structure_of(scenario, schedule, base, air, points, strong_threshold=SELECT)
     them, and passes every peak between them at its clearance (`constraints.clearance`).
     """
     terrain = scenario.terrain_model
-    base_planes = {k: set(planes_under(terrain, b)) for k, b in enumerate(base)}
-    pad_planes = {k: set(planes_under(terrain, air[knot.air])) for k, knot in enumerate(schedule.knots)
+    turns = turns_of(terrain)
+    knots = range(len(schedule.knots))
+    swinging = [schedule.swinging_leg(k) for k in knots[:-1]]
+    pad_ends = [(_pad_at(schedule, air, points, k, leg), _pad_at(schedule, air, points, k + 1, leg))
+                for k, leg in enumerate(swinging) if leg is not None]
+    # the nearest segment of every point the rows are chosen for, in one evaluation: bases, air pads, pad paths
+    nearest = iter(nearest_segments(terrain, np.vstack([base, air, *pad_ends] if pad_ends else [base, air])
+                                    .reshape(-1, 2)).tolist())
+    base_near = [next(nearest) for _ in knots]
+    air_near = [next(nearest) for _ in range(len(air))]
+    pad_near = iter([(next(nearest), next(nearest)) for _ in pad_ends])
+    base_planes = {k: set(planes_beside(turns, base_near[k])) for k in knots}
+    pad_planes = {k: set(planes_beside(turns, air_near[knot.air])) for k, knot in enumerate(schedule.knots)
                   if knot.air is not None}
     base_discs, pad_discs = set(), set()
-    for k in range(len(schedule.knots) - 1):
-        _path_rows(terrain, base[k], base[k + 1], base_planes, k, base_discs)
-        leg = schedule.swinging_leg(k)
+    for k, leg in enumerate(swinging):
+        _path_rows(turns, base_near[k], base_near[k + 1], base_planes, k, base_discs)
         if leg is not None:
-            start, end = _pad_at(schedule, air, points, k, leg), _pad_at(schedule, air, points, k + 1, leg)
-            _path_rows(terrain, start, end, pad_planes, k, pad_discs)
+            _path_rows(turns, *next(pad_near), pad_planes, k, pad_discs)
     base_planes = [tuple(sorted(base_planes[k])) for k in sorted(base_planes)]
     pad_planes = [tuple(sorted(pad_planes[k])) for k in sorted(pad_planes)]
     sides, ends, middles = leg_vertices(terrain, schedule, base, air, points)
@@ -243,16 +252,17 @@ def _strong_modes(scenario, schedule, base, air, points, threshold):
     return select_modes(mode_margins(scenario, schedule, base, pads, points), threshold)
 
 
-def _path_rows(terrain, start, end, planes, k, discs):
-    """Rows of the straight motion ``start`` (knot k) -> ``end`` (knot k + 1): shared planes or peak discs.
+def _path_rows(turns, start, end, planes, k, discs):
+    """Rows of the straight motion from a point nearest to segment ``start`` (knot k) to one nearest to ``end``
+    (knot k + 1): shared planes or peak discs. ``turns``: `constraints.clearance.turns_of`.
 
     ``planes`` maps knot -> set of plane segments (only knots with plane rows: footholds have none).
     """
-    peaks = peaks_between(terrain, start, end)
+    peaks = peaks_spanned(turns, start, end)
     if peaks:
         discs.update((k, v) for v in peaks)
         return
-    shared = set(planes_under(terrain, start)) | set(planes_under(terrain, end))
+    shared = set(planes_beside(turns, start)) | set(planes_beside(turns, end))
     for j in (k, k + 1):
         if j in planes:
             planes[j].update(shared)
@@ -539,8 +549,13 @@ def unsafe_intervals(scenario, schedule, base, air, points):
 
 
 def _refine(scenario, schedule, structure, configuration, unsafe):
-    """``structure`` plus the rows that a selection at ``configuration`` gives to the ``unsafe`` intervals."""
-    fresh = structure_of(scenario, schedule, *configuration, strong_threshold=scenario.stability.strong_margin)
+    """``structure`` plus the rows that a selection at ``configuration`` gives to the ``unsafe`` intervals, and the
+    contact modes excluded there by less than the strong margin."""
+    modes = _merge(structure.strong_modes, _strong_modes(scenario, schedule, *configuration,
+                                                         scenario.stability.strong_margin))
+    if not unsafe:
+        return replace(structure, strong_modes=modes)
+    fresh = structure_of(scenario, schedule, *configuration)
     knots = {j for k in unsafe for j in (k, k + 1)}
     air = [k for k, knot in enumerate(schedule.knots) if knot.air is not None]
     base_planes = [_merge(old, new) if k in knots else old
@@ -554,7 +569,7 @@ def _refine(scenario, schedule, structure, configuration, unsafe):
         leg_sides=_merge_sided(structure.leg_sides, [e for e in fresh.leg_sides if e[0] in knots]),
         leg_ends=_merge_sided(structure.leg_ends, [e for e in fresh.leg_ends if e[0] in knots]),
         leg_middles=_merge_sided(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]),
-        strong_modes=_merge(structure.strong_modes, fresh.strong_modes))
+        strong_modes=modes)
 
 
 def _configuration(solution):

@@ -35,7 +35,16 @@ FAMILY = "clearance"
 
 def planes_under(terrain, point):
     """Indices of the segments whose half-planes keep ``point`` above the terrain (see module doc)."""
-    nearest, turns = _nearest(terrain, point)
+    return planes_beside(turns_of(terrain), int(nearest_segments(terrain, [point])[0]))
+
+
+def peaks_between(terrain, first, second):
+    """Terrain vertices that are peaks (convex) between the segments nearest to ``first`` and ``second``."""
+    return peaks_spanned(turns_of(terrain), *nearest_segments(terrain, [first, second]).tolist())
+
+
+def planes_beside(turns, nearest):
+    """`planes_under` of a point whose nearest segment (`nearest_segments`) is ``nearest``; ``turns``: `turns_of`."""
     chosen = [nearest]
     for neighbour, vertex in ((nearest - 1, nearest - 1), (nearest + 1, nearest)):
         if 0 <= neighbour < len(turns) + 1 and turns[vertex] > 0:
@@ -43,39 +52,45 @@ def planes_under(terrain, point):
     return tuple(sorted(chosen))
 
 
-def peaks_between(terrain, first, second):
-    """Terrain vertices that are peaks (convex) between the segments nearest to ``first`` and ``second``."""
-    (a, turns), (b, _) = _nearest(terrain, first), _nearest(terrain, second)
+def peaks_spanned(turns, a, b):
+    """`peaks_between` of two points whose nearest segments are ``a`` and ``b``."""
     return tuple(v for v in range(min(a, b) + 1, max(a, b) + 1) if turns[v - 1] < 0)
 
 
 def peak_vertices(terrain):
     """Indices of the terrain's convex (peak) vertices: where the polyline turns right."""
-    return [i + 1 for i in np.flatnonzero(_turns(np.diff(terrain.vertices, axis=0)) < 0)]
+    return [i + 1 for i in np.flatnonzero(turns_of(terrain) < 0)]
 
 
-def _turns(direction):
-    """Turn of every inner vertex from the segment vectors ``direction``: > 0 valley, < 0 peak."""
+def turns_of(terrain):
+    """Turn of every inner vertex of ``terrain``: > 0 valley, < 0 peak."""
+    direction = np.diff(terrain.vertices, axis=0)
     return direction[:-1, 0] * direction[1:, 1] - direction[:-1, 1] * direction[1:, 0]
 
 
-def _nearest(terrain, point):
-    """(index of the segment nearest to ``point``, turn of every inner vertex: > 0 valley, < 0 peak)."""
-    point = np.asarray(point, dtype=float)
+def nearest_segments(terrain, points):
+    """(n,) the index of the segment nearest to each of ``points`` (n, 2); nearest to a convex (peak) vertex, the
+    one of its two segments the point is most in front of."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
     vertices = terrain.vertices
     starts, direction = vertices[:-1], np.diff(vertices, axis=0)
     lengths = np.hypot(direction[:, 0], direction[:, 1])
-    along = np.clip(np.einsum("kj,kj->k", point - starts, direction) / lengths ** 2, 0.0, 1.0)
-    distance = np.hypot(*(starts + along[:, None] * direction - point).T)
-    nearest = int(np.argmin(distance))
-    turns = _turns(direction)
-    corner = nearest - 1 if along[nearest] == 0.0 else nearest if along[nearest] == 1.0 else None
-    if corner is not None and 0 <= corner < len(turns) and turns[corner] < 0:
-        # nearest to a convex (peak) vertex: keep the side the point is in front of
+    relative = points[:, None, :] - starts[None]                                          # (n, segments, 2)
+    along = np.clip(np.einsum("nkj,kj->nk", relative, direction) / lengths ** 2, 0.0, 1.0)
+    distance = np.hypot(*np.moveaxis(relative - along[..., None] * direction, -1, 0))
+    nearest = np.argmin(distance, axis=1)
+    turns = turns_of(terrain)
+    rows = np.arange(len(points))
+    at = along[rows, nearest]
+    corner = np.where(at == 0.0, nearest - 1, np.where(at == 1.0, nearest, -1))
+    peak = (corner >= 0) & (corner < len(turns))
+    peak[peak] = turns[corner[peak]] < 0
+    if peak.any():
         normals = np.column_stack([-direction[:, 1], direction[:, 0]]) / lengths[:, None]
-        sides = [corner, corner + 1]
-        nearest = max(sides, key=lambda s: float(normals[s] @ (point - starts[s])))
-    return nearest, turns
+        sides = np.column_stack([corner, corner + 1])[peak]                               # (m, 2)
+        front = np.einsum("mij,mij->mi", normals[sides], relative[rows[peak][:, None], sides])
+        nearest[peak] = sides[np.arange(len(sides)), np.argmax(front, axis=1)]
+    return nearest
 
 
 def _above_function():
