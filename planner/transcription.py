@@ -86,11 +86,11 @@ class Indices:
         self.pads = np.array([[self.pad_of_foothold[f] if f is not None else [self.zero, *air[:, k.air], self.zero,
                                                                                self.zero]
                                for f in k.footholds] for k in knots])  # (knots, legs, PAD)
-        self.forces = {}
-        for i, k in enumerate(knots):
-            block, column = transcription.force_column[i]
-            self.forces[i] = self.x(block)[:, column]
-        self.touchdown_forces = {k: self.x("forces_td")[:, j] for k, j in transcription.touchdown_column.items()}
+        # one index matrix per block, and copies of its columns: a view would keep the whole matrix alive for
+        # every knot (quadratic in the plan's length: 400 MB at 256 swings)
+        blocks = {name: self.x(name) for name in ("forces3", "forces2", "forces_td")}
+        self.forces = {i: blocks[block][:, column].copy() for i, (block, column) in transcription.force_column.items()}
+        self.touchdown_forces = {k: blocks["forces_td"][:, j].copy() for k, j in transcription.touchdown_column.items()}
 
     def x(self, name):
         """v-indices of the decision block ``name`` as its (rows, cols) matrix."""
