@@ -1,14 +1,15 @@
-"""How `climb plan` grows with the length of the climb: N = 1 ... 256 swings (issue 12).
+"""How `climb plan` grows with the length of the climb: N = 1 ... 256 swings (issues 12 and 24).
 
 Each length is planned by a fresh `climb plan bench/long_climb.toml --steps N` process
-(`bench.harness.climb_process`): its wall time (start-up, selection, build, Ipopt,
-verification, timing, writing), the build and Ipopt times and iterations it stores in
-the plan file, and its peak resident memory (VmHWM). The solve ratio t(64) / t(2) says
-whether Ipopt stays near-linear in the length; times are one run each (a long climb is
-minutes of CPU), ratios come from the same run.
+(`bench.harness.climb_process`): its wall and CPU time (start-up, selection, build, Ipopt, verification,
+timing, writing), the build and Ipopt times and the iterations it stores in the plan file, and its peak
+resident memory (VmHWM). The default scenario's process is timed in the same run (median of DEFAULT_RUNS),
+so that the 256-swing process can be compared with it. Times are one run per length (a long climb is a
+minute of CPU); ratios come from the same run. CPU times are the ones to compare on a shared machine.
 """
 
 import json
+import statistics
 import tempfile
 from pathlib import Path
 
@@ -16,44 +17,62 @@ from bench.harness import Result, at_most, climb_process
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "bench" / "long_climb.toml"
+DEFAULT = ROOT / "scenarios" / "zigzag_30.toml"
 LENGTHS = (1, 2, 4, 8, 16, 32, 64, 128, 256)
-TARGETS = {16: ("build", 0.15), 64: ("whole", 2.5), 256: ("whole", 8.0)}   # [s], issue 12
-PEAK_TARGET = (256, 400.0)                                                    # [MB] at 256 swings
+DEFAULT_RUNS = 5
+ITERATIONS = 40            # Ipopt iterations at most, every length from 2 swings (issue 24)
+WHOLE_CPU = (16, 2.5)      # [s] CPU of the whole 16-swing process
+OUTSIDE = (64, 0.10)       # share of the 64-swing process outside the build and Ipopt
+LONGEST = (256, 20.0)      # the 256-swing process against the default one (CPU)
+PEAK = (256, 400.0)        # [MB] peak RSS at 256 swings
 
 
-def _plan(swings, directory):
+def _plan(args, directory, name):
     """(ClimbRun, solver record of the plan file or None)."""
-    output = Path(directory) / f"plan_{swings}.json"
-    run = climb_process(["plan", SCENARIO, "--steps", swings, "-o", output], cwd=ROOT)
+    output = Path(directory) / f"{name}.json"
+    run = climb_process(["plan", *args, "-o", output], cwd=ROOT)
     if run.returncode != 0 or not output.exists():
         return run, None
     return run, json.loads(output.read_text())["solver"]
 
 
 def run() -> list[Result]:
-    rows, solves = [], {}
+    rows, solves, processes = [], {}, {}
     with tempfile.TemporaryDirectory() as directory:
+        default = [_plan([DEFAULT], directory, f"default_{i}")[0] for i in range(DEFAULT_RUNS)]
+        default_cpu = statistics.median(r.cpu_seconds for r in default)
+        rows.append(Result("default `climb plan` process, CPU", default_cpu, "s",
+                           note=f"median of {DEFAULT_RUNS}; wall {statistics.median(r.seconds for r in default):.3f} s"))
         for swings in LENGTHS:
-            process, solver = _plan(swings, directory)
+            process, solver = _plan([SCENARIO, "--steps", swings], directory, f"plan_{swings}")
             if solver is None:
                 rows.append(Result(f"{swings} swings: whole `climb plan`", float("nan"), "s", "", False,
                                    f"failed: {process.failure}"))
                 continue
-            solves[swings] = solver["solve_time_s"]
-            note = (f"build {solver['build_time_s']:.3f} s, Ipopt {solver['solve_time_s']:.3f} s, "
-                    f"{solver['iterations']} iterations, {solver['selection_rounds']} selection rounds, "
-                    f"peak RSS {process.peak_mb:.0f} MB")
-            kind, limit = TARGETS.get(swings, (None, None))
-            whole = f"{swings} swings: whole `climb plan`"
-            rows.append(at_most(whole, process.seconds, "s", limit, note) if kind == "whole"
-                        else Result(whole, process.seconds, "s", note=note))
-            if kind == "build":
-                rows.append(at_most(f"{swings} swings: solver build", solver["build_time_s"], "s", limit,
-                                    "transcription and Ipopt solver, every selection round"))
-            if swings == PEAK_TARGET[0]:
-                rows.append(at_most(f"{swings} swings: peak RSS of `climb plan`", process.peak_mb, "MB",
-                                    PEAK_TARGET[1], "VmHWM of the child process"))
+            solves[swings], processes[swings] = solver, process
+            outside = process.seconds - solver["build_time_s"] - solver["solve_time_s"]
+            note = (f"CPU {process.cpu_seconds:.3f} s; build {solver['build_time_s']:.3f} s, Ipopt "
+                    f"{solver['solve_time_s']:.3f} s, outside both {outside:.3f} s; {solver['selection_rounds']} "
+                    f"selection rounds; peak RSS {process.peak_mb:.0f} MB")
+            rows.append(Result(f"{swings} swings: whole `climb plan`", process.seconds, "s", note=note))
+            iterations = f"{swings} swings: Ipopt iterations"
+            rows.append(at_most(iterations, solver["iterations"], "iterations", ITERATIONS) if swings >= 2
+                        else Result(iterations, solver["iterations"], "iterations"))
+    if WHOLE_CPU[0] in processes:
+        rows.append(at_most(f"{WHOLE_CPU[0]} swings: whole process, CPU", processes[WHOLE_CPU[0]].cpu_seconds, "s",
+                            WHOLE_CPU[1]))
+    if OUTSIDE[0] in processes:
+        process, solver = processes[OUTSIDE[0]], solves[OUTSIDE[0]]
+        share = 1.0 - (solver["build_time_s"] + solver["solve_time_s"]) / process.seconds
+        rows.append(at_most(f"{OUTSIDE[0]} swings: share of the process outside build and Ipopt", share, "-",
+                            OUTSIDE[1], "start-up, guess, selection, exact checks, plan, verification, timing, write"))
+    if LONGEST[0] in processes:
+        process = processes[LONGEST[0]]
+        rows.append(at_most(f"{LONGEST[0]} swings: whole process / default process (CPU)",
+                            process.cpu_seconds / default_cpu, "x", LONGEST[1]))
+        rows.append(at_most(f"{PEAK[0]} swings: peak RSS of `climb plan`", process.peak_mb, "MB", PEAK[1],
+                            "VmHWM of the child process"))
     if 2 in solves and 64 in solves:
-        rows.append(at_most("Ipopt t(64 swings) / t(2 swings)", solves[64] / solves[2], "x", 40.0,
-                            "near-linear growth of the solve"))
+        rows.append(at_most("Ipopt t(64 swings) / t(2 swings)", solves[64]["solve_time_s"] / solves[2]["solve_time_s"],
+                            "x", 40.0, "near-linear growth of the solve"))
     return rows

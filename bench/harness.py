@@ -2,12 +2,14 @@
 
 Machines are shared and noisy, so every number is the median of ``repeat`` runs,
 each timing ``number`` calls; ratios are taken between numbers of one run.
-`climb_process` runs a whole `climb` command in a fresh interpreter and reports its peak RSS
-(`python_process`).
+`climb_process` runs a whole `climb` command in a fresh interpreter and reports its wall and CPU time and its
+peak RSS (`python_process`). CPU time is the figure to compare on a shared machine: another process's load
+stretches the wall time of a single-threaded child, not its CPU time.
 """
 
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -102,6 +104,7 @@ class ChildRun:
     stdout: str
     stderr: str
     peak_mb: float | None   # VmHWM of the child [MB]; None if it died before reporting it
+    cpu_seconds: float = float("nan")   # user + system CPU time of the child and its own children [s]
 
     @property
     def failure(self):
@@ -115,12 +118,15 @@ def python_process(module, args, cwd):
     and measure its peak RSS."""
     with tempfile.TemporaryDirectory(prefix="bench-peak-") as tmp:
         peak_file = Path(tmp) / "peak_kb"
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         done = subprocess.run([sys.executable, "-c", _MEASURED_CHILD, module, *map(str, args)], cwd=cwd,
                               capture_output=True, text=True, env={**os.environ, PEAK_FILE: str(peak_file)})
         seconds = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         peak = int(peak_file.read_text()) / 1024 if peak_file.exists() else None
-    return ChildRun(seconds, done.returncode, done.stdout, done.stderr, peak)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return ChildRun(seconds, done.returncode, done.stdout, done.stderr, peak, cpu)
 
 
 def climb_process(args, cwd):
