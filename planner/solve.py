@@ -26,11 +26,11 @@ from .constraints.clearance import nearest_segments, peak_vertices, peaks_spanne
 from .constraints.legs import ABOVE, BASE, leg_rows
 from .cost import TERMS
 from .errors import InfeasibleError
-from .initial_guess import NOMINAL_HEIGHT, contacts_of, foothold_points, initial_guess, new_footholds
+from .initial_guess import NOMINAL_HEIGHT, Guess, contacts_of, foothold_points, initial_guess, new_footholds
 from .schedule import LIFTOFF, build_schedule
 from .strong_selection import SELECT, mode_margins, select_modes
 from .recent import Recent
-from .transcription import CACHED_KNOTS, Structure, transcription_cache, transcription_for
+from .transcription import CACHED_KNOTS, VERTICES, Structure, transcription_cache, transcription_for
 
 
 class PositionMap:
@@ -469,6 +469,26 @@ def guess_vector(transcription, guess):
     return transcription.x_layout.join(blocks)
 
 
+def solution_guess(solution):
+    """The `Guess` at the decision vector of ``solution``: the inverse of `guess_vector`, so that a later solve
+    can start where this one ended (``solve(..., start=...)``)."""
+    transcription = solution.transcription
+    blocks = transcription.x_layout.split(solution.x)
+    sigma = blocks["sigma"].ravel()
+    forces = [blocks[block][:, column].reshape(-1, VERTICES, order="F") + sigma[k]
+              for k, (block, column) in sorted(transcription.force_column.items())]
+    touchdown = {k: blocks["forces_td"][:, j].reshape(-1, VERTICES, order="F") + sigma[k]
+                 for k, j in transcription.touchdown_column.items()}
+    base, air = blocks["base"].T, blocks["air"].T
+    schedule = transcription.schedule
+    points = foothold_points(solution.scenario, schedule, blocks["foothold_s"].ravel())
+    robot = solution.scenario.robot
+    pads = np.array([_pads(schedule, air, points, k) for k in range(len(schedule.knots))])
+    com = (robot.base_mass * base + robot.pad_mass * pads.sum(axis=1)) / robot.total_mass
+    return Guess(foothold_s=blocks["foothold_s"].ravel(), base=base, air=air, com=com, forces=tuple(forces),
+                 touchdown_forces=touchdown, sigma=sigma)
+
+
 def report_stage(listener, text):
     """Tell ``listener`` what runs before Ipopt's first iterate, if it listens to stages (a ``stage(text)``
     method, as the CLI's progress line has): a long plan spends seconds in selection and the build."""
@@ -481,10 +501,12 @@ SELECTION_ROUNDS = 4   # solves at most: the first, then re-selections of planes
 UNSAFE = 1e-6          # [m] an interval whose exact clearance or leg check fails by more is re-selected
 
 
-def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None, foothold_fraction=0.5):
+def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None, foothold_fraction=0.5, start=None):
     """Plan ``scenario`` with Ipopt and return the `Solution` (successful or not); the guess puts the COM
     ``guess_height`` above the mean foothold and the new footholds ``foothold_fraction`` along their segments
-    (`planner.initial_guess`).
+    (`planner.initial_guess`), unless ``start`` gives the initial point: a `Guess` on the schedule of
+    ``scenario`` (a warm start, e.g. `solution_guess` of an earlier solution; ``guess_height`` and
+    ``foothold_fraction`` are then unused).
 
     The clearance planes, leg-terrain pairs and strong-equilibrium modes are chosen at the initial guess
     (`structure_of`). When the exact checks of the motion between knots (`models.sweep`, what `climb
@@ -501,7 +523,7 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
     check_normals(scenario, schedule, points)
     check_first_liftoff(scenario, schedule, points)
     mu_strategy = scenario.solver.mu_strategy if mu_strategy is None else mu_strategy
-    guess = initial_guess(scenario, schedule, guess_height, foothold_fraction)
+    guess = initial_guess(scenario, schedule, guess_height, foothold_fraction) if start is None else start
     configuration = (guess.base, guess.air, foothold_points(scenario, schedule, guess.foothold_s))
     report_stage(listener, f"choosing the clearance planes, leg pairs and contact modes of {len(schedule.knots)} knots")
     structure = structure_of(scenario, schedule, *configuration)

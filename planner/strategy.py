@@ -75,6 +75,23 @@ class Outcome:
         return plan_from_solution(self.solution, None if diagnosis is None else diagnosis.to_dict(), status="failed")
 
 
+def run_attempt(scenario, attempt, listener=None, start=None):
+    """One solve of ``scenario`` with the `Attempt` ``attempt`` (from the `Guess` ``start`` when given, a warm
+    start), its plan and verification: ``(solution, plan, report, record)``, ``record`` the plan file's entry
+    of the attempt."""
+    barrier = scenario.solver.mu_strategy
+    if attempt.other_barrier:
+        barrier = next(m for m in MU_STRATEGIES if m != barrier)
+    solution = solve(scenario, listener, guess_height=attempt.guess_height, mu_strategy=barrier,
+                     foothold_fraction=attempt.foothold_fraction, start=start)
+    plan = plan_from_solution(solution, status="optimal" if solution.success else "feasible")
+    report = verify_plan(plan)
+    record = {"name": attempt.name, "mu_strategy": barrier, "guess_height": attempt.guess_height,
+              "foothold_fraction": attempt.foothold_fraction, "return_status": solution.return_status,
+              "iterations": solution.iterations, "verified": report.ok}
+    return solution, plan, report, record
+
+
 def plan_scenario(scenario, listener=None):
     """Try the attempts of ``scenario.solver.attempts`` in order; return the `Outcome` (see the module docstring).
 
@@ -88,17 +105,8 @@ def plan_scenario(scenario, listener=None):
         return plan_to_goal(scenario, listener)
     attempts, first = [], None
     for attempt in ATTEMPTS[:scenario.solver.attempts]:
-        barrier = scenario.solver.mu_strategy
-        if attempt.other_barrier:
-            barrier = next(m for m in MU_STRATEGIES if m != barrier)
-        solution = solve(scenario, listener, guess_height=attempt.guess_height, mu_strategy=barrier,
-                         foothold_fraction=attempt.foothold_fraction)
-        plan = plan_from_solution(solution, status="optimal" if solution.success else "feasible")
-        report = verify_plan(plan)
-        attempts.append({"name": attempt.name, "mu_strategy": barrier, "guess_height": attempt.guess_height,
-                         "foothold_fraction": attempt.foothold_fraction,
-                         "return_status": solution.return_status, "iterations": solution.iterations,
-                         "verified": report.ok})
+        solution, plan, report, record = run_attempt(scenario, attempt, listener)
+        attempts.append(record)
         if report.ok:
             return Outcome(replace(plan, solver={**plan.solver, "attempts": attempts}), solution, report, attempts)
         if first is None:
