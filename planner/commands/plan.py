@@ -149,6 +149,17 @@ def check_plan_outputs(args, output):
         check_output_file(args.figure, "--figure", PNG_SUFFIX)
 
 
+def _attempt_line(attempts, allowed):
+    """Which attempt verified, of those the scenario allows; a goal plan's candidate may have needed the
+    search's retries beyond them (`planner.footholds.evaluate`)."""
+    if not attempts:
+        return "  not verified"
+    count, name = len(attempts), attempts[-1]["name"]
+    if count <= allowed:
+        return f"  attempt {count} of {allowed} ({name}) verified"
+    return f"  attempt {count} ({name}) verified, after the scenario's {allowed} and the search's retries"
+
+
 def summary(plan):
     """The lines printed after a solve: status, cost and its terms, iterations, times, smallest margins."""
     solver = plan.solver
@@ -156,8 +167,7 @@ def summary(plan):
     margins = ", ".join(f"{name} {margin_text(entry['value'])}" for name, entry in plan.worst_margins().items())
     return "\n".join([
         f"{plan.scenario['name']}: {plan.status}, cost {plan.cost:.10g} = {terms}",
-        f"  attempt {len(solver['attempts'])} of {plan.scenario['solver']['attempts']} "
-        f"({solver['attempts'][-1]['name']}) verified" if solver["attempts"] else "  not verified",
+        _attempt_line(solver["attempts"], plan.scenario["solver"]["attempts"]),
         f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",

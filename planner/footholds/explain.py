@@ -6,10 +6,14 @@ import math
 from .graph import PRUNE_REASONS
 
 STOPS = {
-    "proved": "no candidate left unsolved can be cheaper (the next lower bound {bound} is not below the cost)",
-    "exhausted": "every candidate of the graph was tried",
-    "budget": "stopped after goal.evaluations solves; an unsolved candidate could cost at most {gap} less "
-              "(the next lower bound is {bound})",
+    "proved": "the best of the stated search space (up to Ipopt's local optima): every candidate not solved has a "
+              "lower bound of at least the cost (the next is {bound})",
+    "exhausted": "the best of the stated search space (up to Ipopt's local optima): every candidate of the graph "
+                 "was tried",
+    "open": "not proved: the bound or the queue ended the search, but {open} candidate(s) found no plan and have no "
+            "certificate, so they are not ruled out and could cost up to {gap} less: {listed}",
+    "budget": "not proved: stopped after goal.evaluations candidates; a candidate not ruled out could cost up to "
+              "{gap} less (the next lower bound is {bound}{also})",
 }
 
 
@@ -17,23 +21,17 @@ def _number(value):
     return "none" if value is None or (isinstance(value, float) and not math.isfinite(value)) else f"{value:.6g}"
 
 
-def _suspects(search):
-    count = search["suspect"]
-    return "" if not count else (f"; {count} swing(s) set aside, with every candidate making them, after a "
-                                 f"solve failed there, which proves nothing, so they are not ruled out")
+def _listed(search):
+    return "; ".join(f"segments {search['candidates'][i]['targets']} (lower bound "
+                     f"{_number(search['candidates'][i]['lower_bound'])})" for i in search["open"])
 
 
 def _stop(search):
-    """Why the search stopped, and what its claim leaves open: candidates of lower bound below the chosen
-    cost whose solve failed were not ruled out (a failed solve proves nothing)."""
-    text = STOPS[search["stop"]].format(bound=_number(search["next_lower_bound"]), gap=_number(search["gap"]))
-    cost = search["candidates"][search["chosen"]]["cost"]
-    open_ = sum(c["status"] == "not solved" and c["lower_bound"] is not None and c["lower_bound"] < cost
-                for c in search["candidates"])
-    if open_:
-        text += (f"; but {open_} solved candidate(s) of lower bound below the chosen cost found no plan and have "
-                 f"no certificate, so they are not ruled out")
-    return text
+    """Why the search stopped and what it claims: the best of the stated space, or the gap and every candidate
+    not ruled out (a failed solve proves nothing)."""
+    also = "" if not search["open"] else f"; and {len(search['open'])} solved without a plan: {_listed(search)}"
+    return STOPS[search["stop"]].format(bound=_number(search["next_lower_bound"]), gap=_number(search["gap"]),
+                                        open=len(search["open"]), listed=_listed(search), also=also)
 
 
 def search_line(search):
@@ -42,8 +40,9 @@ def search_line(search):
     solved = len(search["candidates"])
     stop = _stop(search)
     return (f"  goal x = {search['goal_x']:g} m: {len(chosen['targets'])} swings onto segments {chosen['targets']} "
-            f"(legs {' '.join(map(str, chosen['legs']))}), the best of {solved} candidate(s) solved "
-            f"({search['certified']} more certified infeasible before solving{_suspects(search)}); {stop}; search "
+            f"(legs {' '.join(map(str, chosen['legs']))}), the best of {solved} candidate(s) solved in "
+            f"{search['solves']} NLP solves ({search['certified']} more certified infeasible before solving); "
+            f"{stop}; search "
             f"{search['time_s']:.3g} s ({search['states']} stances in the graph, built in "
             f"{search['graph_time_s']:.3g} s); climb plan --explain says why segments were skipped")
 
@@ -56,8 +55,6 @@ def explain(search, terrain):
         lines.append(f"    {reason:10s} {count:6d}  {PRUNE_REASONS[reason]}")
     lines.append(f"  liftoffs certified infeasible: {search['dead_states']}, dropping {search['certified']} "
                  f"candidate(s) before solving")
-    lines.append(f"  swings set aside (with every candidate making them) after a solve failed at them: "
-                 f"{search['suspect']} (not ruled out: a failed solve proves nothing)")
     lines.append("  segments ahead of the start not used by the chosen sequence:")
     if not search["skipped"]:
         lines.append("    none")
@@ -66,11 +63,13 @@ def explain(search, terrain):
         angle = math.degrees(terrain.angle(row["segment"]))
         lines.append(f"    segment {row['segment']:3d} (x {x0:.3f}..{x1:.3f} m, {angle:+.1f} deg, "
                      f"mu {terrain.mu(row['segment']):.3g}): {row['reason']}: {row['detail']}")
-    lines.append("  candidates, in the order solved (lower bound: no plan on the sequence costs less):")
+    lines.append("  candidates, in the order solved (lower bound: no plan on the sequence costs less; a failed one "
+                 "is retried from its neighbour's solution, or with every attempt):")
     for i, c in enumerate(search["candidates"]):
         mark = "chosen" if i == search["chosen"] else c["status"]
         detail = "" if c["detail"] is None else f"; {c['detail']}"
         lines.append(f"    {i:3d} {mark:11s} segments {c['targets']}, lower bound {_number(c['lower_bound'])}, "
-                     f"cost {_number(c['cost'])}, {c['iterations']} iterations, {c['time_s']:.3g} s{detail}")
+                     f"cost {_number(c['cost'])}, {c['solves']} solve(s), {c['iterations']} iterations, "
+                     f"{c['time_s']:.3g} s{detail}")
     lines.append(f"  stop: {_stop(search)}")
     return "\n".join(lines)

@@ -2,31 +2,34 @@
 
 The algorithm, and why (README "Planning to a goal" has the user's view):
 
-1. The graph (`planner.footholds.graph`): stances on segments linked by swings that pass cheap
-   necessary conditions (Rimon et al. Prop. 5.1 on the two legs that stay, Or & Rimon Thm. 1 with their
-   friction, reach). Every state reachable in at most ``goal.max_swings`` swings is enumerated; a
-   *candidate* is a path from the start to the first state at which every pad can be beyond ``goal.x``.
-2. Every swing carries a lower bound of the cost it adds (``goal.swing_cost`` plus a Cauchy-Schwarz
-   bound of the pad's smoothness term); the robustness term is bounded below by a constant and sliding by
-   0. So a candidate's *lower bound* is at most the cost of any plan on it. The exact least bound from each
-   state to the goal (a shortest path on the acyclic graph) is the A* heuristic, so candidates come out in
-   non-decreasing lower bound (Hart, Nilsson & Raphael 1968; consistent heuristic).
-3. The NLP evaluates them in that order: each candidate is planned like ``climb plan`` with
-   ``gait.targets`` set (`planner.strategy.plan_scenario`, every attempt, the same verification). The
-   best verified plan is kept. The search stops when the next lower bound is at least the best cost:
-   then no unsolved candidate can be cheaper, and the chosen sequence is the best of the whole graph (up
-   to Ipopt's local optima, the same for any evaluation). Or after ``goal.evaluations`` solves: the gap
-   ``best cost - next lower bound`` bounds how much better an unsolved candidate could be; it is in the
-   plan file and the summary.
-4. Two shortcuts keep the solves few. A candidate with a liftoff that `planner.certificates` certifies
-   infeasible is dropped before solving, and so is every candidate through that liftoff's stance (the
-   certificate depends on the stance only; for later liftoffs it is the scan with a safety factor that
-   `planner.certificates` describes, as trusted as when `climb plan` reports it after failed attempts). The swing at which an earlier candidate's solve
-   failed (the phase of its diagnosis, from that stance onto that target) is set aside (``suspect``), and
-   so is every candidate that makes it: not a proof - a failed solve proves nothing - so "proved" then
-   holds over the candidates not set aside, and the summary says so. On a long climb the candidates of
-   nearly equal bound differ in their first swings and share the rest, so one failure late in the climb
-   would otherwise cost one solve per variant of the beginning.
+1. The search space (README "Planning to a goal" states it): swing j moves leg ``gait.leg(j)`` onto any
+   segment beyond its own that holds a foothold (longer than twice the foothold margin), in front of the
+   other pads or behind the front-most one; a sequence ends at its first stance where every pad can be at
+   x >= ``goal.x``, after at most ``goal.max_swings`` swings. The graph (`planner.footholds.graph`) holds
+   every such sequence except those a necessary condition refuses, each refusal a proof (Rimon et al.
+   Prop. 5.1 on the two legs that stay, Or & Rimon Thm. 1 with their friction, reach); a *candidate* is a
+   path from the start to a goal stance.
+2. Every swing carries a lower bound of the cost it adds (``goal.swing_cost``, Cauchy-Schwarz bounds of
+   the smoothness of the pad's path over the terrain and of the base's shift between liftoffs), and every
+   candidate a lower bound of its robustness term from the force margins its stances allow; sliding is
+   bounded by 0. So a candidate's *lower bound* is at most the cost of any plan on it. The exact least
+   bound from each state to the goal (a shortest path on the acyclic graph, with the graph-wide robustness
+   bound) is the A* heuristic, and a candidate reaching the goal goes back into the queue with its own,
+   larger robustness bound, so candidates come out in non-decreasing lower bound (Hart, Nilsson & Raphael
+   1968; consistent heuristic).
+3. The NLP evaluates them in that order (`planner.footholds.evaluate`): first exactly like ``climb plan``
+   with ``gait.targets`` set; a candidate without a plan and without a certificate is retried (a warm
+   start from its neighbour's solution, or the other attempts) and, when that fails too, stays *open*: not ruled
+   out, listed by the summary, its lower bound kept in the gap. The best verified plan is kept. The search
+   stops when the next lower bound is at least the best cost, or when the queue is empty: the chosen
+   sequence is then the best of the stated space (up to Ipopt's local optima, the same for any
+   evaluation) when no open candidate has a lower bound below its cost, and the gap says by how much an
+   open one could be cheaper otherwise. Or after ``goal.evaluations`` candidates: the gap then counts the
+   next lower bound too. It is in the plan file and the summary.
+4. A candidate with a liftoff that `planner.certificates` certifies infeasible is dropped before solving,
+   and so is every candidate through that liftoff's stance (the certificate depends on the stance only; for
+   later liftoffs it is the scan with a safety factor that `planner.certificates` describes, as trusted as
+   when `climb plan` reports it after failed attempts).
 
 Mixed-integer alternative considered (bonmin, bundled with casadi): the segment of each foothold becomes
 binaries with big-M disjunctions on the terrain, the number of swings an outer loop, and the NLP is
@@ -47,6 +50,7 @@ from ..errors import InfeasibleError, SolverError
 from ..initial_guess import foothold_points, new_footholds
 from ..schedule import LIFTOFF, build_schedule
 from ..solve import report_stage
+from .evaluate import evaluate
 from .graph import PRUNE_REASONS, TOO_SHORT, Graph
 
 ALGORITHM = "best-first over segment sequences, A* on lower bounds, each candidate solved by the NLP"
@@ -59,16 +63,16 @@ class Candidate:
     lower_bound: float        # no plan on this sequence costs less
     status: str = "not solved"   # "planned", "infeasible" (a certificate), "not solved" (no attempt verified)
     cost: float | None = None
-    detail: str | None = None    # why it has no plan
+    detail: str | None = None    # why it has no plan, or why its plan is only feasible
     time_s: float = 0.0
     iterations: int = 0
+    solves: int = 0              # NLP solves (attempts) made for it
     states: tuple = field(default=(), repr=False)   # the graph states before each swing, then the last
-    failed_swings: int | None = None   # not solved: the swings up to the diagnosed phase (`failed_prefix`)
 
     def to_dict(self):
         return {"targets": list(self.targets), "legs": list(self.legs), "lower_bound": _finite(self.lower_bound),
                 "status": self.status, "cost": self.cost, "detail": self.detail, "time_s": self.time_s,
-                "iterations": self.iterations}
+                "iterations": self.iterations, "solves": self.solves}
 
 
 @dataclass
@@ -78,13 +82,12 @@ class SearchRecord:
     goal_x: float
     candidates: list = field(default_factory=list)    # `Candidate`, in evaluation order
     chosen: int | None = None                         # index into candidates
-    stop: str = ""                                    # "proved", "budget", "exhausted"
+    stop: str = ""                                    # "proved", "exhausted", "open", "budget" (`explain.STOPS`)
     next_lower_bound: float | None = None             # the least bound of the candidates not solved
     states: int = 0
     pruned: dict = field(default_factory=dict)        # swings refused, by reason
     skipped: list = field(default_factory=list)       # {"segment", "reason", "detail"} of segments never used
     certified: int = 0                                # candidates dropped by a liftoff certificate, not solved
-    suspect: int = 0                                  # swings set aside after a failed solve at them
     dead_states: int = 0                              # liftoff states certified infeasible
     graph_time_s: float = 0.0
     time_s: float = 0.0
@@ -94,17 +97,33 @@ class SearchRecord:
         return None if self.chosen is None else self.candidates[self.chosen]
 
     @property
+    def open(self):
+        """Indices of the candidates solved without a plan and without a certificate, of lower bound below the
+        chosen cost (all of them without a chosen plan): not ruled out."""
+        cost = math.inf if self.best is None else self.best.cost
+        return [i for i, c in enumerate(self.candidates) if c.status == "not solved" and c.lower_bound < cost]
+
+    @property
     def gap(self):
-        """How much cheaper than the chosen plan an unsolved candidate could be (0: proved best)."""
-        if self.best is None or self.next_lower_bound is None:
-            return 0.0
-        return max(0.0, self.best.cost - self.next_lower_bound)
+        """How much cheaper than the chosen plan a candidate not ruled out could be: an open one, or (after the
+        budget) one never solved. 0: the chosen plan is the best of the stated space."""
+        if self.best is None:
+            return None
+        bounds = [self.candidates[i].lower_bound for i in self.open]
+        if self.stop == "budget":
+            bounds.append(self.next_lower_bound)
+        return max([0.0, *(self.best.cost - b for b in bounds if b is not None)])
+
+    @property
+    def solves(self):
+        """NLP solves made, over every candidate."""
+        return sum(c.solves for c in self.candidates)
 
     def to_dict(self):
         return {"algorithm": ALGORITHM, "goal_x": self.goal_x, "chosen": self.chosen, "stop": self.stop,
                 "gap": _finite(self.gap), "next_lower_bound": _finite(self.next_lower_bound),
+                "open": self.open, "solves": self.solves,
                 "states": self.states, "pruned": dict(self.pruned), "certified": self.certified,
-                "suspect": self.suspect,
                 "dead_states": self.dead_states, "skipped": list(self.skipped),
                 "graph_time_s": self.graph_time_s, "time_s": self.time_s,
                 "candidates": [c.to_dict() for c in self.candidates]}
@@ -123,9 +142,8 @@ class SequenceSearch:
         self.max_swings = scenario.goal.max_swings
         self.states = self._reachable()
         self.to_goal = self._distances_to_goal()
-        self.robustness = self.graph.robustness_bound(self.states)
+        self.robustness = self.graph.least_robustness(self.states)
         self.dead, self.alive = {}, set()     # liftoff states certified infeasible (with why), and not
-        self.suspect = set()                  # (state, target) swings at which a solve failed
 
     def _reachable(self):
         """Every state within ``max_swings`` swings of the start (goal states are not expanded)."""
@@ -155,28 +173,43 @@ class SequenceSearch:
         return distance
 
     def candidates(self):
-        """Candidate sequences, lazily, in non-decreasing lower bound (A* with the exact heuristic)."""
+        """Candidate sequences, lazily, in non-decreasing lower bound (A* with the exact heuristic; a path that
+        reaches the goal is queued again with its own robustness bound in place of the graph-wide one)."""
         start = self.graph.start
         if not math.isfinite(self.to_goal.get(start, math.inf)):
             return
-        heap = [(self.to_goal[start], (), 0.0, (), (start,))]
+        heap = [(self.to_goal[start] + self.robustness, (), 0.0, (), (start,), False)]
         while heap:
-            _, targets, cost, legs, states = heapq.heappop(heap)
-            if not self.dead.keys().isdisjoint(states) or any(
-                    swing in self.suspect for swing in zip(states, targets)):
-                continue               # certified, or set aside after a failed solve, since this was queued
+            bound, targets, cost, legs, states, final = heapq.heappop(heap)
+            if not self.dead.keys().isdisjoint(states):
+                continue               # certified since this was queued
+            if final:
+                yield Candidate(targets, legs, bound, states=states)
+                continue
             if self.graph.reached(states[-1]):
-                yield Candidate(targets, legs, cost + self.robustness, states=states)
+                own = cost + self.graph.robustness_bound(states)
+                heapq.heappush(heap, (max(own, bound), targets, cost, legs, states, True))
                 continue
             if len(targets) == self.max_swings:
                 continue
             for swing in self.graph.swings(states[-1]):
                 rest = self.to_goal.get(swing.state, math.inf)
-                if math.isfinite(rest) and swing.state not in self.dead and (states[-1], swing.target) \
-                        not in self.suspect:
+                if math.isfinite(rest) and swing.state not in self.dead:
                     g = cost + swing.bound
-                    heapq.heappush(heap, (g + rest, targets + (swing.target,), g, legs + (swing.leg,),
-                                          states + (swing.state,)))
+                    heapq.heappush(heap, (g + rest + self.robustness, targets + (swing.target,), g,
+                                          legs + (swing.leg,), states + (swing.state,), False))
+
+    def lower_bound(self, targets):
+        """The lower bound the search gives the sequence ``targets`` (what its candidate would carry), or None when
+        the graph has no such path (a necessary condition refuses a swing, or it does not end at the goal)."""
+        state, cost, states = self.graph.start, 0.0, [self.graph.start]
+        for target in targets:
+            swing = next((s for s in self.graph.swings(state) if s.target == target), None)
+            if swing is None or self.graph.reached(state):
+                return None
+            state, cost = swing.state, cost + swing.bound
+            states.append(state)
+        return cost + self.graph.robustness_bound(states) if self.graph.reached(state) else None
 
     def certified(self, candidate, scenario):
         """The infeasibility certificate (`planner.certificates`) of a liftoff of ``candidate`` (whose scenario
@@ -230,23 +263,20 @@ class SequenceSearch:
         return rows
 
 
-def plan_to_goal(scenario, listener=None, plan_sequence=None):
+def plan_to_goal(scenario, listener=None):
     """Search the contact sequence of the goal scenario ``scenario`` (module docstring); the `Outcome` of the
     chosen candidate, its plan carrying the `SearchRecord` (``plan.search``).
 
-    ``plan_sequence(candidate_scenario, listener)`` plans one candidate (default
-    `planner.strategy.plan_scenario`). Raises `InfeasibleError` when no candidate exists (a proof: every
-    sequence fails a necessary condition) or every candidate of the exhausted graph has a certificate, and
-    `SolverError` when candidates remain unproven but none was planned.
+    Raises `InfeasibleError` when no candidate exists (a proof: every sequence fails a necessary condition) or
+    every candidate of the exhausted graph has a certificate, and `SolverError` when candidates remain
+    unproven but none was planned.
     """
-    if plan_sequence is None:
-        from ..strategy import plan_scenario as plan_sequence
     began = time.perf_counter()
     report_stage(listener, "building the graph of contact sequences")
     search = SequenceSearch(scenario)
     record = SearchRecord(goal_x=scenario.goal.x, states=len(search.states), pruned=dict(search.graph.pruned),
                           graph_time_s=time.perf_counter() - began)
-    outcomes = {}
+    outcomes, solved = {}, []
     record.stop = "exhausted"
     for candidate in search.candidates():
         best = record.best
@@ -262,16 +292,15 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
             continue
         report_stage(listener, f"candidate {len(record.candidates) + 1} of at most {scenario.goal.evaluations}: "
                                f"{len(candidate.targets)} swings onto segments {list(candidate.targets)}")
-        outcome = _evaluate(candidate, candidate_scenario, listener, plan_sequence)
+        outcome = evaluate(candidate, candidate_scenario, listener, solved, None if best is None else best.cost)
         record.candidates.append(candidate)
-        if candidate.failed_swings is not None:
-            j = candidate.failed_swings - 1
-            search.suspect.add((candidate.states[j], candidate.targets[j]))
-            record.suspect = len(search.suspect)
         if outcome is not None:
             outcomes[len(record.candidates) - 1] = outcome
+            solved.append((candidate.targets, outcome.solution))
             if best is None or candidate.cost < best.cost:
                 record.chosen = len(record.candidates) - 1
+    if record.stop != "budget" and record.open:
+        record.stop = "open"       # the bound or the queue ended the search, but failed candidates remain
     chosen = record.best
     record.skipped = search.skipped_segments(None if chosen is None else set(chosen.targets))
     record.dead_states = len(search.dead)
@@ -280,37 +309,6 @@ def plan_to_goal(scenario, listener=None, plan_sequence=None):
         raise _no_plan(scenario, record)
     outcome = outcomes[record.chosen]
     return replace(outcome, plan=replace(outcome.plan, search=record.to_dict()))
-
-
-def failed_prefix(diagnosis, swings):
-    """How many leading swings hold the phase where a failed solve was diagnosed: swing phases are 1, 3, ...
-    (swing j is phase 2 j + 1) and the stance after swing j is phase 2 j + 2. None for the first stance or
-    without a diagnosis: the failure then says nothing about a prefix."""
-    if diagnosis is None or diagnosis.phase == 0:
-        return None
-    return min(swings, (diagnosis.phase + 1) // 2)
-
-
-def _evaluate(candidate, scenario, listener, plan_sequence):
-    """Plan one candidate (its scenario ``scenario``); fill its status, cost and detail; its `Outcome` when it has
-    a plan."""
-    began = time.perf_counter()
-    try:
-        outcome = plan_sequence(scenario, listener)
-    except InfeasibleError as error:       # a certificate: this sequence has no plan
-        candidate.status, candidate.detail = "infeasible", str(error)
-        candidate.time_s = time.perf_counter() - began
-        candidate.iterations = sum(a["iterations"] for a in getattr(error, "attempts", None) or ())
-        return None
-    candidate.time_s = time.perf_counter() - began
-    candidate.iterations = sum(a["iterations"] for a in outcome.attempts)
-    if outcome.plan is None:
-        diagnosis, error = outcome.failure()
-        candidate.status, candidate.detail = "not solved", str(error)
-        candidate.failed_swings = failed_prefix(diagnosis, len(candidate.targets))
-        return None
-    candidate.status, candidate.cost = "planned", outcome.plan.cost
-    return outcome
 
 
 def _skipped_counts(record):
@@ -337,7 +335,9 @@ def _no_plan(scenario, record):
     if record.stop == "exhausted" and all(c.status == "infeasible" for c in record.candidates):
         return InfeasibleError(f"{scenario.name}: every one of the {tried} candidate sequences to the goal {goal} "
                                f"is certified infeasible; the first: {first.detail}", family="goal")
-    more = ("every candidate of the graph was tried" if record.stop == "exhausted" else
+    more = (f"every candidate of the graph was tried; {len(record.open)} of them found no plan, even retried with "
+            f"a warm start or every attempt, and have no certificate, so they are not ruled out"
+            if record.stop != "budget" else
             f"goal.evaluations = {scenario.goal.evaluations} candidates were tried and more remain; raise it")
     return SolverError(f"{scenario.name}: no plan to the goal {goal}: {tried} candidate sequence(s) solved, none "
                        f"verified ({more}); the first, onto segments {list(first.targets)}: {first.detail}")
