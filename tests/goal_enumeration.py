@@ -1,60 +1,114 @@
 """Exhaustive enumeration of the contact sequences of a goal scenario, for tests/test_goal_search.py.
 
-Independent of `planner.footholds.graph`: no necessary condition prunes anything. A sequence follows the
-search's gait rule (the swinging leg `gait.leg(j)` goes onto a segment at or beyond the front-most foothold
-and beyond its own) and ends at the first stance where every pad can be at x >= goal.x; every one is
-planned like `climb plan` plans a fixed sequence.
+The oracle of the search, written from the README's statement of the search space ("Planning to a goal")
+and independent of `planner.footholds`: no necessary condition and no bound prunes anything. Swing j moves
+leg ``gait.leg(j)`` onto any segment that holds a foothold (longer than twice the foothold margin) beyond the
+one it stands on, in front of the other pads or behind them; a sequence ends at its first stance where
+every pad can be at x >= goal.x, after at most goal.max_swings swings. Every sequence is turned into an
+explicit-target scenario (``gait.targets``), planned through the public API with every solve attempt
+(`planner.strategy.plan_scenario`), a plan on which Ipopt did not converge restarted once from its own
+iterate (the README's rule: the converged plan replaces it when it verifies), and re-checked by `climb
+verify`'s check against that scenario file.
+
+The enumerations take minutes, so their results are stored: ``python tests/goal_enumeration.py`` writes
+tests/goal_oracle.json (every sequence of every case with its cost, or null), which the tests read; a slow
+test re-plans a sample of it.
 """
 
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
 from planner.errors import InfeasibleError
-from planner.strategy import plan_scenario
+from planner.scenario import MAX_ATTEMPTS, load_scenario
+from planner.solve import solution_guess
+from planner.strategy import ATTEMPTS, plan_scenario, run_attempt
+from planner.verify import verify_plan
+
+DATA = Path(__file__).resolve().parent / "data"
+ORACLE = Path(__file__).resolve().parent / "goal_oracle.json"
+CASES = ("goal_zigzag25", "goal_rough7", "goal_rocky_cut", "goal_front_first")   # tests/data/NAME.toml
 
 
-def _can_reach_goal(scenario, segments, fixed):
-    terrain, margin = scenario.terrain_model, scenario.robot.foothold_margin
-    for leg, segment in enumerate(segments):
-        if leg in fixed:
-            x = terrain.point(segment, scenario.start[leg].s)[0]
-        else:
-            x = terrain.point(segment, terrain.length(segment) - margin)[0]
-        if x < scenario.goal.x:
-            return False
-    return True
+def _furthest_x(scenario, leg, segment, fixed):
+    """The largest x leg ``leg``'s pad can have on ``segment`` (its start foothold while it never swung)."""
+    terrain = scenario.terrain_model
+    if leg in fixed:
+        return terrain.point(segment, scenario.start[leg].s)[0]
+    return terrain.point(segment, terrain.length(segment) - scenario.robot.foothold_margin)[0]
 
 
 def all_sequences(scenario):
-    """Every target sequence of at most goal.max_swings swings ending at its first goal stance."""
-    count, order = scenario.terrain.segment_count, scenario.gait.order
+    """Every target sequence of the stated space (module docstring), in lexicographic order."""
+    terrain, margin, order = scenario.terrain_model, scenario.robot.foothold_margin, scenario.gait.order
+    holds = [s for s in range(terrain.segment_count) if terrain.length(s) > 2 * margin]
     out = []
 
     def extend(targets, segments, fixed):
-        if _can_reach_goal(scenario, segments, fixed):
+        if all(_furthest_x(scenario, leg, s, fixed) >= scenario.goal.x for leg, s in enumerate(segments)):
             out.append(tuple(targets))
             return
         if len(targets) == scenario.goal.max_swings:
             return
         leg = order[len(targets) % len(order)]
-        for target in range(max(max(segments), segments[leg] + 1), count):
-            if scenario.terrain_model.length(target) <= 2 * scenario.robot.foothold_margin:
-                continue
-            moved = list(segments)
-            moved[leg] = target
-            extend([*targets, target], moved, fixed - {leg})
+        for target in (s for s in holds if s > segments[leg]):
+            extend([*targets, target], [target if i == leg else s for i, s in enumerate(segments)], fixed - {leg})
 
     extend([], [f.segment for f in scenario.start], frozenset(range(len(scenario.start))))
     return out
 
 
+def plan_sequence(scenario, targets):
+    """The verified cost of ``targets`` planned as an explicit-target scenario with every attempt, or None."""
+    explicit = scenario.with_sequence(targets)
+    explicit = dataclasses.replace(explicit, solver=dataclasses.replace(explicit.solver, attempts=MAX_ATTEMPTS))
+    try:
+        outcome = plan_scenario(explicit)
+    except InfeasibleError:
+        return None
+    if outcome.plan is None:
+        return None
+    plan = outcome.plan
+    if plan.status == "feasible":
+        _, restarted, report, _ = run_attempt(explicit, ATTEMPTS[0], start=solution_guess(outcome.solution))
+        if report.ok and restarted.status == "optimal":
+            plan = restarted
+    assert verify_plan(plan, scenario=explicit).ok
+    return plan.cost
+
+
 def best_by_enumeration(scenario):
-    """(best cost, its targets, {targets: cost or None}) over `all_sequences`, each planned with the NLP."""
-    costs = {}
-    for targets in all_sequences(scenario):
-        try:
-            outcome = plan_scenario(scenario.with_sequence(targets))
-        except InfeasibleError:
-            costs[targets] = None
-            continue
-        costs[targets] = None if outcome.plan is None else outcome.plan.cost
+    """(best cost or None, its targets or None, {targets: cost or None}) over `all_sequences`."""
+    costs = {targets: plan_sequence(scenario, targets) for targets in all_sequences(scenario)}
     planned = {t: c for t, c in costs.items() if c is not None}
-    best = min(planned, key=planned.get)
+    if not planned:
+        return None, None, costs
+    best = min(planned, key=lambda t: (planned[t], t))
     return planned[best], best, costs
+
+
+def stored_oracle():
+    """``{case: {"sequences": [[targets, cost or None], ...]}}`` as `main` wrote it."""
+    return json.loads(ORACLE.read_text())
+
+
+def _text(stored):
+    """The JSON of ``stored``, one sequence a line."""
+    cases = [f'  "{name}": {{"sequences": [\n' + ",\n".join(f"    {json.dumps(row)}" for row in case["sequences"])
+             + "]}" for name, case in stored.items()]
+    return "{\n" + ",\n".join(cases) + "\n}\n"
+
+
+def main(names):
+    """Enumerate the cases ``names`` (all of `CASES` when empty) and store them in `ORACLE`, merged."""
+    stored = stored_oracle() if ORACLE.exists() else {}
+    for name in names or CASES:
+        _, _, costs = best_by_enumeration(load_scenario(DATA / f"{name}.toml"))
+        stored[name] = {"sequences": [[list(t), c] for t, c in costs.items()]}
+        ORACLE.write_text(_text(stored))
+        print(name, len(costs), "sequences", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

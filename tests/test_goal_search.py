@@ -1,8 +1,11 @@
-"""Climbing to a goal (issue 15): the contact-sequence search against exhaustive enumeration, its necessary
-conditions against independent computations, the [goal] format, the goal condition of verify, --explain."""
+"""Climbing to a goal (issues 15, 28): the contact-sequence search against the exhaustive enumeration of its
+stated space (tests/goal_enumeration.py), its claims, its lower bound against planned costs and plans, its
+necessary conditions against independent computations, warm starts, the [goal] format, the goal condition of
+verify, --explain."""
 
 import dataclasses
 import functools
+import itertools
 import json
 import math
 import random
@@ -12,71 +15,278 @@ import jsonschema
 import pytest
 import rerun.chunk as rc
 
-from goal_enumeration import all_sequences, best_by_enumeration
+from goal_enumeration import CASES, all_sequences, plan_sequence, stored_oracle
 from models import Contact, WrenchBox
 from models.contact import Wrench
 from models.equilibrium import feasible_region
 from models.foothold_conditions import force_margin_bound, pair_force_closure, pair_spans_vertical, segment_distance
+from models.stability import normal_intersection
 from planner import cli
-from planner.errors import PlanFileError
-from planner.footholds.search import SequenceSearch, failed_prefix
+from planner.errors import InfeasibleError, PlanFileError
+from planner.footholds.explain import explain, search_line
+from planner.footholds.search import SequenceSearch
+from planner.footholds.warm import neighbour, shared_swings, spliced_guess
 from planner.plan import schema_path
 from planner.plan_reader import read_plan
 from planner.scenario import load_scenario
+from planner.schedule import build_schedule
+from planner.solve import guess_vector, solution_guess, solve
 from planner.strategy import plan_scenario
 from planner.verify import verify_plan
 from viz import recording
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data"
+TIGHT = 0.2     # [-] the bound of goal_rocky_cut's best plan is within this share of its cost
+
+
+def scenario_of(name, **goal):
+    """The small goal scenario ``name`` (tests/data/NAME.toml), its [goal] changed by ``goal``."""
+    scenario = load_scenario(DATA / f"{name}.toml")
+    return dataclasses.replace(scenario, goal=dataclasses.replace(scenario.goal, **goal)) if goal else scenario
 
 
 @functools.cache
-def searched(name):
-    """The `Outcome` of planning the small goal scenario ``name`` (tests/data/NAME.toml)."""
-    return plan_scenario(load_scenario(DATA / f"{name}.toml"))
+def searched(name, **goal):
+    """The `Outcome` of planning the goal scenario ``name`` (`scenario_of`), or the `InfeasibleError` it raised."""
+    try:
+        return plan_scenario(scenario_of(name, **goal))
+    except InfeasibleError as error:
+        return error
 
 
-# --- the search is exact on small cases -------------------------------------------------------------------
+@functools.cache
+def oracle(name):
+    """``{targets: cost or None}`` of every sequence of the stated space of case ``name``, from the exhaustive
+    enumeration (tests/goal_enumeration.py, stored in tests/goal_oracle.json)."""
+    return {tuple(t): c for t, c in stored_oracle()[name]["sequences"]}
+
+
+def oracle_best(name):
+    planned = {t: c for t, c in oracle(name).items() if c is not None}
+    return (None, None) if not planned else min(((c, t) for t, c in planned.items()))
+
+
+# --- the search against the exhaustive enumeration of its stated space ------------------------------------
+
+def test_the_stored_enumeration_covers_the_stated_space_of_each_case():
+    """tests/goal_oracle.json holds every sequence `all_sequences` states for each case, no other: the stored
+    oracle is of the space the README states, for these scenario files."""
+    assert set(stored_oracle()) == set(CASES)
+    for name in CASES:
+        scenario = scenario_of(name)
+        assert scenario.goal.max_swings <= 4 and scenario.terrain.segment_count <= 13
+        assert set(oracle(name)) == set(all_sequences(scenario))
+
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, sequences", [("goal_zigzag", 20), ("goal_rough", 360)])
-def test_the_chosen_sequence_costs_the_best_of_exhaustive_enumeration(name, sequences):
-    """Every sequence of at most goal.max_swings (4) swings over the 6 or 12 segments, planned without any
-    pruning, gives the same best cost as the search (to 1e-6), which solved a handful of them."""
-    scenario = load_scenario(DATA / f"{name}.toml")
-    assert len(all_sequences(scenario)) == sequences
-    assert scenario.goal.max_swings <= 4 and scenario.terrain.segment_count <= 12
-    best_cost, best_targets, _ = best_by_enumeration(scenario)
-    plan = searched(name).plan
-    chosen = plan.search["candidates"][plan.search["chosen"]]
-    assert plan.cost == pytest.approx(best_cost, abs=1e-6, rel=0)
-    assert tuple(chosen["targets"]) == best_targets
-    assert plan.search["stop"] in ("proved", "exhausted") and len(plan.search["candidates"]) < sequences / 3
-
-
-def test_the_search_stops_once_the_next_lower_bound_reaches_the_best_cost():
-    search = searched("goal_rough").plan.search
-    assert search["stop"] == "proved" and search["gap"] == 0.0
+@pytest.mark.parametrize("name", CASES)
+def test_the_search_finds_the_best_of_the_stated_space_and_claims_no_more(name):
+    """The search's plan costs the least of every sequence of the stated space planned without pruning (to 1e-6),
+    on the same sequence; no claim says more than the enumeration allows: the chosen cost less the gap is at most
+    the true minimum, the gap is 0 only without open candidates, and every open one has a lower bound below the
+    chosen cost. Where nothing plans, the search says it is certified."""
+    best_cost, best_targets = oracle_best(name)
+    outcome = searched(name)
+    if best_cost is None:
+        assert isinstance(outcome, InfeasibleError) and "certified infeasible" in str(outcome)
+        return
+    search = outcome.plan.search
     chosen = search["candidates"][search["chosen"]]
-    assert search["next_lower_bound"] >= chosen["cost"]
-    bounds = [c["lower_bound"] for c in search["candidates"]]
-    assert bounds == sorted(bounds)                  # A*: candidates come in non-decreasing lower bound
-    planned = [c for c in search["candidates"] if c["status"] == "planned"]
-    assert all(c["cost"] >= c["lower_bound"] for c in planned)
+    assert outcome.plan.cost == pytest.approx(best_cost, abs=1e-6, rel=0)
+    assert tuple(chosen["targets"]) == best_targets
+    assert outcome.plan.cost - search["gap"] <= best_cost + 1e-6
+    assert search["stop"] in ("proved", "exhausted", "open") and (search["gap"] == 0.0) == (not search["open"])
+    for i in search["open"]:     # listed as not ruled out: failed in the search, below the chosen cost
+        assert search["candidates"][i]["lower_bound"] < outcome.plan.cost
+    assert len(search["candidates"]) < len(oracle(name))
+
+
+@pytest.mark.slow
+def test_a_search_stopped_by_its_budget_claims_the_gap_to_the_cheaper_sequence_it_did_not_solve():
+    """goal_zigzag25 with one evaluation: the first candidate is not the best of the space, so the search must
+    not claim it (stop "budget", a gap at least its excess over the enumeration's minimum)."""
+    best_cost, _ = oracle_best("goal_zigzag25")
+    plan = searched("goal_zigzag25", evaluations=1).plan
+    search = plan.search
+    assert plan.cost > best_cost + 1e-3
+    assert search["stop"] == "budget" and search["gap"] >= plan.cost - best_cost - 1e-6
+    assert "not proved" in search_line(search) and "best of the stated search space" not in search_line(search)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_every_planned_cost_is_at_least_its_lower_bound(name):
+    """The search's lower bound of a sequence (swing price, pad travel over the terrain, base shift between
+    liftoffs, robustness from the force margins) is below the cost of every plan the enumeration found on it;
+    a sequence the graph refuses has no plan (each refusal is a proof)."""
+    search = SequenceSearch(scenario_of(name))
+    for targets, cost in oracle(name).items():
+        bound = search.lower_bound(targets)
+        if bound is None:
+            assert cost is None, targets
+        elif cost is not None:
+            assert bound <= cost + 1e-9, (targets, bound, cost)
+
+
+def test_the_lower_bound_is_tight_where_the_swings_are_short():
+    """Where it is tight: on goal_rocky_cut's cheapest plan the bound is within TIGHT of the cost."""
+    cost, targets = oracle_best("goal_rocky_cut")
+    bound = SequenceSearch(scenario_of("goal_rocky_cut")).lower_bound(targets)
+    assert cost - bound < TIGHT * cost
+
+
+@pytest.mark.slow
+def test_the_stored_enumeration_is_reproduced():
+    """Determinism: the best and a failed sequence of each case planned again give the stored costs."""
+    for name in CASES:
+        sequences = oracle(name)
+        failed = sorted(t for t, c in sequences.items() if c is None)
+        best = oracle_best(name)[1]
+        for targets in [t for t in (best, failed[-1] if failed else None) if t is not None]:
+            cost = plan_sequence(scenario_of(name), targets)
+            assert (cost is None) == (sequences[targets] is None)
+            if cost is not None:
+                assert cost == pytest.approx(sequences[targets], abs=1e-9, rel=0)
 
 
 def test_the_robustness_bound_holds_on_the_plan():
-    """The plan's mean force margin (minus its robustness term) is at most the bound the search uses."""
-    outcome = searched("goal_zigzag")
-    search = SequenceSearch(load_scenario(DATA / "goal_zigzag.toml"))
-    assert outcome.plan.cost_terms["robustness"]["weighted"] >= search.robustness - 1e-9
-    assert search.robustness > -math.inf
+    """The plan's robustness term is at least the bound of its own sequence, itself at least the graph-wide one."""
+    outcome = searched("goal_rocky_cut")
+    search = SequenceSearch(scenario_of("goal_rocky_cut"))
+    chosen = outcome.plan.search["candidates"][outcome.plan.search["chosen"]]
+    states = [search.graph.start]
+    for target in chosen["targets"]:
+        states.append(next(s.state for s in search.graph.swings(states[-1]) if s.target == target))
+    own = search.graph.robustness_bound(states)
+    assert outcome.plan.cost_terms["robustness"]["weighted"] >= own - 1e-9 >= search.robustness - 2e-9
+    assert own > search.robustness
+
+
+def _swing_paths(plan):
+    """Per swing: the swinging pad's path length and the base's x at its liftoff knot."""
+    knots = [k for phase in plan.phases for k in phase.knots]
+    liftoffs = [i for i, k in enumerate(knots) if k.liftoff]
+    paths = []
+    for phase in plan.phases:
+        if phase.kind != "swing":
+            continue
+        first, last = phase.knots[0], phase.knots[-1]
+        ids = [i for i, k in enumerate(knots) if k is first or k is last]
+        span = range(ids[0], ids[-1] + 2)         # liftoff, air knots, touchdown
+        pads = [knots[i].pads[phase.swing_leg] for i in span]
+        paths.append(sum(math.dist(a, b) for a, b in zip(pads, pads[1:])))
+    return paths, [knots[i].base[0] for i in liftoffs]
+
+
+@pytest.mark.slow
+def test_the_pad_travel_and_the_base_shift_bound_the_chosen_plans():
+    """On the plans of the search, each swing's pad path is at least `Graph.pad_travel` of its segments and the
+    base's x moves at least `Graph.base_shift` between consecutive liftoffs: the parts of the bound against
+    the plan's motion, not against their own formulas."""
+    for name in ("goal_zigzag25", "goal_rough7", "goal_rocky_cut"):
+        plan = searched(name).plan
+        search = SequenceSearch(scenario_of(name))
+        graph = search.graph
+        targets = plan.search["candidates"][plan.search["chosen"]]["targets"]
+        paths, bases = _swing_paths(plan)
+        states = [graph.start]
+        for j, target in enumerate(targets):
+            state = states[-1]
+            leg = graph.order[state.turn % len(graph.order)]
+            swing = next(s for s in graph.swings(state) if s.target == target)
+            assert paths[j] >= graph.pad_travel(graph._region(state, leg), graph.extent(target)) - 1e-6
+            if j + 1 < len(targets):
+                assert abs(bases[j + 1] - bases[j]) >= graph.base_shift(state, swing.state) - 1e-6
+            states.append(swing.state)
+
+
+def test_pad_travel_over_a_ridge_is_the_path_over_its_top():
+    """Two footholds either side of a ridge: the bound is the two legs of the path over the ridge's top vertex
+    (exact here: the shortest path above the terrain), and at least the straight distance everywhere."""
+    scenario = scenario_of("goal_zigzag25")
+    graph = SequenceSearch(scenario).graph
+    terrain = scenario.terrain_model
+    top = terrain.vertices[1]
+    left, right = terrain.point(0, 0.5), terrain.point(1, 0.5)
+    assert graph.pad_travel((left, left), (right, right)) == pytest.approx(math.dist(left, top) + math.dist(top, right))
+    rng = random.Random(11)
+    for _ in range(50):
+        a, b = sorted(rng.sample(range(terrain.segment_count), 2))
+        old, new = graph.extent(a), graph.extent(b)
+        assert graph.pad_travel(old, new) >= segment_distance(*old, *new) - 1e-12
+
+
+def test_base_shift_against_the_liftoff_line_of_the_models():
+    """`Graph.base_shift` against the base x of each liftoff from `models.stability.normal_intersection` on a grid
+    of foothold placements: no placement shifts the base less, and the least is met on the grid (corners)."""
+    scenario = scenario_of("goal_rocky_cut")
+    graph = SequenceSearch(scenario).graph
+    checked = tight = 0
+    for state in sorted(SequenceSearch(scenario).states, key=lambda s: (s.segments, sorted(s.fixed), s.turn)):
+        for swing in graph.swings(state):
+            if graph.reached(swing.state) or not graph.swings(swing.state):
+                continue
+            bound = graph.base_shift(state, swing.state)
+            shifts = [abs(_base_x(graph, swing.state, later) - _base_x(graph, state, before))
+                      for before, later in _placements(graph, state, swing)]
+            assert min(shifts) >= bound - 1e-9
+            if bound > 0.0:           # the range holds no 0: its end is a corner of the grid
+                assert min(shifts) == pytest.approx(bound, abs=1e-9)
+                tight += 1
+            checked += 1
+    assert checked > 10 and tight > 0
+
+
+def _placements(graph, state, swing, steps=3):
+    """Pads of ``state`` and of ``swing.state`` on a grid of arc parameters (ends included; shared footholds)."""
+    def along(region):
+        return [tuple(region[0][i] + t * (region[1][i] - region[0][i]) for i in (0, 1))
+                for t in [k / (steps - 1) for k in range(steps)]]
+    legs = range(len(state.segments))
+    options = [along(graph._region(state, leg)) for leg in legs] + [along(graph.extent(swing.target))]
+    for choice in itertools.product(*options):
+        before = list(choice[:-1])
+        yield before, [choice[-1] if leg == swing.leg else before[leg] for leg in legs]
+
+
+def _base_x(graph, state, pads):
+    robot, terrain = graph.scenario.robot, graph.terrain
+    lifted = graph.order[state.turn % len(graph.order)]
+    staying = [Contact(point=pads[leg], normal=terrain.normal(state.segments[leg]), mu=terrain.mu(state.segments[leg]))
+               for leg in range(len(pads)) if leg != lifted]
+    p, _ = normal_intersection(staying)
+    return (robot.total_mass * p[0] - robot.pad_mass * sum(q[0] for q in pads)) / robot.base_mass
+
+
+# --- warm starts --------------------------------------------------------------------------------------------
+
+def test_neighbours_share_the_longest_prefix():
+    assert shared_swings((3, 2, 3), (3, 2, 5)) == 2 and shared_swings((1, 2), (3, 2)) == 0
+    solved = [((1, 2, 3), "a"), ((3, 4, 3), "b"), ((3, 2, 4), "c"), ((3, 2, 5), "d")]
+    assert neighbour((3, 2, 3), solved) == (2, "c", 2)     # the earliest of the longest
+    assert neighbour((5, 2, 3), solved) is None
+
+
+@pytest.mark.slow
+def test_a_warm_start_takes_the_neighbours_solution_on_the_shared_knots():
+    """`solution_guess` inverts `guess_vector`; the spliced start of a candidate equals its neighbour's solution up
+    to the liftoff of the first swing they do not share, and its solve from there verifies."""
+    scenario = scenario_of("goal_zigzag25")
+    donor = solve(scenario.with_sequence((3, 2, 4)))
+    assert guess_vector(donor.transcription, solution_guess(donor)) == pytest.approx(donor.x, abs=1e-12)
+    target = scenario.with_sequence((3, 2, 3))
+    start = spliced_guess(target, donor, 2)
+    last = build_schedule(target).liftoff_knot(2)
+    assert start.base[:last + 1] == pytest.approx(solution_guess(donor).base[:last + 1], abs=1e-12)
+    assert start.foothold_s[:2] == pytest.approx(solution_guess(donor).foothold_s[:2], abs=1e-12)
+    solution = solve(target, start=start)
+    from planner.plan import plan_from_solution
+    assert verify_plan(plan_from_solution(solution, status="optimal" if solution.success else "feasible")).ok
 
 
 def test_a_goal_plan_prices_its_swings_and_reaches_the_goal():
-    plan = searched("goal_zigzag").plan
-    scenario = load_scenario(DATA / "goal_zigzag.toml")
+    plan = searched("goal_zigzag25").plan
+    scenario = scenario_of("goal_zigzag25")
     swings = len(plan.search["candidates"][plan.search["chosen"]]["targets"])
     assert plan.cost_terms["swings"] == {"weight": 0.1, "value": float(swings), "weighted": pytest.approx(0.1 * swings)}
     assert plan.cost == pytest.approx(sum(t["weighted"] for t in plan.cost_terms.values()), abs=1e-9)
@@ -89,10 +299,10 @@ def test_a_goal_plan_prices_its_swings_and_reaches_the_goal():
 # --- verify checks the goal ----------------------------------------------------------------------------------
 
 def test_verify_rechecks_the_goal_against_the_scenario_file(tmp_path):
-    plan = searched("goal_zigzag").plan
+    plan = searched("goal_zigzag25").plan
     path = tmp_path / "goal.plan.json"
     plan.write(path)
-    scenario = load_scenario(DATA / "goal_zigzag.toml")
+    scenario = scenario_of("goal_zigzag25")
     assert verify_plan(read_plan(path), scenario=scenario).ok
     data = json.loads(path.read_text())
     data["scenario"]["goal"]["swing_cost"] = 0.2    # the embedded copy is not trusted when the file is given
@@ -167,23 +377,6 @@ def test_segment_distance_against_dense_sampling():
         assert exact <= brute + 1e-12 and brute - exact < 0.05
 
 
-def test_pruned_sequences_have_no_plan():
-    """Every sequence of the exhaustive set that the graph prunes was refused by the NLP too (goal_zigzag)."""
-    scenario = load_scenario(DATA / "goal_zigzag.toml")
-    _, _, costs = best_by_enumeration(scenario)
-    search = SequenceSearch(scenario)
-    kept = {c.targets for c in search.candidates()}
-    assert kept and all(costs[t] is None for t in costs if t not in kept)
-
-
-def test_failed_prefix_maps_phases_to_swings():
-    class At:
-        def __init__(self, phase):
-            self.phase = phase
-    assert failed_prefix(None, 4) is None and failed_prefix(At(0), 4) is None
-    assert [failed_prefix(At(p), 4) for p in (1, 2, 3, 4, 9)] == [1, 1, 2, 2, 4]
-
-
 # --- the format and the command line ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("edit, message", [
@@ -212,14 +405,18 @@ def test_steps_and_explain_are_refused_where_they_mean_nothing(tmp_path, capsys)
     assert not (tmp_path / "p.json").exists()
 
 
-def test_explain_says_why_segments_were_skipped(tmp_path, capsys):
-    assert cli.main(["plan", str(DATA / "goal_rough.toml"), "--explain", "-o", str(tmp_path / "p.json")]) == 0
+def test_explain_says_why_segments_were_skipped_and_lists_every_candidate(tmp_path, capsys):
+    plan = searched("goal_zigzag25").plan
+    text = explain(plan.search, scenario_of("goal_zigzag25").terrain_model)
+    assert "contact-sequence search" in text and "prop_5_1" in text and "candidates, in the order solved" in text
+    assert all(f"segments {c['targets']}" in text for c in plan.search["candidates"])
+    assert "segment   5 (x 4.532..5.438 m, -25.0 deg, mu 0.5): not chosen" in text
+    path = tmp_path / "one.toml"            # the command line, on a search of one candidate
+    path.write_text((DATA / "goal_zigzag25.toml").read_text().replace("evaluations = 40", "evaluations = 1"))
+    assert cli.main(["plan", str(path), "--explain", "-o", str(tmp_path / "p.json")]) == 0
     out = capsys.readouterr().out
-    assert "goal x = 3.4 m:" in out and "contact-sequence search" in out
-    assert "segment   9 (x 7.296..7.641 m, +10.0 deg, mu 0.6): not chosen" in out
-    assert "prop_5_1" in out and "candidates, in the order solved" in out
-    plan = read_plan(tmp_path / "p.json")
-    assert plan.search is not None and plan.search["candidates"][plan.search["chosen"]]["status"] == "planned"
+    assert "goal x = 2.5 m:" in out and "stop: not proved: stopped after goal.evaluations candidates" in out
+    assert read_plan(tmp_path / "p.json").search["stop"] == "budget"
 
 
 def test_segments_of_the_measured_profile_are_skipped_for_stated_reasons():
@@ -259,7 +456,7 @@ def test_the_shipped_profile_is_planned_to_its_goal_with_figure_and_replay(tmp_p
 
 def test_a_goal_plan_without_its_search_record_is_refused(tmp_path):
     path = tmp_path / "goal.plan.json"
-    searched("goal_zigzag").plan.write(path)
+    searched("goal_zigzag25").plan.write(path)
     data = json.loads(path.read_text())
     data["search"] = None
     path.write_text(json.dumps(data))
