@@ -1,13 +1,12 @@
-"""Planning to a goal on the shipped measured profile (issue 15): the time of `climb plan` on
-scenarios/rocky_climb.toml with the goal moved further and further, up to 10 m from the start.
+"""Planning to a goal on the shipped measured profile (issues 15, 28): the time of `climb plan` on
+scenarios/rocky_climb.toml as shipped, and with its goal moved 10 m beyond the rear start pad.
 
-The start footholds are at x = 0.24 - 1.32 m; the goals are DISTANCES [m] beyond the rear one, so every
-pad climbs at least DISTANCE - 1.08 m and the rear one DISTANCE. Each goal is planned once (a single
-sample: the longest takes minutes), in one process, with the scenario's own options but goal.max_swings
-raised to 30 and goal.evaluations to 12. Reported per goal: the wall time of the whole search,
-the swings of the chosen sequence, the candidates solved, dropped by a certificate and skipped, why the
-search stopped and its gap. The growth is summarised as seconds per metre between the shortest and the
-longest goal.
+The start footholds are at x = 0.24 - 1.32 m, so the 10 m goal makes every pad climb at least 8.9 m. Each
+goal is planned once (a single sample: the longer one takes minutes), in one process, with the scenario's own
+options; the 10 m goal with goal.max_swings raised to 30 and goal.evaluations to 12. Reported per goal: the
+wall time of the whole search, the NLP solves (every attempt of every candidate, retries and restarts
+included), the swings and status of the chosen plan, the candidates solved and certified, why the search
+stopped and its gap.
 """
 
 import dataclasses
@@ -21,40 +20,34 @@ from planner.strategy import plan_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "rocky_climb.toml"
-DISTANCES = (2.5, 5.0, 7.5, 10.0)   # [m] beyond the rear start foothold
+FAR = 10.0   # [m] beyond the rear start foothold
 
 
-def _goal_scenario(distance):
-    scenario = load_scenario(SCENARIO)
-    rear = min(scenario.terrain_model.point(f.segment, f.s)[0] for f in scenario.start)
-    goal = dataclasses.replace(scenario.goal, x=rear + distance, max_swings=30, evaluations=12)
-    return dataclasses.replace(scenario, goal=goal)
+def _goals():
+    """``(label, scenario)``: rocky_climb as shipped, and its goal FAR beyond the rear start pad."""
+    shipped = load_scenario(SCENARIO)
+    rear = min(shipped.terrain_model.point(f.segment, f.s)[0] for f in shipped.start)
+    far = dataclasses.replace(shipped.goal, x=rear + FAR, max_swings=30, evaluations=12)
+    return [(f"rocky_climb to its goal x = {shipped.goal.x:g} m", shipped),
+            (f"rocky_climb to a goal {FAR:g} m ahead (x = {far.x:.2f} m)", dataclasses.replace(shipped, goal=far))]
 
 
 def run():
-    rows, times = [], {}
-    for distance in DISTANCES:
-        scenario = _goal_scenario(distance)
+    rows = []
+    for label, scenario in _goals():
         began = time.perf_counter()
         try:
             plan = plan_scenario(scenario).plan
-        except ClimbError as error:      # reported, not timed: the growth is of the plans found
-            elapsed = time.perf_counter() - began
-            rows.append(Result(f"plan to a goal {distance:g} m ahead (x = {scenario.goal.x:.2f} m)", elapsed, "s",
-                               note=f"no plan: {str(error)[:300]}"))
+        except ClimbError as error:      # reported with its time: a search that ends without a plan
+            rows.append(Result(label, time.perf_counter() - began, "s", note=f"no plan: {str(error)[:300]}"))
             continue
-        times[distance] = elapsed = time.perf_counter() - began
+        elapsed = time.perf_counter() - began
         search = plan.search
         chosen = search["candidates"][search["chosen"]]
         rows.append(Result(
-            f"plan to a goal {distance:g} m ahead (x = {scenario.goal.x:.2f} m)", elapsed, "s",
-            note=f"{len(chosen['targets'])} swings, cost {plan.cost:.6g}; {len(search['candidates'])} candidates "
-                 f"solved, {search['certified']} certified infeasible, {search['suspect']} swings set aside; stop "
-                 f"{search['stop']}, gap {search['gap']:.3g}; graph {search['states']} stances in "
-                 f"{search['graph_time_s']:.2f} s"))
-    first, last = DISTANCES[0], DISTANCES[-1]
-    if first not in times or last not in times:
-        return rows
-    rows.append(Result("growth: seconds per metre of goal distance", (times[last] - times[first]) / (last - first),
-                       "s/m", note=f"between the {first:g} m and the {last:g} m goals; single samples"))
+            label, elapsed, "s",
+            note=f"{search['solves']} NLP solves; {len(chosen['targets'])} swings, {plan.status}, cost "
+                 f"{plan.cost:.6g}; {len(search['candidates'])} candidates solved, {search['certified']} certified "
+                 f"infeasible, {len(search['open'])} open; stop {search['stop']}, gap {search['gap']:.3g}; graph "
+                 f"{search['states']} stances in {search['graph_time_s']:.2f} s"))
     return rows
