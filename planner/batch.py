@@ -21,6 +21,7 @@ from pathlib import Path
 
 from models.errors import ClimbError, ModelInputError
 
+from . import interrupts
 from .errors import EXIT_BAD_INPUT, InfeasibleError, OutputError, ScenarioError, UsageError
 from .scenario import FieldError, Scenario, load_scenario
 from .strategy import plan_scenario
@@ -80,6 +81,7 @@ def plan_many(sources, out_dir=None, *, swings=None, keep_failed=False, keep_pla
     directory = None if out_dir is None else output_directory(out_dir)
     results = []
     for index, (source, stem) in enumerate(zip(sources, stems)):
+        interrupts.check()      # no scenario starts after an interrupt, even one CasADi swallowed
         listener = on_start(index, source) if on_start is not None else None
         path = None if directory is None else directory / f"{stem}{PLAN_SUFFIX}"
         results.append(plan_one(source, stem, path, swings=swings, keep_failed=keep_failed, listener=listener))

@@ -13,12 +13,13 @@ from models.errors import ClimbError, ModelInputError
 
 from .commands import export, figures, plan, region, replay, sweep, verify
 from .errors import EXIT_BAD_INPUT
+from .interrupts import Terminated, exit_status, watched
 
 COMMANDS = (plan, replay, verify, export, region, figures, sweep)
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE   # the shell's status of a tool ended by SIGPIPE
 EPILOG = """exit status: 0 done; 1 a plan fails verification (verify, export) or, in batch mode, not every
 scenario was planned (a sweep: some point crashed); 2 bad input (a file, an option, an output path); 3 no
-plan found; 130 interrupted.
+plan found; 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 climb COMMAND --help describes each command and its exit status."""
 
 
@@ -55,16 +56,18 @@ def main(argv=None):
     """Run one climb command; returns the process exit code."""
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args) or 0
+        with watched():
+            return args.run(args) or 0
     except ModelInputError as error:
         print(f"climb: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except ClimbError as error:
         print(f"climb: {error}", file=sys.stderr)
         return getattr(error, "exit_code", EXIT_BAD_INPUT)
-    except KeyboardInterrupt:
-        print("climb: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as interrupt:    # Ctrl-C, or SIGTERM (planner.interrupts), in any phase
+        print("climb: interrupted (SIGTERM)" if isinstance(interrupt, Terminated) else "climb: interrupted",
+              file=sys.stderr)
+        return exit_status(interrupt)
     except BrokenPipeError:
         # the reader of stdout left (climb verify PLAN | head): stop quietly, as a shell tool does on SIGPIPE;
         # stdout goes to /dev/null so that Python's flush at exit does not fail again

@@ -20,6 +20,7 @@ from models.stability import equilibrium_region
 
 from models.sweep import leg_sweeps, path_clearances
 
+from . import interrupts
 from .certificates import check_first_liftoff
 from .constraints import goal
 from .constraints.clearance import nearest_segments, peak_vertices, peaks_spanned, planes_beside, turns_of
@@ -97,7 +98,8 @@ class Iterate:
 
 
 class IterationHook(ca.Callback):
-    """Ipopt's ``iteration_callback``: converts each iterate and passes it to ``listener``."""
+    """Ipopt's ``iteration_callback``: converts each iterate and passes it to ``listener``, and stops Ipopt when an
+    interrupt arrived (`planner.interrupts`: CasADi would swallow the KeyboardInterrupt and go on)."""
 
     def __init__(self, transcription):
         ca.Callback.__init__(self)
@@ -134,19 +136,26 @@ class IterationHook(ca.Callback):
         return True
 
     def eval_buffer(self, arg, res):
-        """Read the iterate from CasADi's buffers without copies through DM (tens of microseconds each)."""
+        """Read the iterate from CasADi's buffers without copies through DM (tens of microseconds each). The output
+        ``ret`` is 1 to make Ipopt stop (a User_Requested_Stop) once an interrupt is noted, 0 otherwise."""
         iteration = self.count
         self.count += 1
-        np.frombuffer(res[0], dtype=float)[:] = 0.0
-        if self.listener is None:
-            return 0
-        x = np.frombuffer(arg[0], dtype=float).copy()
-        g = np.frombuffer(arg[2], dtype=float)
-        lbx, ubx, lbg, ubg = self.bounds
-        violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
-                        float(np.max(lbx - x, initial=0.0)), float(np.max(x - ubx, initial=0.0)))
-        self.listener(Iterate(iteration, float(np.frombuffer(arg[1], dtype=float)[0]), violation, x,
-                              self.position_map))
+        stop = np.frombuffer(res[0], dtype=float)
+        stop[:] = 0.0
+        if self.listener is not None and not interrupts.requested():
+            try:
+                x = np.frombuffer(arg[0], dtype=float).copy()
+                g = np.frombuffer(arg[2], dtype=float)
+                lbx, ubx, lbg, ubg = self.bounds
+                violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
+                                float(np.max(lbx - x, initial=0.0)), float(np.max(x - ubx, initial=0.0)))
+                self.listener(Iterate(iteration, float(np.frombuffer(arg[1], dtype=float)[0]), violation, x,
+                                      self.position_map))
+            except KeyboardInterrupt as interrupt:     # raised by the listener: kept for `_solve_structure`
+                if not interrupts.note(interrupt):
+                    raise
+        if interrupts.requested():
+            stop[:] = 1.0
         return 0
 
 
@@ -471,7 +480,9 @@ def guess_vector(transcription, guess):
 
 def report_stage(listener, text):
     """Tell ``listener`` what runs before Ipopt's first iterate, if it listens to stages (a ``stage(text)``
-    method, as the CLI's progress line has): a long plan spends seconds in selection and the build."""
+    method, as the CLI's progress line has): a long plan spends seconds in selection and the build. Each stage
+    starts with `planner.interrupts.check`: an interrupt CasADi swallowed in the stage before ends the run here."""
+    interrupts.check()
     stage = getattr(listener, "stage", None)
     if stage is not None:
         stage(text)
@@ -597,7 +608,8 @@ def _solve_structure(scenario, structure, guess, start, listener, mu_strategy, i
     hook.position_map = None if listener is None else PositionMap(transcription, p)
     started = time.perf_counter()
     try:
-        result = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=transcription.lbg, ubg=transcription.ubg)
+        with interrupts.held():    # Ctrl-C or SIGTERM stops Ipopt at its next iterate and is raised here
+            result = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=transcription.lbg, ubg=transcription.ubg)
     finally:
         hook.listener = None
     solve_time = time.perf_counter() - started

@@ -16,13 +16,14 @@ attempt failed, for the later liftoffs (`check_later_liftoffs`).
 
 from dataclasses import dataclass, replace
 
+from . import interrupts
 from .certificates import check_later_liftoffs
 from .diagnosis import diagnose
 from .errors import InfeasibleError
 from .initial_guess import NOMINAL_HEIGHT
 from .plan import plan_from_solution
 from .scenario import MAX_ATTEMPTS, MU_STRATEGIES
-from .solve import solve
+from .solve import report_stage, solve
 from .verify import verify_plan
 
 
@@ -88,13 +89,17 @@ def plan_scenario(scenario, listener=None):
         return plan_to_goal(scenario, listener)
     attempts, first = [], None
     for attempt in ATTEMPTS[:scenario.solver.attempts]:
+        interrupts.check()      # an interrupt ends the attempts, even one CasADi swallowed (planner.interrupts)
         barrier = scenario.solver.mu_strategy
         if attempt.other_barrier:
             barrier = next(m for m in MU_STRATEGIES if m != barrier)
         solution = solve(scenario, listener, guess_height=attempt.guess_height, mu_strategy=barrier,
                          foothold_fraction=attempt.foothold_fraction)
+        # seconds on a long climb, outside Ipopt: say so (and a test can interrupt it there)
+        report_stage(listener, f"timing and verifying the plan of attempt {len(attempts) + 1} ({attempt.name})")
         plan = plan_from_solution(solution, status="optimal" if solution.success else "feasible")
         report = verify_plan(plan)
+        interrupts.check()
         attempts.append({"name": attempt.name, "mu_strategy": barrier, "guess_height": attempt.guess_height,
                          "foothold_fraction": attempt.foothold_fraction,
                          "return_status": solution.return_status, "iterations": solution.iterations,

@@ -140,3 +140,19 @@ def test_unwritable_output_is_exit_2_naming_the_file(tmp_path, capsys, flag, suf
         write_atomically(target, "x")
     assert str(info.value).startswith(f"{target}: cannot be written")
     assert not target.exists() and sorted(p.name for p in blocked.parent.iterdir() if p.name.startswith(".")) == []
+
+
+def test_files_of_one_run_are_all_written_or_none(target):
+    """climb plan's plan file, figure and recording (planner.atomic.all_or_none): Ctrl-C after the first two files
+    puts the previous plan back and removes the new picture; a block that ends keeps all and leaves no link."""
+    picture = target.parent / "plan.png"
+    with pytest.raises(KeyboardInterrupt):
+        with atomic.all_or_none() as outputs:
+            write_atomically(outputs.protect(target), "new plan\n")
+            write_atomically(outputs.protect(picture), b"png")
+            raise KeyboardInterrupt
+    assert target.read_text() == GOOD and leftovers(target.parent) == []
+    with atomic.all_or_none() as outputs:
+        write_atomically(outputs.protect(target), "new plan\n")
+        write_atomically(outputs.protect(picture), b"png")
+    assert target.read_text() == "new plan\n" and leftovers(target.parent) == ["plan.png"]

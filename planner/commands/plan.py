@@ -36,6 +36,7 @@ import argparse
 
 from viz.options import add_viewer_arguments, wants_viewer
 
+from ..atomic import all_or_none
 from ..errors import UsageError
 from ..footholds.explain import explain, search_line
 from ..scenario import load_scenario
@@ -49,11 +50,11 @@ from .progress import ProgressLine
 DEFAULT_OUTPUT = "plan.json"   # the plan file of a single scenario without -o
 EXIT_STATUS = """exit status, one scenario: 0 planned; 2 bad input (the scenario file, the options, or an output path
 that is not a file in an existing directory you can write in); 3 no plan (certified infeasible, or no
-attempt found one); 130 interrupted.
+attempt found one); 130 interrupted (Ctrl-C, in any phase: no new file), 143 terminated (SIGTERM).
 exit status, batch mode: 0 every scenario planned; 2 some scenario file was bad input (or, before any
 planning: options refused in batch mode, two scenarios with one stem, DIR neither a writable directory
 nor a new one inside an existing directory); 1 otherwise (some scenario infeasible, not solved, not
-written or an error); 130 interrupted."""
+written or an error); 130 interrupted (the plans of the scenarios done are kept), 143 terminated."""
 
 
 def register(subparsers):
@@ -107,17 +108,28 @@ def run(args):
         finally:
             progress.close()
         solution, plan = outcome.solution, outcome.plan
-        if plan is None:
-            diagnosis, error = outcome.failure()
-            if args.keep_failed:
-                outcome.failed_plan(diagnosis).write(output)
-                written("failed plan", output)
+        failure = outcome.failure() if plan is None else None
+        # the plan file, the figure and the recording: all of them or none (an error or Ctrl-C before the last
+        # leaves every file as it was)
+        with all_or_none() as outputs:
+            if plan is None and args.keep_failed:
+                outcome.failed_plan(failure[0]).write(outputs.protect(output))
+            elif plan is not None:
+                plan.write(outputs.protect(output))
+                if args.figure:
+                    from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
+
+                    write_plan_figure(plan, outputs.protect(args.figure))
             if recorder is not None:
-                # the iterates of a failed solve show why it failed; --serve keeps the viewer up until Ctrl-C
-                live, recorder = recorder, None
-                live.finish(None, ipopt_history=solution.ipopt_history)
-            raise error
-        plan.write(output)
+                # a failed solve's iterates show why it failed; --serve keeps the viewer up until Ctrl-C
+                live, recorder = recorder, None   # finish cleans up after itself if it fails
+                if args.rrd:
+                    outputs.protect(args.rrd)
+                live.finish(plan, ipopt_history=solution.ipopt_history)
+        if plan is None:
+            if args.keep_failed:
+                written("failed plan", output)
+            raise failure[1]
         print(summary(plan), flush=True)
         terrain_line = profile_summary(scenario.terrain)
         if terrain_line is not None:
@@ -126,12 +138,7 @@ def run(args):
             print(explain(plan.search, scenario.terrain_model), flush=True)
         written("plan", output)
         if args.figure:
-            from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
-
-            written("figure", write_plan_figure(plan, args.figure))
-        if recorder is not None:
-            live, recorder = recorder, None   # finish cleans up after itself if it fails
-            live.finish(plan, ipopt_history=solution.ipopt_history)
+            written("figure", args.figure)
         if not (args.spawn or args.serve):    # a viewer was shown already
             open_hint(args.rrd, output)
     finally:

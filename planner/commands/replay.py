@@ -18,6 +18,7 @@ import sys
 
 from viz.options import add_viewer_arguments, wants_viewer
 
+from ..atomic import all_or_none
 from ..plan_reader import read_plan
 from .outputs import PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
 
@@ -43,16 +44,21 @@ def run(args):
         check_output_file(args.rrd, "--rrd", RRD_SUFFIX)
     if args.figure:
         check_output_file(args.figure, "--figure", PNG_SUFFIX)
-    if args.figure:
-        from viz.plan_figure import write_plan_figure
+    if args.figure or args.rrd:
+        with all_or_none() as outputs:     # both files or neither (an error or Ctrl-C leaves them as they were)
+            if args.figure:
+                from viz.plan_figure import write_plan_figure
 
-        written("figure", write_plan_figure(plan, args.figure))
-        if not wants_viewer(args):
+                write_plan_figure(plan, outputs.protect(args.figure))
+            if args.rrd:
+                write_rrd(plan, outputs.protect(args.rrd))
+        for what, path in (("figure", args.figure), ("rerun recording", args.rrd)):
+            if path:
+                written(what, path)
+        if args.rrd:
+            open_hint(args.rrd)
+        if args.rrd or not wants_viewer(args):
             return 0
-    if args.rrd:
-        written("rerun recording", write_rrd(plan, args.rrd))
-        open_hint(args.rrd)
-        return 0
     rec = new_recording()
     sink = Sink(rec, spawn=not args.serve, serve=args.serve, out=sys.stderr)
     send_plan(rec, plan, sink)
