@@ -50,6 +50,9 @@ stored_values          the stored forces balance every box vertex inside the    
                        friction cones; lambdas, kappa_G, margins and predicted
                        sliding equal their recomputation (`verify_stored`;
                        margins a climb.plan/1 or /2 file does not store: none)
+cost                   the stored cost and cost_terms equal their recomputation    plan
+                       from the knots (`verify_cost`: sliding and smoothness
+                       exactly, robustness from the smallest stored multipliers)
 evaluation             the knot's numbers can be evaluated at all (finite)        every knot
 =====================  =========================================================  ======================
 
@@ -77,6 +80,7 @@ from models.stability import frictionless_multipliers, normal_intersection, rela
 from .errors import PlanFileError, ScenarioError, SolverError
 from .plan_reader import margins_not_stored, scenario_from_dict
 from .scenario_diff import differences, format_difference
+from .verify_cost import check_cost
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion, equilibrium_ranges
 from .verify_stored import check_stored, knot_clearances, stored_knots, strong_stances
 from .verify_strong import StrongDecisions, check_strong
@@ -95,7 +99,7 @@ def margin_text(value):
 CONDITIONS = ("status", "schedule", "disturbance", "foothold_on_segment", "foothold_margin", "goal", "contact", "com",
               "robust_equilibrium", "strong_equilibrium", "three_leg_lambda", "two_leg_lambda", "equilibrium_line",
               "liftoff_curvature", "bounded_sliding", "reach", "base_clearance", "pad_clearance", "stored_values",
-              "evaluation",
+              "cost", "evaluation",
               *MOTION_CONDITIONS, *TIMING_CONDITIONS)
 
 
@@ -265,6 +269,7 @@ def verify_plan(plan, tol=TOL, scenario=None):
                                 scenario.disturbance.vertices())
     _check_knots(plan, scenario, points, check, decisions, strips)
     check_stored(plan, scenario, points, check, knots, decisions)
+    check_cost(plan, scenario, check, knots)
     check_motion(plan, scenario, points, check, decisions, strips)
     check_timing(plan, scenario, check)
     report.timing = _timing_note(plan)

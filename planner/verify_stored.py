@@ -372,7 +372,9 @@ def _pad_clearance_margin(k):
     return pad - k.scenario.robot.pad_clearance
 
 
-def _rotation(k):
+def predicted_rotation(k):
+    """delta_theta [rad] of eq. 25 at the `StoredKnot` ``k``: the two-leg stance's turn for the COM shift from its
+    swing's liftoff COM (`models.sliding.equilibrium_shift`); None where no sliding cone applies."""
     if not k.cone:
         return None
     contacts, com0 = _liftoff(k)
@@ -383,7 +385,7 @@ def _footprint(k):
     if not k.cone:
         return None
     contacts, _ = _liftoff(k)
-    rotation = abs(_rotation(k))
+    rotation = abs(predicted_rotation(k))
     return tuple(arm * rotation for arm in sliding_lever_arms(contacts))
 
 
@@ -427,7 +429,7 @@ VALUES = (
     ("margins.reach", _reach_margin, VALUE_TOL, "the base and the pads give"),
     ("margins.base_clearance", _base_clearance_margin, VALUE_TOL, "the terrain gives"),
     ("margins.pad_clearance", _pad_clearance_margin, VALUE_TOL, "the terrain gives"),
-    ("predicted_sliding.rotation", _rotation, VALUE_TOL, "eq. 25 from the swing's liftoff COM gives"),
+    ("predicted_sliding.rotation", predicted_rotation, VALUE_TOL, "eq. 25 from the swing's liftoff COM gives"),
     ("predicted_sliding.footprint", _footprint, VALUE_TOL, "the lever arms and eq. 25 give"),
     ("predicted_sliding.excursion", _excursion, VALUE_TOL, "the exact rolling excursion gives"),
     ("margins.footprint_on_segment", _footprint_room, VALUE_TOL,

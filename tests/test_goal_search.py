@@ -88,6 +88,17 @@ def test_a_goal_plan_prices_its_swings_and_reaches_the_goal():
 
 # --- verify checks the goal ----------------------------------------------------------------------------------
 
+def test_verify_recomputes_the_swings_term_of_the_cost():
+    """The swings term is the plan's number of swings at goal.swing_cost each (planner.verify_cost)."""
+    plan = searched("goal_zigzag").plan
+    assert verify_plan(plan).ok
+    swings = plan.cost_terms["swings"]
+    forged = {**plan.cost_terms, "swings": {**swings, "value": swings["value"] - 1,
+                                            "weighted": swings["weighted"] - swings["weight"]}}
+    violations = verify_plan(dataclasses.replace(plan, cost_terms=forged, cost=plan.cost - swings["weight"])).violations
+    assert [v.detail.split(" but ")[0] for v in violations] == [f"stored cost_terms.swings.value = {swings['value'] - 1:g}"]
+
+
 def test_verify_rechecks_the_goal_against_the_scenario_file(tmp_path):
     plan = searched("goal_zigzag").plan
     path = tmp_path / "goal.plan.json"

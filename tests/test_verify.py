@@ -97,7 +97,7 @@ def test_rejects_a_com_moved_outside_its_robust_region(zigzag, tmp_path, capsys)
     assert "robust_equilibrium" in conditions_at(report, 0, 1)
     # the knot conditions fail at that knot only (the motion conditions see the intervals on either side)
     assert {(v.phase, v.knot) for v in report.violations
-            if v.condition not in MOTION_CONDITIONS + TIMING_CONDITIONS} == {(0, 1)}
+            if v.condition not in MOTION_CONDITIONS + TIMING_CONDITIONS + ("cost",)} == {(0, 1)}
     worst = max(v.amount for v in report.violations if v.condition == "robust_equilibrium")
     assert 0.1 < worst < 1.0
     # through the CLI: exit 1, one line per violation with phase, knot, condition and amount
@@ -222,9 +222,10 @@ def test_rejects_garbage_stored_values_without_using_them(zigzag):
             knot["margins"] = {name: -1.0 for name in knot["margins"]}
             knot["kappa_G"] = 7.0 if knot["kappa_G"] is not None else None
     report = verify_data(data)
-    assert {v.condition for v in report.violations} == {"stored_values"}
+    # and the robustness term of the cost, which the stored forces' margins no longer give
+    assert {v.condition for v in report.violations} == {"stored_values", "cost"}
     knots = [(p, i) for p, phase in enumerate(data["phases"]) for i in range(len(phase["knots"]))]
-    assert {(v.phase, v.knot) for v in report.violations} == set(knots)
+    assert {(v.phase, v.knot) for v in report.violations if v.condition == "stored_values"} == set(knots)
     details = " ".join(v.detail for v in report.violations)
     for field in ("stored forces[0][0] = (-1000, 5) N", "stored lambdas[0] = -1 ",
                   "stored margins.three_leg_lambda = -1 ",

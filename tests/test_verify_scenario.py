@@ -110,6 +110,20 @@ def restore_force_margins(data):
         knot["internal_force"] = stance_internal_force(stances, vertices, weight)
 
 
+def restore_cost(data):
+    """The cost terms a forger stores with the knots: minus the mean stored force margin, the sum of the stored
+    squared rotations, the squared knot-to-knot motion of base and pads; their weighted sum."""
+    knots_ = [knot for phase in data["phases"] for knot in phase["knots"]]
+    terms = data["cost_terms"]
+    terms["robustness"]["value"] = -float(np.mean([k["margins"]["robust_equilibrium"] for k in knots_]))
+    terms["sliding"]["value"] = sum(k["predicted_sliding"]["rotation"] ** 2 for k in knots_ if k["predicted_sliding"])
+    terms["smoothness"]["value"] = float(sum(np.sum(np.diff([k[key] for k in knots_], axis=0) ** 2)
+                                             for key in ("base", "pads")))
+    for term in terms.values():
+        term["weighted"] = term["weight"] * term["value"]
+    data["cost"] = sum(term["weighted"] for term in terms.values())
+
+
 def weaken(data, box=False, mu=None, tolerance=None):
     """A deep copy whose embedded scenario is weakened, every stored value following it."""
     data = copy.deepcopy(data)
@@ -135,6 +149,7 @@ def weaken(data, box=False, mu=None, tolerance=None):
                 dx = abs(knot["com"][0] - liftoff["com"][0])
                 knot["margins"]["bounded_sliding"] = (knot["margins"]["bounded_sliding"] + dx) * scale - dx
     restore_force_margins(data)
+    restore_cost(data)
     retime(data)
     return data
 
@@ -156,6 +171,7 @@ def squeeze(data, phase, knot, force=SQUEEZE):
         vertex[0] = list(np.array(vertex[0]) - force * d)
         vertex[1] = list(np.array(vertex[1]) + force * d)
     restore_force_margins(data)
+    restore_cost(data)
 
 
 def shift_swing_com(data, phase, index, dx):
@@ -199,6 +215,7 @@ def shift_swing_com(data, phase, index, dx):
     swinging = data["phases"][phase]["swing_leg"]
     knot["margins"]["base_clearance"] = terrain.signed_distance(knot["base"]) - robot["base_clearance"]
     knot["margins"]["pad_clearance"] = terrain.signed_distance(knot["pads"][swinging]) - robot["pad_clearance"]
+    restore_cost(data)
     retime(data)
 
 

@@ -97,7 +97,8 @@ def test_rejects_a_tangential_force_outside_every_cone(zigzag, tmp_path, capsys)
     for vertex in knot["forces"]:                                      # 100 N along the tangent, every box vertex
         vertex[1] = list(np.array(vertex[1]) + 100.0 * tangent)
     violations, conditions = stored_violations(data)
-    assert conditions == {"stored_values"} and {(v.phase, v.knot) for v in violations} == {(0, 1)}
+    # the cost too: its robustness term is the mean of the smallest multipliers the stored forces give
+    assert conditions == {"stored_values", "cost"} and {(v.phase, v.knot) for v in violations} == {(0, 1)}
     details = [v.detail for v in violations]
     for v in range(4):
         assert any(d.startswith(f"stored forces[{v}][1] = ") and "outside the friction cone" in d for d in details)

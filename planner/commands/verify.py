@@ -8,8 +8,9 @@ kappa_G at liftoff, the bounded-sliding cone during each swing (Rimon et al. Thm
 eq. 20, Lemma 6.2), footholds on their segments, reach and clearances, the motion
 between knots and the touchdown instants, and a timed plan's trajectory. The values
 the file stores for the viewer and the figures (forces, multipliers, kappa_G,
-margins, predicted sliding) must equal their recomputation. A condition fails when
-it is violated by more than the tolerance 1e-6 (metres, or weight-relative units).
+margins, predicted sliding) must equal their recomputation, and so must the cost
+and its named terms, recomputed from the plan's knots. A condition fails when it
+is violated by more than the tolerance 1e-6 (metres, weight-relative or cost units).
 
 The report groups the violations by condition and phase: how many, at which knots,
 the worst amount and what it is; --all lists every violation on its own line, and
