@@ -23,7 +23,8 @@ from distributed import Client
 
 from bench.harness import Result, at_least, at_most
 from planner.batch import plan_many
-from planner.sweeps.run import local_cluster, run_sweep
+from planner.sweeps.cluster import LocalSweepCluster
+from planner.sweeps.run import run_sweep
 from planner.sweeps.spec import load_sweep
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,16 +46,12 @@ def _cpu_seconds():
 def _timed_sweep(spec, directory, workers):
     """(start of the cluster [s], the sweep on it [s], the largest CPU time of a worker in it [s], its table)."""
     start = time.perf_counter()
-    cluster = local_cluster(workers)
-    try:
-        with Client(cluster) as client:
-            started, before = time.perf_counter(), client.run(_cpu_seconds)
-            store = run_sweep(spec, directory, scheduler=cluster.scheduler_address)
-            swept, after = time.perf_counter(), client.run(_cpu_seconds)
-        cpu = max(after[worker] - before[worker] for worker in after)
-        return started - start, swept - started, cpu, store.read_table()
-    finally:
-        cluster.close()
+    with LocalSweepCluster(workers) as cluster, Client(cluster.scheduler_address) as client:
+        started, before = time.perf_counter(), client.run(_cpu_seconds)
+        store = run_sweep(spec, directory, scheduler=cluster.scheduler_address)
+        swept, after = time.perf_counter(), client.run(_cpu_seconds)
+    cpu = max(after[worker] - before[worker] for worker in after)
+    return started - start, swept - started, cpu, store.read_table()
 
 
 def run() -> list[Result]:

@@ -7,10 +7,12 @@ ClimbError (models.errors)
  +-- UsageError       arguments that cannot be used together      -> exit 2
  +-- InfeasibleError  the NLP has no solution (with a diagnosis)  -> exit 3
  +-- SolverError      Ipopt failed for another reason             -> exit 3
+ +-- ClusterError     a sweep's Dask cluster failed               -> exit 1
 """
 
 from models.errors import ClimbError
 
+EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 EXIT_NO_PLAN = 3
 
@@ -54,3 +56,10 @@ class SolverError(ClimbError):
     """Ipopt stopped without a solution for a reason other than infeasibility."""
 
     exit_code = EXIT_NO_PLAN
+
+
+class ClusterError(ClimbError):
+    """The Dask cluster of a sweep failed: the local cluster did not start, or no worker was alive for too long (the
+    points it did not plan have no row; --resume plans them)."""
+
+    exit_code = EXIT_FAILED

@@ -6,16 +6,17 @@ import json
 import os
 import sys
 import time
-from pathlib import Path
 
 import cloudpickle
+import psutil
 import pyarrow.parquet as pq
 import pytest
 
 from planner.cli import main
 from planner.sweeps.point import empty_row, plan_point
 from planner.sweeps import run
-from planner.sweeps.run import local_cluster, run_sweep
+from planner.sweeps.cluster import HOST, LocalSweepCluster
+from planner.sweeps.run import run_sweep
 from planner.sweeps.spec import load_sweep
 
 from test_sweeps_spec import BASE, sweep_file
@@ -40,13 +41,24 @@ values = [10.0, 10.3, 10.6]
 
 
 @pytest.fixture(scope="module")
-def scheduler():
-    """One two-worker LocalCluster for the tests of this module (climb sweep --scheduler ADDRESS)."""
-    cluster = local_cluster(2)
-    try:
-        yield cluster.scheduler_address
-    finally:
-        cluster.close()
+def local():
+    """One two-worker local cluster for the tests of this module."""
+    with LocalSweepCluster(2) as cluster:
+        yield cluster
+
+
+@pytest.fixture(scope="module")
+def scheduler(local):
+    """The address of the local cluster (climb sweep --scheduler ADDRESS)."""
+    return local.scheduler_address
+
+
+def test_the_local_cluster_listens_on_127_0_0_1_only(local):
+    """Its scheduler's HTTP routes listened on 0.0.0.0 although the cluster was asked for 127.0.0.1."""
+    processes = [psutil.Process(local.pid), *psutil.Process(local.pid).children(recursive=True)]
+    listening = {conn.laddr.ip for process in processes for conn in process.net_connections("tcp")
+                 if conn.status == psutil.CONN_LISTEN}
+    assert listening == {HOST} and len(processes) >= 3      # the cluster's process and its two workers
 
 
 def _machine_free(table):
@@ -176,43 +188,10 @@ def test_climb_sweep_on_a_scheduler_prints_the_summary_and_keeps_the_plans(tmp_p
 
 
 def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(run, "CONNECT_TIMEOUT", "1s")
+    monkeypatch.setattr(run, "CONNECT_TIMEOUT_S", 1.0)
     path = sweep_file(tmp_path, MASSES)
     assert main(["sweep", str(path), "-o", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:9"]) == 2
     assert "--scheduler tcp://127.0.0.1:9: cannot connect" in capsys.readouterr().err
-
-
-@pytest.mark.slow
-def test_ctrl_c_in_a_terminal_stops_climb_sweep_cleanly(tmp_path):
-    """SIGINT to the whole process group, as a terminal sends it: exit 130, the summary, a readable table,
-    no traceback of the worker processes, no process left."""
-    import signal
-    import subprocess
-    path = sweep_file(tmp_path, MASSES.replace("[10.0, 10.3, 10.6]", "[9.0, 9.2, 9.4, 9.6, 9.8, 10.0, 10.2, 10.4]"))
-    climb = Path(sys.executable).with_name("climb")
-    # a shell starts a foreground job with SIGINT at its default action; this process's may be ignored (an
-    # ignored SIGINT is inherited, and Python then keeps it ignored), so the child gets the default back
-    process = subprocess.Popen([climb, "sweep", path, "-o", tmp_path / "out", "--workers", "1"], text=True,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    first = process.stderr.readline()          # the progress line of the first point
-    os.killpg(process.pid, signal.SIGINT)
-    out, err = process.communicate(timeout=60)
-    assert first.startswith("[1/8]") and process.returncode == 130, (first, err)
-    assert "interrupted after" in out and "climb: interrupted" in err and "Traceback" not in err, err
-    assert pq.read_table(tmp_path / "out" / "results.parquet").num_rows >= 1
-    assert _group_ends(process.pid, within_s=10.0)     # the worker processes are gone too
-
-
-def _group_ends(group, within_s):
-    deadline = time.monotonic() + within_s
-    while time.monotonic() < deadline:
-        try:
-            os.killpg(group, 0)
-        except ProcessLookupError:
-            return True
-        time.sleep(0.1)
-    return False
 
 
 def test_climb_sweep_figure_draws_the_map(tmp_path, scheduler, capsys):

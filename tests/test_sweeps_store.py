@@ -24,7 +24,7 @@ def _row(point, spec, **values):
 
 def test_each_row_is_one_part_file_and_the_table_is_sorted_by_point(tmp_path, spec):
     store = SweepStore(tmp_path / "out", spec.axis_keys)
-    store.open(spec, resume=False)
+    store.open(spec)
     points = spec.points()
     for point in reversed(points[:3]):
         store.write_row(_row(point, spec, cost=float(point.index), iterations=point.index))
@@ -40,7 +40,7 @@ def test_each_row_is_one_part_file_and_the_table_is_sorted_by_point(tmp_path, sp
 def test_stray_temporary_files_are_ignored(tmp_path, spec):
     """What a sweep killed while writing leaves: a half-written temporary file beside complete parts."""
     store = SweepStore(tmp_path / "out", spec.axis_keys)
-    store.open(spec, resume=False)
+    store.open(spec)
     point = spec.points()[0]
     store.write_row(_row(point, spec))
     (store.parts / ".0123456789abcdef.parquet.tmp").write_bytes(b"PAR1 half a file")
@@ -52,7 +52,7 @@ def test_stray_temporary_files_are_ignored(tmp_path, spec):
 
 def test_the_consolidated_table_holds_the_sweep_s_points_numbered_as_in_it(tmp_path, spec):
     store = SweepStore(tmp_path / "out", spec.axis_keys)
-    store.open(spec, resume=False)
+    store.open(spec)
     points = spec.points()
     store.write_row({**_row(points[4], spec), "point": 99})   # a row numbered by an earlier expansion
     table = pq.read_table(store.consolidate(points))
@@ -61,21 +61,21 @@ def test_the_consolidated_table_holds_the_sweep_s_points_numbered_as_in_it(tmp_p
 
 def test_an_outdir_with_results_needs_resume(tmp_path, spec):
     store = SweepStore(tmp_path / "out", spec.axis_keys)
-    store.open(spec, resume=False)
+    store.open(spec)
     assert (tmp_path / "out" / "sweep.toml").read_text() == spec.path.read_text()
     with pytest.raises(OutputError, match="holds the results of a sweep already; add --resume"):
-        SweepStore(tmp_path / "out", spec.axis_keys).open(spec, resume=False)
-    SweepStore(tmp_path / "out", spec.axis_keys).open(spec, resume=True)
+        SweepStore(tmp_path / "out", spec.axis_keys).check(spec, resume=False)
+    SweepStore(tmp_path / "out", spec.axis_keys).check(spec, resume=True)
 
 
 def test_resume_refuses_another_base_scenario_or_other_axes(tmp_path, spec):
-    SweepStore(tmp_path / "out", spec.axis_keys).open(spec, resume=False)
+    SweepStore(tmp_path / "out", spec.axis_keys).open(spec)
     base = tmp_path / "heavier.toml"
     base.write_text(Path(spec.base_path).read_text().replace("base_mass = 10.0", "base_mass = 11.0"))
     other_base = load_sweep(sweep_file(tmp_path, MU_ANGLE.replace(str(spec.base_path), str(base)), "b.toml"))
     with pytest.raises(OutputError, match="another base scenario"):
-        SweepStore(tmp_path / "out", other_base.axis_keys).open(other_base, resume=True)
+        SweepStore(tmp_path / "out", other_base.axis_keys).check(other_base, resume=True)
     other_axes = load_sweep(sweep_file(tmp_path, MU_ANGLE.replace('"terrain.mu"', '"robot.base_mass"')
                                        .replace("[0.5, 0.3]", "[10.0, 11.0]"), "c.toml"))
     with pytest.raises(OutputError, match="other axis keys"):
-        SweepStore(tmp_path / "out", other_axes.axis_keys).open(other_axes, resume=True)
+        SweepStore(tmp_path / "out", other_axes.axis_keys).check(other_axes, resume=True)

@@ -24,12 +24,13 @@ import sys
 import time
 from collections import Counter
 
-from ..errors import UsageError
+from ..errors import ClusterError, UsageError
 from .outputs import PNG_SUFFIX, check_batch_directory, check_output_file, written
 
-EXIT_STATUS = """exit status: 0 every point ran, whatever its status; 1 some point crashed or ended in an error;
-2 bad input (the sweep file, its base scenario, an option, the output directory); 130 interrupted (the
-rows finished so far are kept: run again with --resume)."""
+EXIT_STATUS = """exit status: 0 every point ran, whatever its status; 1 some point crashed or ended in an error, or
+the cluster had no worker for 2 minutes (the points not planned have no row); 2 bad input (the sweep file,
+its base scenario, an option, the output directory, a --scheduler that does not answer within 10 s); 130
+interrupted, 143 terminated (the rows finished so far are kept: run again with --resume)."""
 EXIT_FAILED_POINTS = 1
 PROGRESS_LINES = 20        # without a terminal: about this many progress lines per sweep
 
@@ -76,10 +77,10 @@ def run(args):
     progress = SweepProgress()
     try:
         store = run_sweep(spec, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                          on_row=progress)
-    except KeyboardInterrupt:
+                          on_row=progress, on_stage=lambda text: print(text, file=sys.stderr, flush=True))
+    except (KeyboardInterrupt, ClusterError) as error:     # the rows so far are stored; the summary says how many
         progress.close()
-        print(summary(progress, interrupted=True), flush=True)
+        print(summary(progress, stopped="stopped" if isinstance(error, ClusterError) else "interrupted"), flush=True)
         raise
     progress.close()
     results = store.directory / RESULTS
@@ -134,9 +135,10 @@ def _clock(seconds):
     return f"{hours}:{minutes:02d}:{seconds:02d}"
 
 
-def summary(progress, interrupted=False, rows=None):
-    """The summary on stdout: points per status planned in this run, the total and the rate; ``rows``: the
-    rows of the whole table (more than this run's after --resume)."""
+def summary(progress, stopped=None, rows=None):
+    """The summary on stdout: points per status planned in this run, the total and the rate; ``stopped``: how the
+    run ended early ("interrupted", "stopped"), if it did; ``rows``: the rows of the whole table (more than this
+    run's after --resume)."""
     from ..sweeps.point import STATUSES
 
     width = max(len(status) for status in STATUSES)
@@ -147,6 +149,6 @@ def summary(progress, interrupted=False, rows=None):
             f"over {elapsed:.1f} s"
     if rows is not None and rows != progress.done:
         total += f"; {rows} rows in the table with those of earlier runs"
-    if interrupted:
-        total += f"; interrupted after {progress.done} of {progress.total} points (run again with --resume)"
+    if stopped:
+        total += f"; {stopped} after {progress.done} of {progress.total} points (run again with --resume)"
     return "\n".join(lines + [total])

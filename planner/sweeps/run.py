@@ -1,133 +1,149 @@
 """Plan the points of a sweep on a Dask cluster (`dask.distributed`) and store each row as it arrives.
 
-`run_sweep` starts a `LocalCluster` (one single-threaded worker process per usable core, or ``workers``) or
-connects to the scheduler at ``scheduler``, submits one task per point still missing from the store, and
-collects them with `as_completed`. The client writes every row the moment it arrives (`SweepStore`), so
-a worker that dies loses no finished row, and Ctrl-C (KeyboardInterrupt) closes the cluster and leaves
-the stored rows and results.parquet readable.
+`run_sweep` starts a local cluster (`planner.sweeps.cluster`: one single-threaded worker process per usable
+core, or ``workers``) or connects to the scheduler at ``scheduler``, and only then writes to the output
+directory. It hands out one point per live worker process and collects each as it finishes: the client
+writes the row the moment it arrives (`SweepStore`) and releases the point's result, so a worker that dies
+loses no stored row and makes Dask recompute nothing stored. Ctrl-C (KeyboardInterrupt) closes the cluster
+and leaves the stored rows and results.parquet readable.
 
-Each worker process plans its points one after the other with `planner.sweeps.point.plan_point`, so the
-transcriptions and Ipopt solvers that planner caches per process are built once per structure and worker
-and reused by its later points (a solve never starts from another point's solution, so the table does
-not depend on which worker planned what). A point whose worker process dies is given to another worker;
-after ALLOWED_FAILURES such deaths it is "crashed" (Dask's KilledWorker) and the sweep goes on.
+Each worker process plans its points one after the other with `planner.sweeps.point.plan_point` (one at a
+time even on a worker of several threads: the planner's caches of transcriptions and Ipopt solvers are per
+process), so they are built once per structure and worker and reused by its later points (a solve never
+starts from another point's solution, so the table does not depend on which worker planned what).
 
-Time budget of a point: ``timeout_s`` is kept at Ipopt's iterates (`plan_point`). Should the point still run
-HARD_GRACE_S later (stuck outside Ipopt), a watchdog thread of the worker reports it and ends the worker
-process (its nanny starts a new one); the client then cancels the point and records it as "timeout".
+The rules hold on any scheduler, whatever its own settings, because they are kept here, per task:
+
+- one point per worker: no more points are handed out than there are worker processes, so a point that
+  kills its worker takes no other point with it;
+- a point whose worker dies is retried once elsewhere, then it is "crashed": each start of a point is
+  counted in the scheduler's metadata (``climb-sweep-<run>``), and a start past ALLOWED_FAILURES + 1 returns
+  a crashed row at once (a scheduler's own allowed-failures may end it sooner, as Dask's KilledWorker);
+- no wait without end: with no worker alive for NO_WORKER_S (a cluster whose workers all died and did not
+  come back), the sweep stops with `ClusterError` (exit 1): a point that was running is "crashed", the
+  others get no row (``--resume`` plans them);
+- the time budget of a point: ``timeout_s`` is kept at Ipopt's iterates (`plan_point`); should the point
+  still run HARD_GRACE_S later (stuck outside Ipopt), a watchdog thread of the worker reports it and ends the
+  worker process (its nanny starts a new one); the client then cancels the point and records it "timeout".
+
+Connecting is bounded too: CONNECT_TIMEOUT_S of wall clock, whatever listens at the address (Dask's own
+timeout does not hold against a server that accepts the connection and never answers, e.g. an HTTP server).
 """
 
-import logging
 import os
-import signal
+import queue
 import threading
 import time
+import uuid
+from collections import deque
 from contextlib import contextmanager
 
 import dask
-from distributed import Client, LocalCluster, as_completed, get_worker
-from distributed.diagnostics.plugin import WorkerPlugin
+from distributed import Client, get_worker
 from distributed.scheduler import KilledWorker
+from distributed.utils import sync
 
-from ..errors import UsageError
+from .. import interrupts
+from ..errors import ClusterError, UsageError
+from .cluster import ALLOWED_FAILURES, HOST, LocalSweepCluster, usable_cores
 from .point import CRASHED, ERROR, TIMEOUT, bad_input_row, empty_row, plan_point
 from .store import SweepStore
 
-ALLOWED_FAILURES = 1     # worker deaths a point may cause before it is "crashed": one retry elsewhere
 HARD_GRACE_S = 30.0      # [s] past timeout_s, a point still running ends its worker process
+NO_WORKER_S = 120.0      # [s] with no worker alive this long, the sweep stops (a restart on a loaded machine: ~30 s)
+CONNECT_TIMEOUT_S = 10.0  # [s] to reach a scheduler
+TICK_S = 0.5             # [s] how often the client looks at the cluster while no point finishes
 TIMEOUT_TOPIC = "climb-sweep-timeout"
-CONNECT_TIMEOUT = "10s"  # to reach a --scheduler
 EXIT_OVERRUN = 70        # the exit status of a worker process ended by the watchdog
+_ONE_POINT = threading.Lock()   # in a worker process: the point being planned (module docstring)
 
 
-def usable_cores():
-    """The cores this process may run on (its CPU affinity), at least 1."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:          # not on Linux
-        return max(1, os.cpu_count() or 1)
+def connect(address, what, timeout_s=None):
+    """A `distributed.Client` of the scheduler at ``address`` (``what`` names it in the message), or `UsageError`
+    (exit 2) within ``timeout_s`` (default CONNECT_TIMEOUT_S) of wall clock: Client(...) runs in a thread of its
+    own, given up on after that."""
+    timeout_s = CONNECT_TIMEOUT_S if timeout_s is None else timeout_s
+    made, given_up = {}, threading.Event()
 
-
-def local_cluster(workers=None):
-    """A quiet `LocalCluster` on 127.0.0.1: ``workers`` single-threaded worker processes (default: the usable
-    cores), no dashboard, a point "crashed" after ALLOWED_FAILURES worker deaths. A worker holds one point at a
-    time (worker-saturation 1.0; Dask's default gives a single-threaded worker two), so a point that kills its
-    worker takes no other point with it: only the point being planned counts the death. Dask's statistical
-    profiler of the running task (a stack sample every 10 ms, for the dashboard) is off: it costs CPU time.
-
-    Ctrl-C in a terminal reaches every process of the foreground group; it is the client's to handle (it
-    closes the cluster), so the worker processes ignore SIGINT: from birth (spawned while this process
-    ignores it; a spawned Python keeps an ignored SIGINT) and, for workers started later, by `WorkerSetup`.
-    """
-    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
-                          "distributed.scheduler.worker-saturation": 1.0,
-                          "distributed.worker.profile.enabled": False}), _interrupts_ignored():
-        return LocalCluster(n_workers=workers or usable_cores(), threads_per_worker=1, processes=True,
-                            dashboard_address=None, silence_logs=logging.CRITICAL, host="127.0.0.1",
-                            # no dashboard, but the scheduler's HTTP routes (health, metrics) on a free port, not
-                            # on 8787, which another cluster may hold (Dask then warns on stderr)
-                            scheduler_kwargs={"dashboard_address": ":0"},
-                            plugins={WorkerSetup()})
-
-
-@contextmanager
-def _interrupts_ignored():
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-class WorkerSetup(WorkerPlugin):
-    """A Dask worker plugin of `local_cluster`: the worker process ignores SIGINT, and imports the planner as it
-    starts (about a second), not at its first point."""
-
-    name = "climb-worker-setup"
-
-    def setup(self, worker):
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-        import planner.strategy  # noqa: F401
-
-
-@contextmanager
-def dask_client(workers=None, scheduler=None):
-    """A `distributed.Client` of the scheduler at ``scheduler``, or of a new `local_cluster`; closed at the end
-    (with the local cluster)."""
-    cluster = None
-    if scheduler is not None:
+    def make():
         try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-        except (OSError, TimeoutError, ValueError) as error:
-            raise UsageError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({error}); give "
-                             f"the address a dask scheduler prints, e.g. tcp://10.0.0.5:8786") from None
-    else:
-        cluster = local_cluster(workers)
-        client = Client(cluster)
-    try:
-        yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+            with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout_s}s"}):
+                client = Client(address, timeout=f"{timeout_s}s", set_as_default=False)
+        except Exception as error:      # noqa: BLE001 (any failure to connect is reported below)
+            made["error"] = error
+            return
+        made["client"] = client
+        if given_up.is_set():           # connected too late: nobody will use it
+            client.close()
+
+    thread = threading.Thread(target=make, name="climb-connect", daemon=True)
+    thread.start()
+    thread.join(timeout_s + 1.0)
+    if "client" in made:
+        return made["client"]
+    given_up.set()
+    why = made.get("error") or f"no answer within {timeout_s:g} s: is a Dask scheduler listening there?"
+    raise UsageError(f"{what}: cannot connect to a Dask scheduler at {address} ({why}); give the address a dask "
+                     f"scheduler prints, e.g. tcp://10.0.0.5:8786")
 
 
-def run_point(task, point, axis_keys, *, timeout_s, hard_limit_s, out_dir, keep_plans):
-    """What a worker runs for one point: ``task`` (`plan_point` or a stand-in with its signature) under the
-    watchdog of the module docstring."""
+@contextmanager
+def dask_client(workers=None, scheduler=None, on_stage=None):
+    """A `distributed.Client` of the scheduler at ``scheduler``, or of a new `LocalSweepCluster`; closed at the end
+    (with the local cluster). ``on_stage(text)``, if given, is told which of the two is under way."""
+    if on_stage is not None:
+        on_stage(f"connecting to the Dask scheduler at {scheduler}" if scheduler is not None else
+                 f"starting a local Dask cluster of {workers or usable_cores()} worker process(es) on {HOST}")
+    if scheduler is not None:
+        client = connect(scheduler, f"--scheduler {scheduler}")
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    with LocalSweepCluster(workers) as cluster:
+        client = connect(cluster.scheduler_address, "the local Dask cluster")
+        try:
+            yield client
+        finally:
+            client.close()
+
+
+def run_point(task, point, axis_keys, *, run, timeout_s, hard_limit_s, out_dir, keep_plans):
+    """What a worker runs for one point: ``task`` (`plan_point` or a stand-in with its signature), one point at a
+    time per process, its starts counted and under the watchdog of the module docstring."""
     worker = get_worker()
-    watchdog = threading.Timer(hard_limit_s, _overrun, args=(worker, point.point_id))
-    watchdog.daemon = True
-    watchdog.start()
-    try:
-        return task(point, axis_keys, timeout_s=timeout_s, out_dir=out_dir, keep_plans=keep_plans,
-                    worker=str(worker.name))
-    finally:
-        watchdog.cancel()
+    with _ONE_POINT:
+        starts = _count_start(worker, [_run_key(run), point.point_id])
+        if starts > ALLOWED_FAILURES + 1:
+            return crashed_row(point, axis_keys, starts - 1, worker=str(worker.name))
+        watchdog = threading.Timer(hard_limit_s, _overrun, args=(worker, point.point_id))
+        watchdog.daemon = True
+        watchdog.start()
+        try:
+            return task(point, axis_keys, timeout_s=timeout_s, out_dir=out_dir, keep_plans=keep_plans,
+                        worker=str(worker.name))
+        finally:
+            watchdog.cancel()
+
+
+def _run_key(run):
+    return f"climb-sweep-{run}"
+
+
+def _count_start(worker, keys):
+    """This start of a point, counted in the scheduler's metadata at ``keys``: how many it has had, this one
+    included (a point runs on one worker at a time, so the count needs no lock)."""
+    starts = sync(worker.loop, worker.scheduler.get_metadata, keys=keys, default=0) + 1
+    sync(worker.loop, worker.scheduler.set_metadata, keys=keys, value=starts)
+    return starts
+
+
+def crashed_row(point, axis_keys, deaths, worker="", why=""):
+    """The row of a point whose worker process died ``deaths`` times while planning it."""
+    return {**empty_row(point, axis_keys, worker=worker), "status": CRASHED,
+            "message": f"its worker process died while planning it ({deaths} time(s): a crash, the memory limit or a "
+                       f"kill){why}"}
 
 
 def _overrun(worker, point_id):
@@ -136,28 +152,45 @@ def _overrun(worker, point_id):
     os._exit(EXIT_OVERRUN)
 
 
-def run_sweep(spec, out_dir, *, workers=None, scheduler=None, resume=False, on_row=None, task=plan_point,
-              hard_grace_s=HARD_GRACE_S):
+def run_sweep(spec, out_dir, *, workers=None, scheduler=None, resume=False, on_row=None, on_stage=None,
+              task=plan_point, hard_grace_s=HARD_GRACE_S, no_worker_s=NO_WORKER_S):
     """Plan every point of ``spec`` (a `SweepSpec`) missing from ``out_dir`` (module docstring); the sweep's
     `SweepStore`, its results.parquet written. ``on_row(row, done, total)`` is called after each stored row
-    (the progress); ``total`` counts the points to plan in this run."""
+    (the progress); ``total`` counts the points to plan in this run; ``on_stage(text)`` when the cluster is
+    being started or reached. Nothing is written to ``out_dir`` before the cluster is reached (but for a sweep
+    whose every point is bad input, which needs no cluster)."""
     points = spec.points()
     store = SweepStore(out_dir, spec.axis_keys)
-    store.open(spec, resume)
+    store.check(spec, resume)
     stored = store.stored_ids()
     todo = [point for point in points if point.point_id not in stored]
     progress = _Counter(len(todo), on_row)
+    valid = [point for point in todo if point.scenario is not None]
+    if not valid:
+        with _opened(store, spec, points):
+            _add_bad_input(store, spec, todo, progress)
+        return store
+    with dask_client(workers, scheduler, on_stage) as client, _opened(store, spec, points):
+        _add_bad_input(store, spec, todo, progress)
+        _collect(client, spec, valid, store, progress, task, hard_grace_s, no_worker_s)
+    return store
+
+
+@contextmanager
+def _opened(store, spec, points):
+    """The store opened for this sweep (its directory, sweep.toml and sweep.json written), and its results.parquet
+    written at the end, whatever ends it."""
+    store.open(spec)
     try:
-        for point in todo:
-            if point.scenario is None:
-                progress.add(store, bad_input_row(point, spec.axis_keys))
-        valid = [point for point in todo if point.scenario is not None]
-        if valid:
-            with dask_client(workers, scheduler) as client:
-                _collect(client, spec, valid, store, progress, task, hard_grace_s)
+        yield store
     finally:
         store.consolidate(points)
-    return store
+
+
+def _add_bad_input(store, spec, todo, progress):
+    for point in todo:
+        if point.scenario is None:
+            progress.add(store, bad_input_row(point, spec.axis_keys))
 
 
 class _Counter:
@@ -171,33 +204,83 @@ class _Counter:
             self.on_row(row, self.done, self.total)
 
 
-def _collect(client, spec, points, store, progress, task, hard_grace_s):
-    overrun = set()
-    futures = {}
+class _Workerless:
+    """The watchdog of a cluster without workers: how long none has been alive."""
+
+    def __init__(self, bound_s):
+        self.bound_s, self.since = bound_s, None
+
+    def expired(self, workers):
+        """Whether no worker has been alive for longer than the bound (``workers`` alive now)."""
+        if workers:
+            self.since = None
+            return False
+        self.since = self.since or time.monotonic()
+        return time.monotonic() - self.since > self.bound_s
+
+
+def _collect(client, spec, points, store, progress, task, hard_grace_s, no_worker_s):
+    """Hand out ``points``, one per live worker, and store each row as it arrives (module docstring)."""
+    run = uuid.uuid4().hex
+    waiting, running, by_id, overrun = deque(points), {}, {}, set()
+    finished = queue.Queue()        # futures, as they finish (their done-callbacks run in Dask's threads)
+    workerless = _Workerless(no_worker_s)
 
     async def on_timeout_event(event):
         _, message = event
         overrun.add(message["point_id"])
-        future = next((f for f, p in futures.items() if p.point_id == message["point_id"]), None)
-        if future is not None:
+        future = by_id.get(message["point_id"])
+        if future is not None:      # before the worker exits, so that Dask does not hand the point out again
             await client.cancel([future], asynchronous=True)
 
     client.subscribe_topic(TIMEOUT_TOPIC, on_timeout_event)
     out_dir = str(store.directory.resolve())
-    for point in points:
-        future = client.submit(run_point, task, point, spec.axis_keys, timeout_s=spec.timeout_s,
-                               hard_limit_s=spec.timeout_s + hard_grace_s, out_dir=out_dir,
-                               keep_plans=spec.keep_plans, key=f"climb-point-{point.point_id}", pure=False)
-        futures[future] = point
     try:
-        for future in as_completed(list(futures)):
-            point = futures[future]
-            progress.add(store, _row(future, point, spec, hard_grace_s, overrun))
+        while waiting or running:
+            interrupts.check()
+            workers = len(client.nthreads())
+            while waiting and len(running) < workers:
+                point = waiting.popleft()
+                future = client.submit(run_point, task, point, spec.axis_keys, run=run, timeout_s=spec.timeout_s,
+                                       hard_limit_s=spec.timeout_s + hard_grace_s, out_dir=out_dir,
+                                       keep_plans=spec.keep_plans, key=f"climb-point-{run[:8]}-{point.point_id}",
+                                       pure=False)
+                running[future], by_id[point.point_id] = point, future
+                future.add_done_callback(finished.put)
+            try:
+                future = finished.get(timeout=TICK_S)
+            except queue.Empty:
+                if workerless.expired(workers):
+                    _stop_workerless(client, spec, run, running, waiting, store, progress, no_worker_s)
+                continue
+            point = running.pop(future)
+            del by_id[point.point_id]
+            row = _row(future, point, spec, hard_grace_s, overrun)
+            future.release()        # its result is stored: Dask keeps and recomputes nothing of it
+            progress.add(store, row)
     except KeyboardInterrupt:
-        client.cancel(list(futures))
+        client.cancel(list(running))
         raise
     finally:
         client.unsubscribe_topic(TIMEOUT_TOPIC)
+    client.set_metadata(_run_key(run), None)     # the start counts of this run
+
+
+def _stop_workerless(client, spec, run, running, waiting, store, progress, bound_s):
+    """No worker alive for longer than ``bound_s``: every running point that had started is crashed (its worker
+    died with it), the others get no row; `ClusterError`."""
+    crashed = 0
+    for point in running.values():
+        starts = client.get_metadata([_run_key(run), point.point_id], default=0)
+        if starts:
+            progress.add(store, crashed_row(point, spec.axis_keys, starts, why=(
+                f"; no worker was alive in the {bound_s:g} s after to retry it")))
+            crashed += 1
+    client.cancel(list(running))
+    unplanned = len(waiting) + len(running) - crashed
+    raise ClusterError(f"no Dask worker was alive for {bound_s:g} s (the cluster lost every worker and none came "
+                       f"back): {crashed} running point(s) recorded crashed, {unplanned} not planned (no row; run "
+                       f"again with --resume once the cluster has workers)")
 
 
 def _row(future, point, spec, hard_grace_s, overrun):
@@ -212,9 +295,7 @@ def _row(future, point, spec, hard_grace_s, overrun):
     try:
         future.result()
     except KilledWorker as error:
-        return {**row, "status": CRASHED,
-                "message": f"its worker process died while planning it, on every retry (a crash or the "
-                           f"memory limit): {error}"}
+        return crashed_row(point, spec.axis_keys, error.allowed_failures + 1, why=f" ({error})")
     except Exception as error:      # noqa: BLE001 (the task failed outside plan_point's own handling)
         return {**row, "status": ERROR, "message": f"{type(error).__name__}: {error}"}
     return {**row, "status": ERROR, "message": f"the point ended as {future.status}"}

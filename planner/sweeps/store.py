@@ -63,19 +63,25 @@ class SweepStore:
     def holds_results(self):
         return (self.directory / META).exists() or any(self._part_files())
 
-    def open(self, spec, resume):
-        """Create the directory (or, with ``resume``, check that it holds rows of this sweep) and write the copy
-        of the sweep file and sweep.json; `OutputError` (exit 2) when the directory cannot be used."""
-        meta = {"schema": SCHEMA, "axes": list(self.axis_keys), "base": str(spec.base_path),
+    @staticmethod
+    def _meta(spec):
+        return {"schema": SCHEMA, "axes": list(spec.axis_keys), "base": str(spec.base_path),
                 "base_fingerprint": spec.base_fingerprint()}
+
+    def check(self, spec, resume):
+        """`OutputError` (exit 2) unless the directory can take this sweep's rows: without ``resume`` it holds no
+        results, with it only rows of this sweep. Reads, writes nothing."""
         if self.holds_results():
             if not resume:
                 raise OutputError(f"-o {self.directory}: holds the results of a sweep already; add --resume to plan "
                                   f"only its missing points, or choose another directory")
-            self._check_resumable(meta)
+            self._check_resumable(self._meta(spec))
+
+    def open(self, spec):
+        """Create the directory and write the copy of the sweep file and sweep.json (after `check`)."""
         self.parts.mkdir(parents=True, exist_ok=True)
         write_atomically(self.directory / SPEC_COPY, Path(spec.path).read_bytes())
-        write_atomically(self.directory / META, json.dumps(meta, indent=2) + "\n")
+        write_atomically(self.directory / META, json.dumps(self._meta(spec), indent=2) + "\n")
 
     def _check_resumable(self, meta):
         try:
