@@ -5,11 +5,12 @@ COUNT base masses of zigzag_30 (9.5 to 11 kg), one problem structure, so every w
 once and reuses it. The LocalCluster is started first and timed apart (its workers import climb as they
 start); each sweep is then timed whole, to its results.parquet. The in-process run plans the same
 `Scenario` objects one after the other, its solver built once. Per-point overhead: (t(1 worker) -
-t(in process)) / COUNT. On a machine shared with other work the wall-clock ratio of 1 and 2 workers says
-little, so the CPU time of each worker is measured too: the busier worker's is the sweep's wall time when
-every worker has a core to itself. Sweeps are single samples (each takes seconds). The tables of one and
-two workers must be equal but for where and how fast, and their costs those of the in-process run to the
-last bits (Dask's workers run BLAS on one thread, this process may use more).
+t(in process)) / COUNT. The sweep on 2 workers is compared with batch mode on one core (issue 29's target:
+1.5x). On a machine shared with other work the wall-clock ratios say little, so the CPU time of each worker
+is measured too: the busier worker's is the sweep's wall time when every worker has a core to itself.
+Sweeps are single samples (each takes seconds). The tables of one and two workers must be equal but for
+where and how fast, and their costs those of the in-process run to the last bits (Dask's workers run BLAS
+on one thread, this process may use more).
 """
 
 import os
@@ -82,6 +83,11 @@ def run() -> list[Result]:
                     f"ratio is when each worker has a core of its own"),
         Result(f"the same {COUNT} points in one process (plan_many)", COUNT / in_process, "points/s",
                note=f"{in_process:.1f} s, CPU time {cpu_in_process:.1f} s"),
+        at_least("sweep on 2 workers against batch mode on one core: points/s ratio", in_process / two, "x", 1.5,
+                 f"the same {COUNT} points, this run; load average {os.getloadavg()[0]:.1f}"),
+        Result("the same on free cores: CPU of batch mode / the largest CPU of a worker of 2", cpu_in_process / cpu_two,
+               "x", note="what the ratio above is when each worker has a core of its own: the sweep's extra CPU per "
+                         "point (each worker builds its own solvers, Dask's messages) is what keeps it below 2"),
         at_most("Dask overhead per point: (t(1 worker) - t(in process)) / points", (one - in_process) / COUNT, "s",
                 0.25, "task transfer, a Parquet part per row, BLAS on one thread; the cluster's start excluded"),
         at_most("rows that differ between 1 and 2 workers", differ, "rows", 0,

@@ -50,7 +50,7 @@ from .point import CRASHED, ERROR, TIMEOUT, bad_input_row, empty_row, plan_point
 from .store import SweepStore
 
 HARD_GRACE_S = 30.0      # [s] past timeout_s, a point still running ends its worker process
-NO_WORKER_S = 120.0      # [s] with no worker alive this long, the sweep stops (a restart on a loaded machine: ~30 s)
+NO_WORKER_S = 120.0      # [s] with no worker alive this long, the sweep stops (restarts took over 15 s under load)
 CONNECT_TIMEOUT_S = 10.0  # [s] to reach a scheduler
 TICK_S = 0.5             # [s] how often the client looks at the cluster while no point finishes
 TIMEOUT_TOPIC = "climb-sweep-timeout"
