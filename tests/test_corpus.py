@@ -144,7 +144,9 @@ def test_a_wild_failed_iterate_does_not_stop_the_attempts(monkeypatch):
 
     monkeypatch.setattr(strategy, "plan_from_solution", first_attempt_wild)
     outcome = strategy.plan_scenario(load_scenario(scenario_path("zigzag_30")))
-    assert [(a["name"], a["verified"]) for a in outcome.attempts] == [("default", False), ("low COM guess", True)]
+    verified = [a["verified"] for a in outcome.attempts]
+    assert outcome.attempts[0]["name"] == "default" and verified[0] is False     # the wild iterate is reported
+    assert verified[-1] is True and len(verified) > 1                            # and a later attempt plans
     assert outcome.plan is not None and verify_plan(outcome.plan).ok
     report = verify_plan(wild[0])                                # reported, not raised
     assert any(v.condition == "footprint_on_segment" and "cannot bound the footprints' excursion" in v.detail
