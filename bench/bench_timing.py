@@ -1,6 +1,13 @@
-"""Timed plans (planner/timing): our minimum-jerk durations against the time-optimal ones, and toppra's cost.
+"""Timed plans (planner/timing): fly-through against stop-and-go, our minimum-jerk durations against the
+time-optimal ones, and toppra's cost.
 
-Per moving knot interval of the default plan (zigzag_30), the time-optimal rest-to-rest duration under the
+The default plan (zigzag_30, with its reserve and limits) timed both ways in one run: the fly-through profile
+(`planner.timing.optimal`, at rest at liftoff and touchdown only) against the stop-and-go profile of the same path
+and budget, both its minimum-jerk intervals (``profile = "stop-and-go"``) and the time-optimal rest-to-rest
+motion at every knot (`optimal_timing` without blends); issue 26's goal is fly-through <= 0.6 x stop-and-go.
+
+Per moving knot interval of the default plan timed stop-and-go by its box alone (no external part, no limits:
+`test_timing_toppra.box_only`), the time-optimal rest-to-rest duration under the
 same inertial-wrench box comes two ways: toppra (TOPP-RA) on the straight path of the stacked mass positions,
 the box written from the physics as a ``SecondOrderConstraint`` (the model of tests/test_timing_toppra.py,
 shared with this module), and the bang-bang closed form ``sqrt(2 (a + d) / (a d))`` on
@@ -29,7 +36,7 @@ from planner.motion import intervals
 from planner.plan import plan_from_solution
 from planner.scenario import load_scenario
 from planner.solve import solve
-from planner.timing import time_plan
+from planner.timing import STOP_AND_GO, optimal_timing, time_plan
 from planner.timing.durations import moves
 from planner.verify import verify_plan
 from planner.timing.profile import PEAK_ACCELERATION
@@ -38,7 +45,8 @@ ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = ROOT / "scenarios" / "zigzag_30.toml"
 sys.path.insert(0, str(ROOT / "tests"))      # tests/test_timing_toppra.py: the toppra model, shared with the test
 
-from test_timing_toppra import GRIDPOINTS, box_constraint, compare, straight_path, time_optimal  # noqa: E402
+from test_timing_toppra import (GRIDPOINTS, box_constraint, box_only, compare, straight_path,  # noqa: E402
+                                time_optimal)
 
 
 def _spread(values):
@@ -72,10 +80,25 @@ def _timing_share(plan, scenario):
     return timed + checked + extra, process, note
 
 
+def _profiles(plan, scenario):
+    """The bench rows of the default plan's climb time, fly-through against stop-and-go (module docstring)."""
+    stop = dataclasses.replace(scenario, timing=dataclasses.replace(scenario.timing, profile=STOP_AND_GO))
+    fly, quintic = plan.timing["total"], time_plan(plan, stop)[0]["total"]
+    optimal = optimal_timing(plan, stop)[0]["total"]
+    note = f"fly-through {fly:.2f} s, stop-and-go {quintic:.2f} s (minimum-jerk), {optimal:.2f} s (time-optimal)"
+    return [at_most("fly-through / stop-and-go (minimum-jerk), default plan", fly / quintic, "x", 0.6, note=note),
+            at_most("fly-through / stop-and-go (time-optimal at every knot), default plan", fly / optimal, "x", 0.6,
+                    note="the same path, budget and limits; rests at liftoff and touchdown against rests at every knot")]
+
+
 def run():
     scenario = load_scenario(DEFAULT)
     plan = plan_from_solution(solve(scenario))
     added, process, share_note = _timing_share(plan, scenario)
+    profiles = _profiles(plan, scenario)
+    scenario = box_only(scenario, STOP_AND_GO)
+    timing, trajectory = time_plan(plan, scenario)
+    plan = dataclasses.replace(plan, timing=timing, trajectory=trajectory)
     comparisons = compare(plan, scenario)
     n = len(comparisons)
     toppra_ratio = [c.quintic / c.toppra for c in comparisons]
@@ -89,7 +112,7 @@ def run():
     whole = median_seconds(lambda: [time_optimal(p, constraint) for p in paths], repeat=3, number=1)
     note = f"{n} moving intervals of zigzag_30, all limited by the inertial budget" if all(
         c.limited_by.startswith("inertial budget") for c in comparisons) else f"{n} moving intervals of zigzag_30"
-    return [
+    return profiles + [
         at_least("quintic / time-optimal (toppra), median", statistics.median(toppra_ratio), "x", 1.0,
                  note=f"{note}; {_spread(toppra_ratio)}; {symmetric:.4f} when a = d"),
         at_least("quintic / time-optimal (closed-form bang-bang), median", statistics.median(closed_ratio), "x", 1.0,

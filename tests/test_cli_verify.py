@@ -48,7 +48,13 @@ def test_violations_are_grouped_by_condition_and_phase_with_the_worst_of_each(ta
                                       f"as JSON: --json)")
     for (condition, phase), members in groups.items():
         where = "plan" if phase is None else f"phase {phase} ({members[0]['phase_kind']})"
-        worst = max(members, key=lambda v: v["amount"])
+        measured = [v for v in members if v["amount"] is not None]
+        if not measured:            # e.g. a time law that does not hold: the first stands for the group
+            [line] = [line for line in listed if line.startswith(f"  {where}") and f": {condition}" in line]
+            assert line.endswith(members[0]["detail"])
+            assert len(members) == 1 or f"({len(members)} violations; the first" in line
+            continue
+        worst = max(measured, key=lambda v: v["amount"])
         [line] = [line for line in listed if line.startswith(f"  {where}") and f": {condition} by " in line]
         assert f" by {worst['amount']:.3g}" in line and line.endswith(worst["detail"])
         if len(members) > 1:

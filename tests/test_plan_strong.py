@@ -208,11 +208,15 @@ def test_weak_and_strong_share_the_knot_physics_but_not_the_rows():
 
 
 def _slippery_gusty(tmp_path, equilibrium):
-    """zigzag_30 on mu = 0.35 with a box three times wider in p and four times in q: its weak optimum is not
+    """zigzag_30 on mu = 0.35 with a box three times wider in p and four times in q (the inertial budget
+    unchanged): its weak optimum is not
     strongly balanced everywhere (found by a sweep over mu and box sizes)."""
     text = scenario_path("zigzag_30").read_text()
     for old, new in (("mu = 0.5", "mu = 0.35"), ("p = [-0.05, 0.05]", "p = [-0.15, 0.15]"),
                      ("q = [-0.02, 0.02]", "q = [-0.08, 0.08]"),
+                     # the inertial budget as the shipped file's (the rest of the wider box is outside pushes)
+                     ("external_p = [-0.025, 0.025]", "external_p = [-0.125, 0.125]"),
+                     ("external_q = [-0.01, 0.01]", "external_q = [-0.07, 0.07]"),
                      ("kappa_margin = 0.05", f'kappa_margin = 0.05\nequilibrium = "{equilibrium}"')):
         assert old in text
         text = text.replace(old, new)

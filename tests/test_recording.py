@@ -21,7 +21,10 @@ from matplotlib.path import Path as MplPath
 
 from models import Wrench, WrenchBox
 from models.equilibrium import equilibrium_multipliers
+from models.sliding import robust_sliding_margin
 from planner.commands import replay
+from planner.plan_reader import NO_TILT, scenario_from_dict
+from planner.verify_stored import stored_knots
 from planner.scenario import load_scenario
 from planner.solve import solve
 from tests.planning import assert_drawn_robust_region, scenario_path, solved
@@ -167,13 +170,25 @@ def test_sliding_cone_only_during_swings(plan, plan_rrd):
     assert {g for g, strips in cones.items() if strips} == swing
     assert all(len(strips) == 1 and len(strips[0]) == 3 for g, strips in cones.items() if g in swing)  # apex, 2 feet
     assert set(timeline_values({"cone": chunks[E.SLIDING_CONE]}, E.KNOT_TIMELINE)) == set(range(len(plan.knots)))
-    # the drawn cone (recomputed with models) leaves the COM the horizontal room the planner's CasADi
-    # constraint reports as the sliding margin
-    for g, (_, _, knot) in enumerate(plan.knots):
+    # the drawn cone is the quasi-static one (recomputed with models): it leaves the COM at least the horizontal
+    # room the planner's CasADi constraint reports as the sliding margin, which tilts it by every inertial wrench
+    # of the budget; with none, exactly that room
+    scenario = scenario_from_dict(plan.scenario)
+    knots = stored_knots(plan, scenario, [np.array(f["point"], dtype=float) for f in plan.footholds])
+    liftoffs = {g: state.swing for g, (_, state) in enumerate(knots)}
+    checked = 0
+    for g, (p, _, knot) in enumerate(plan.knots):
         if knot.margins["bounded_sliding"] is not None:
             (lx, ly), (ax, ay), _ = np.array(cones[g][0], dtype=float)
             half = (ax - lx) * (ay - knot.com[1]) / (ay - ly)
-            assert half - abs(knot.com[0] - ax) == pytest.approx(knot.margins["bounded_sliding"], abs=1e-4), g
+            room = half - abs(knot.com[0] - ax)
+            assert room >= knot.margins["bounded_sliding"] - 1e-4, g
+            contacts, com0 = liftoffs[g]
+            static, _ = robust_sliding_margin(contacts, com0, np.array(knot.com), scenario.stability.sliding_tolerance,
+                                              NO_TILT)
+            assert room == pytest.approx(static, abs=1e-4), g
+            checked += 1
+    assert checked
 
 
 def test_logged_forces_hold_the_weight_inside_the_cones(plan, plan_rrd):

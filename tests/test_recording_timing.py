@@ -102,8 +102,11 @@ def test_knots_sit_on_time_where_the_samples_reach_them(plan, chunks):
     by_knot = rows_by_time(chunks, E.PHASE, E.KNOT_TIMELINE, "TextDocument:text")
     assert [text for _, text in phase] == [by_knot[g] for g in range(len(plan.knots))]
     com = dict(time_rows(chunks, E.COM, "Points2D:positions"))
-    for (t, _), (_, _, knot) in zip(phase, plan.knots):
-        np.testing.assert_allclose(com[t][0], knot.com, atol=1e-6)
+    blends = plan.timing["blends"]
+    for g, ((t, _), (_, _, knot)) in enumerate(zip(phase, plan.knots)):
+        if blends[g] == 0:        # a blended knot's corner is cut: the robot passes near it, not through it
+            np.testing.assert_allclose(com[t][0], knot.com, atol=1e-6)
+    assert any(b == 0 for b in blends[1:-1]) and any(b > 0 for b in blends)
     for entity in ROBOT:          # the robot's knot rows stay on `knot` only
         knot_rows = [c for c in chunks[entity] if E.KNOT_TIMELINE in c.timeline_names]
         assert knot_rows and all(E.TIME_TIMELINE not in c.timeline_names for c in knot_rows)
@@ -123,8 +126,8 @@ def test_inertial_series_are_the_samples_inside_the_box(plan, chunks):
         for child, bound in zip(E.INERTIAL_BOX, (lo, hi)):
             line = time_rows(chunks, f"{path}/{child}", "Scalars:scalars")
             assert [t for t, _ in line] == ends and [v[0] for _, v in line] == [bound, bound]
-        assert plan.scenario["external"] == {"p": [0.0, 0.0], "q": [0.0, 0.0]}
-        assert all(f"{path}/{child}" not in chunks for child in E.INERTIAL_BUDGET)
+        assert plan.scenario["external"][axis] != [0.0, 0.0]          # the default keeps a reserve
+        assert all(f"{path}/{child}" in chunks for child in E.INERTIAL_BUDGET)
 
 
 def test_external_part_adds_the_inertial_budget(plan, tmp_path):

@@ -20,16 +20,16 @@ def _with_solver(tmp_path, name, **options):
 
 
 def test_a_later_attempt_plans_what_the_default_cannot_in_its_iterations(tmp_path, capsys):
-    path = _with_solver(tmp_path, "rough_slope", max_iter=34)
+    path = _with_solver(tmp_path, "stairs", max_iter=30)     # stairs' attempts take 36, 59 and 29 iterations
     out = tmp_path / "plan.json"
     assert cli.main(["plan", str(path), "-o", str(out)]) == 0
     assert "attempt 3 of 5 (high COM guess) verified" in capsys.readouterr().out
     attempts = json.loads(out.read_text())["solver"]["attempts"]
     assert [(a["name"], a["return_status"], a["verified"]) for a in attempts] == [
         ("default", "Maximum_Iterations_Exceeded", False), ("low COM guess", "Maximum_Iterations_Exceeded", False),
-        ("high COM guess", "Maximum_Iterations_Exceeded", True)]
+        ("high COM guess", "Solve_Succeeded", True)]
     plan = read_plan(out)
-    assert plan.status == "feasible" and verify_plan(plan).ok       # stopped at the limit, and every check holds
+    assert plan.status == "optimal" and verify_plan(plan).ok        # the third converged within the limit
     again = strategy.plan_scenario(load_scenario(path)).plan       # deterministic: same attempt, same plan
     assert again.cost == plan.cost and again.solver["attempts"][-1]["name"] == "high COM guess"
 

@@ -20,8 +20,7 @@ import pytest
 
 from models import Contact, Terrain, Wrench
 from models.equilibrium import equilibrium_multipliers
-from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sliding_lever_arms,
-                            theta_max_from_tolerance)
+from models.sliding import equilibrium_shift, exact_excursion, sliding_lever_arms
 from planner import cli
 from planner.body import radius_of_gyration, stance_internal_force, stance_strong_margin
 from planner.plan import _json_ready, plan_from_solution
@@ -32,6 +31,7 @@ from planner.solve import solve
 from planner.timing import encode_samples, time_plan
 from planner.verify import verify_plan
 from planning import scenario_path, solved
+from stored_margins import restore_sliding_margins
 
 ROOT = Path(__file__).resolve().parent.parent
 REAL = str(ROOT / "scenarios" / "zigzag_30.toml")
@@ -117,6 +117,7 @@ def weaken(data, box=False, mu=None, tolerance=None):
     if box:          # the nominal forces: for a symmetric box, the mean of the four vertices' (eq. 1 is linear)
         assert all(lo == -hi for lo, hi in scenario["disturbance"].values())
         scenario["disturbance"] = data["disturbance"] = {"p": [0.0, 0.0], "q": [0.0, 0.0]}
+        scenario["external"] = {"p": [0.0, 0.0], "q": [0.0, 0.0]}
         for _, _, knot, _ in knots(data):
             for key in ("forces", "touchdown_forces"):
                 if knot.get(key) is not None:
@@ -127,14 +128,10 @@ def weaken(data, box=False, mu=None, tolerance=None):
         for _, _, knot, _ in knots(data):
             for contact in knot["contacts"]:
                 contact["mu"] = mu
-    if tolerance is not None:   # the cone's half-width theta_max / 2 (y_max - c_y) is proportional to the tolerance
-        scale = tolerance / scenario["stability"]["sliding_tolerance"]
+    if tolerance is not None:
         scenario["stability"]["sliding_tolerance"] = tolerance
-        for _, _, knot, liftoff in knots(data):
-            if knot["margins"]["bounded_sliding"] is not None:
-                dx = abs(knot["com"][0] - liftoff["com"][0])
-                knot["margins"]["bounded_sliding"] = (knot["margins"]["bounded_sliding"] + dx) * scale - dx
     restore_force_margins(data)
+    data = restore_sliding_margins(data)
     retime(data)
     return data
 
@@ -179,9 +176,7 @@ def shift_swing_com(data, phase, index, dx):
     knot["forces"] = forces
     restore_force_margins(data)
     com0, shift = liftoff["com"], np.subtract(knot["com"], liftoff["com"])
-    theta_max = theta_max_from_tolerance(lifted, com0, scenario["stability"]["sliding_tolerance"])
     rotation = equilibrium_shift(lifted, com0, shift)[0]
-    knot["margins"]["bounded_sliding"] = sliding_cone(lifted, com0, theta_max).margin(shift)
     travel = exact_excursion(lifted, knot["com"]).travel
     knot["predicted_sliding"].update(rotation=rotation, excursion=list(travel),
                                      footprint=[arm * abs(rotation) for arm in sliding_lever_arms(lifted)])
@@ -199,6 +194,7 @@ def shift_swing_com(data, phase, index, dx):
     swinging = data["phases"][phase]["swing_leg"]
     knot["margins"]["base_clearance"] = terrain.signed_distance(knot["base"]) - robot["base_clearance"]
     knot["margins"]["pad_clearance"] = terrain.signed_distance(knot["pads"][swinging]) - robot["pad_clearance"]
+    data.update(restore_sliding_margins(data))       # under the inertial tilt, as the planner stores them
     retime(data)
 
 
@@ -245,7 +241,9 @@ def test_a_missing_or_bad_scenario_file_is_exit_2_in_one_line(zigzag, tmp_path, 
 
 WEAKENINGS = {
     "no box": (dict(box=True), {"disturbance.p[0]: plan 0, file -0.05", "disturbance.p[1]: plan 0, file 0.05",
-                                "disturbance.q[0]: plan 0, file -0.02", "disturbance.q[1]: plan 0, file 0.02"}),
+                                "disturbance.q[0]: plan 0, file -0.02", "disturbance.q[1]: plan 0, file 0.02",
+                                "external.p[0]: plan 0, file -0.025", "external.p[1]: plan 0, file 0.025",
+                                "external.q[0]: plan 0, file -0.01", "external.q[1]: plan 0, file 0.01"}),
     "mu 1": (dict(mu=1.0), {f"terrain.mu[{s}]: plan 1, file 0.5" for s in range(8)}),
     "tolerance 5 m": (dict(tolerance=5.0), {"stability.sliding_tolerance: plan 5, file 0.2"}),
 }

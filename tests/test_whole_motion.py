@@ -6,6 +6,7 @@ to break only the motion: the old verifier would have accepted it.
 """
 
 import copy
+import re
 
 import numpy as np
 import pytest
@@ -120,37 +121,42 @@ def test_a_leg_through_a_ridge_is_rejected():
 
 def test_a_footprint_driven_off_its_segment_is_rejected_inside_the_sliding_cone():
     """On the stairs a riser footprint travels ~2.6 m per radian: a COM shift that the Lemma 6.2 cone still
-    admits (first order, sliding_tolerance 0.2 m) rolls it off its 0.35 m riser."""
-    from models.sliding import exact_excursion, sliding_cone, theta_max_from_tolerance
+    admits (first order, sliding_tolerance 0.2 m, at rest) rolls it off its 0.35 m riser."""
+    from models.sliding import exact_excursion, robust_sliding_margin
+    from planner.plan_reader import scenario_from_dict
 
     data = copy.deepcopy(solved("stairs")[1].to_dict())
     base_mass, _, total = _robot(data)
     tolerance = data["scenario"]["stability"]["sliding_tolerance"]
     vertices = np.array(data["scenario"]["terrain"]["vertices"])
     lengths = np.hypot(*np.diff(vertices, axis=0).T)
+    # the whole box external: no inertial budget, so the cone is the quasi-static one (the tilted cones of the
+    # shipped stairs keep every footprint on its riser; here the footprint check must catch what that cone admits)
+    data["scenario"]["external"] = {"p": data["disturbance"]["p"], "q": data["disturbance"]["q"]}
+    budget = scenario_from_dict(data["scenario"]).inertial_budget
     for p, phase in enumerate(data["phases"]):
         if phase["kind"] != "swing":
             continue
         liftoff = phase["knots"][0]
         contacts = _contacts(data, liftoff, {c["leg"] for c in liftoff["contacts"]})
         com0 = np.array(liftoff["com"])
-        cone = sliding_cone(contacts, com0, theta_max_from_tolerance(contacts, com0, tolerance))
         staying = [c["leg"] for c in liftoff["contacts"]]
         footholds = [_foothold_of(data, p, leg) for leg in staying]
-        knot = phase["knots"][2]
-        for dx in np.linspace(-0.3, 0.3, 601):
-            com = np.array(knot["com"]) + [dx, 0.0]
-            if cone.margin(com - com0) < 0.005:
-                continue
-            extent = exact_excursion(contacts, com).extent
-            room = min(min(f["s"] + lo, lengths[f["segment"]] - f["s"] - hi) for f, (lo, hi) in zip(footholds, extent))
-            if room < -0.005:
-                knot["com"] = list(com)
-                knot["base"] = [knot["base"][0] + dx * total / base_mass, knot["base"][1]]
-                report = _verify(data)
-                assert _failed(report, "footprint_on_segment", p, 2), report.format()
-                assert not _failed(report, "bounded_sliding", p, 2), report.format()
-                return
+        for index, knot in enumerate(phase["knots"][1:], start=1):
+            for dx in np.linspace(-0.3, 0.3, 601):
+                com = np.array(knot["com"]) + [dx, 0.0]
+                if robust_sliding_margin(contacts, com0, com, tolerance, budget)[0] < 0.005:
+                    continue
+                extent = exact_excursion(contacts, com).extent
+                room = min(min(f["s"] + lo, lengths[f["segment"]] - f["s"] - hi)
+                           for f, (lo, hi) in zip(footholds, extent))
+                if room < -0.005:
+                    knot["com"] = list(com)
+                    knot["base"] = [knot["base"][0] + dx * total / base_mass, knot["base"][1]]
+                    report = _verify(data)
+                    assert _failed(report, "footprint_on_segment", p, index), report.format()
+                    assert not _failed(report, "bounded_sliding", p, index), report.format()
+                    return
     raise AssertionError("no COM shift inside the sliding cone rolls a stairs footprint off its segment")
 
 
@@ -229,11 +235,12 @@ def test_the_plan_file_states_its_motion_and_refuses_another(tmp_path):
             read_plan(path)
 
 
-@pytest.mark.parametrize("pattern, mu", [("[[1.206, 30.79], [0.898, -15.31]]", 0.662),
-                                         ("[[1.129, 33.67], [0.949, -35.76]]", 0.448)])
-def test_a_pad_cannot_pass_through_the_base_to_escape_the_inner_reach(tmp_path, pattern, mu):
+@pytest.mark.parametrize("pattern, mu, tolerance", [("[[1.206, 30.79], [0.898, -15.31]]", 0.662, 0.3),
+                                                    ("[[1.129, 33.67], [0.949, -35.76]]", 0.448, 0.2)])
+def test_a_pad_cannot_pass_through_the_base_to_escape_the_inner_reach(tmp_path, pattern, mu, tolerance):
     """Two random zigzags on which the solver once moved the swinging pad straight through the base, where the
-    supporting line of the inner-reach rows is undefined: the plan must hold between knots now."""
+    supporting line of the inner-reach rows is undefined: the plan must hold between knots now. (The first needs
+    a sliding tolerance of 0.3 m since its swings' cones are tilted by the inertial budget.)"""
     from pathlib import Path
 
     from planner.plan import plan_from_solution
@@ -243,6 +250,7 @@ def test_a_pad_cannot_pass_through_the_base_to_escape_the_inner_reach(tmp_path, 
 
     text = Path(scenario_path("zigzag_30")).read_text()
     text = text.replace("segments = [[1.0, 30.0], [1.0, -30.0]]", f"segments = {pattern}").replace("mu = 0.5", f"mu = {mu}")
+    text = re.sub(r"^sliding_tolerance = [^\n]*", f"sliding_tolerance = {tolerance}", text, flags=re.M)
     path = tmp_path / "zigzag.toml"
     path.write_text(text)
     solution = solve(load_scenario(path))
