@@ -11,14 +11,14 @@ import sys
 
 from models.errors import ClimbError, ModelInputError
 
-from .commands import export, figures, plan, region, replay, sweep, verify
+from .commands import export, figures, plan, region, replay, simulate, sweep, verify
 from .errors import EXIT_BAD_INPUT
 
-COMMANDS = (plan, replay, verify, export, region, figures, sweep)
+COMMANDS = (plan, replay, verify, export, simulate, region, figures, sweep)
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE   # the shell's status of a tool ended by SIGPIPE
-EPILOG = """exit status: 0 done; 1 a plan fails verification (verify, export) or, in batch mode, not every
-scenario was planned (a sweep: some point crashed); 2 bad input (a file, an option, an output path); 3 no
-plan found; 130 interrupted.
+EPILOG = """exit status: 0 done; 1 a plan fails verification (verify, export) or the simulated robot fails
+(simulate) or, in batch mode, not every scenario was planned (a sweep: some point crashed); 2 bad input (a
+file, an option, an output path, a missing extra); 3 no plan found; 130 interrupted.
 climb COMMAND --help describes each command and its exit status."""
 
 

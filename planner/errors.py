@@ -5,6 +5,7 @@ ClimbError (models.errors)
  +-- PlanFileError    a plan file is wrong                        -> exit 2
  +-- OutputError      an output file cannot be written            -> exit 2
  +-- UsageError       arguments that cannot be used together      -> exit 2
+ +-- MissingExtraError  an optional extra is not installed        -> exit 2
  +-- InfeasibleError  the NLP has no solution (with a diagnosis)  -> exit 3
  +-- SolverError      Ipopt failed for another reason             -> exit 3
 """
@@ -36,6 +37,13 @@ class OutputError(ClimbError, OSError):
 class UsageError(ClimbError, ValueError):
     """Arguments that cannot be used together (e.g. a per-plan viewer option with several scenarios); still a
     ValueError for API callers."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class MissingExtraError(ClimbError, ImportError):
+    """A command needs an optional extra that is not installed (``pip install 'climb[sim]'``); still an
+    ImportError for API callers."""
 
     exit_code = EXIT_BAD_INPUT
 

@@ -141,6 +141,14 @@ class Plan:
     schema: str = field(default=SCHEMA)
 
     @property
+    def untimed_reason(self):
+        """Why the plan has no trajectory (a climb.plan/1 file, or a box without budget), or None when it has one."""
+        if self.trajectory is not None:
+            return None
+        return (f"it is a {self.schema} plan, from before timing" if self.timing is None
+                else f"it is untimed: {self.timing['untimed']}")
+
+    @property
     def knots(self):
         """Every knot in plan order, with its phase index: ``[(phase, index, PlanKnot)]``."""
         return [(p, i, knot) for p, phase in enumerate(self.phases) for i, knot in enumerate(phase.knots)]

@@ -16,7 +16,7 @@ def view_ranges(bounds):
     return [bounds.xmin, bounds.xmax], [-bounds.ymax, -bounds.ymin]
 
 
-def _plot(name, origin, ranges, contents=None, corner=LEGEND_CORNER):
+def plot_view(name, origin, ranges, contents=None, corner=LEGEND_CORNER):
     """A time-series view of ``origin`` (or ``contents``), its y range from ``ranges`` when given there."""
     span = (ranges or {}).get(origin)
     axis = {} if span is None else {"axis_y": rrb.ScalarAxis(range=span)}
@@ -30,12 +30,12 @@ def _ipopt_panel():
     Their legends go where an Ipopt run leaves room: the objective falls (top right), the infeasibilities
     fall from about 1 (bottom left)."""
     return rrb.Vertical(rrb.TextDocumentView(name="Ipopt: on the ipopt_iter timeline", origin=E.IPOPT_NOTE),
-                        _plot("Ipopt objective", E.SOLVE_OBJECTIVE, None, corner="RightTop"),
-                        _plot("Ipopt log10 infeasibility", E.SOLVE_INFEASIBILITY, None, corner="LeftBottom"),
+                        plot_view("Ipopt objective", E.SOLVE_OBJECTIVE, None, corner="RightTop"),
+                        plot_view("Ipopt log10 infeasibility", E.SOLVE_INFEASIBILITY, None, corner="LeftBottom"),
                         row_shares=[1, 3, 3], name="Ipopt")
 
 
-def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None):
+def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None, first=()):
     """The blueprint: spatial view left; phase text and plots right; time panel collapsed to its controls.
 
     ``frame`` is the world box the spatial view shows (the regions' box and the colour key above it);
@@ -44,23 +44,27 @@ def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None)
     the Ipopt tab; while the solve runs (``planned=False``) it comes first and is shown, the `ipopt_iter`
     timeline is active and the view follows the newest iterate. ``timed`` (a plan with a trajectory) puts
     the inertial p(t) and q(t) plots first and makes the `time` timeline active, so pressing play runs the
-    climb at real speed; `knot` stays one click away in the timeline menu.
+    climb at real speed; `knot` stays one click away in the timeline menu. ``first``: views put before every
+    other tab, the first of them shown (a simulation's verdict and plots, `viz.simulation`).
     """
     x_range, y_range = view_ranges(frame)
     world = rrb.Spatial2DView(name="climb (gravity down)", origin="/", contents=[f"{E.WORLD}/**"],
                               visual_bounds=rrb.VisualBounds2D(x_range=x_range, y_range=y_range))
-    margins = _plot("margins [-]", E.MARGINS_EQUILIBRIUM, ranges)
-    plots = [margins, _plot("margins [m]", E.MARGINS_GEOMETRY, ranges),
-             _plot("liftoff curvature", E.CURVATURE, ranges),
-             _plot("lambdas", E.LAMBDAS, ranges),
-             _plot("predicted sliding", E.SLIDING, ranges)]
+    margins = plot_view("margins [-]", E.MARGINS_EQUILIBRIUM, ranges)
+    plots = [margins, plot_view("margins [m]", E.MARGINS_GEOMETRY, ranges),
+             plot_view("liftoff curvature", E.CURVATURE, ranges),
+             plot_view("lambdas", E.LAMBDAS, ranges),
+             plot_view("predicted sliding", E.SLIDING, ranges)]
     shown = margins
     if live:
         ipopt = _ipopt_panel()
         plots.insert(2 if planned else 0, ipopt)
         shown = margins if planned else ipopt
     if timed:
-        plots[:0] = [_plot("inertial p(t) [-]", E.INERTIAL_P, ranges), _plot("inertial q(t) [m]", E.INERTIAL_Q, ranges)]
+        plots[:0] = [plot_view("inertial p(t) [-]", E.INERTIAL_P, ranges), plot_view("inertial q(t) [m]", E.INERTIAL_Q, ranges)]
+    if first:
+        plots[:0] = first
+        shown = first[0]
     timeline = E.IPOPT_TIMELINE if not planned else E.TIME_TIMELINE if timed else E.KNOT_TIMELINE
     side = rrb.Vertical(
         rrb.TextDocumentView(name="phase", origin=E.PHASE),

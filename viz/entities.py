@@ -18,6 +18,11 @@ STABLE = "world/regions/stable"               # three-leg strip or two-leg stabl
 SLIDING_CONE = "world/regions/sliding_cone"   # bounded-sliding cone during swings (Lemma 6.2)
 ITERATE = "world/solve"                       # the current Ipopt iterate's geometry (live solves)
 LEGEND = "world/legend"                       # static colour key: one labelled marker per kind of drawing
+SIM = "world/sim"                             # climb simulate, on `time` only: the simulated robot over the plan's
+SIM_BASE = "world/sim/base"                   #   its base,
+SIM_LEGS = "world/sim/legs"                   #   legs (base to ankle),
+SIM_SOLES = "world/sim/soles"                 #   soles (their arcs, as posed),
+SIM_FORCES = "world/sim/forces"               #   and the terrain's force on each sole (arrows)
 
 PLOTS = "plots"
 MARGINS = "plots/margins"                     # per-knot margins, one series per name, but the curvature one:
@@ -37,6 +42,10 @@ INERTIAL_P = "plots/inertial/p"               # p(t) [-] and q(t) [m] of the sam
 INERTIAL_Q = "plots/inertial/q"               #   disturbance box as constant lines (INERTIAL_BOX children) and, when
 #                                               the box has an external part, the inertial budget, box minus
 #                                               external (INERTIAL_BUDGET children, only then)
+SIM_PLOTS = "plots/sim"                       # climb simulate, on `time`: the measured series (children base_error,
+#                                               angle, and per leg slip, travel, gap, normal_force; servo forces
+#                                               under SIM_SERVOS), each with its threshold as a constant line
+SIM_SERVOS = "plots/sim/servos"
 INERTIAL_VALUE = "value"
 INERTIAL_BOX = ("box_lo", "box_hi")
 INERTIAL_BUDGET = ("budget_lo", "budget_hi")
@@ -44,6 +53,7 @@ INERTIAL_BUDGET = ("budget_lo", "budget_hi")
 PHASE = "info/phase"                          # text describing the phase of the current knot
 SUMMARY = "info/summary"                      # static plan summary (status, cost terms, solver, colour key)
 IPOPT_NOTE = "info/ipopt"                     # live solves: static note that the Ipopt plots are on `ipopt_iter`
+SIM_TEXT = "info/simulation"                  # climb simulate: static text of the verdict and the summary
 
 KNOT_TIMELINE = "knot"
 TIME_TIMELINE = "time"                        # [s] of a timed plan: BASE, LEGS, PADS and COM at every trajectory

@@ -140,7 +140,7 @@ def log_plan(rec, plan, box=None):
             rec.disable_timeline(E.TIME_TIMELINE)
         _log_body(rec, knot, lifted)
         if times is not None:
-            rec.set_time(E.TIME_TIMELINE, duration=_nanos([times[g]])[0])
+            rec.set_time(E.TIME_TIMELINE, duration=nanos([times[g]])[0])
         _log_paths(rec, com_path[:g + 1], base_path[:g + 1])
         _log_swing_path(rec, knots, swing_of.get(g))
         _log_contacts(rec, knot, box_of, weight)
@@ -194,7 +194,7 @@ def knot_times(plan):
     return [0.0, *itertools.accumulate(iv["duration"] for iv in intervals)]
 
 
-def _nanos(seconds):
+def nanos(seconds):
     """int64 nanoseconds of ``seconds``, rounded: rerun stores durations in ns, and `rr.TimeColumn` would truncate
     float seconds, while `set_time` rounds (a knot and its sample must land on the same instant)."""
     return np.round(np.asarray(seconds, dtype=float) * 1e9).astype("int64").astype("timedelta64[ns]")
@@ -204,7 +204,7 @@ def log_trajectory(rec, plan):
     """On `time`, as columns (one row per sample, ~1900 for the default plan, so no `log` call per sample): the
     body at every trajectory sample, and the inertial p, q with their bounds."""
     samples = plan.trajectory["samples"]
-    index = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([s["t"] for s in samples]))]
+    index = [rr.TimeColumn(E.TIME_TIMELINE, duration=nanos([s["t"] for s in samples]))]
     _log_sampled_body(rec, samples, index)
     _log_inertial(rec, plan, index)
 
@@ -247,7 +247,7 @@ def _log_inertial(rec, plan, index):
     whole climb (two rows each, which the plot joins)."""
     samples = plan.trajectory["samples"]
     external = plan.scenario.get("external") or {"p": [0.0, 0.0], "q": [0.0, 0.0]}   # absent before timing
-    span = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([samples[0]["t"], samples[-1]["t"]]))]
+    span = [rr.TimeColumn(E.TIME_TIMELINE, duration=nanos([samples[0]["t"], samples[-1]["t"]]))]
     for column, (axis, path, unit) in enumerate((("p", E.INERTIAL_P, "[-]"), ("q", E.INERTIAL_Q, "[m]"))):
         value = f"{path}/{E.INERTIAL_VALUE}"
         rec.log(value, rr.SeriesLines(colors=INERTIAL_COLOR, widths=1.5, names=f"{axis} inertial {unit}"),

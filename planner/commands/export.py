@@ -44,11 +44,9 @@ def register(subparsers):
 
 def run(args):
     plan = read_plan(args.plan)
-    if plan.trajectory is None:
-        why = (f"it is a {plan.schema} plan, from before timing" if plan.timing is None
-               else f"it is untimed: {plan.timing['untimed']}")
-        raise PlanFileError(f"{args.plan}: has no trajectory to export ({why}); plan the scenario again with "
-                            f"climb plan")
+    if plan.untimed_reason is not None:
+        raise PlanFileError(f"{args.plan}: has no trajectory to export ({plan.untimed_reason}); plan the scenario "
+                            f"again with climb plan")
     check_output_file(args.csv, "--csv", CSV_SUFFIX)
     report = verify_plan(plan)
     if not report.ok:

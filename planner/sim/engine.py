@@ -1,0 +1,159 @@
+"""Running a plan on the MuJoCo model: the servo loop and the raw record of the simulated state.
+
+The only module of climb that imports MuJoCo (the optional extra ``climb[sim]``).
+
+The run (docs/simulate.md, "The run"):
+
+1. Every joint at its reference of the first sample: the planned configuration of the first knot, the
+   soles exactly on their segments (distance 0; `planner.sim.mjcf.MARGIN` detects them at once), at rest.
+2. A settle of `SETTLE` s holding those references, before the plan's clock starts: the robot sags onto
+   its soles by the servos' and the contacts' compliance (a fraction of a millimetre) and comes to rest,
+   so that the climb starts from a loaded, still stance, as the plan's first knot is.
+3. The plan's clock: every step the servo targets of the trajectory at that time (`planner.sim.reference`)
+   plus the feed-forward, then one MuJoCo step. The feed-forward of a joint is MuJoCo's bias force on it
+   (gravity and velocity products of the links below it, evaluated at the current state between
+   ``mj_step1`` and ``mj_step2``), so a swinging leg does not sag and a servo's error carries only the load
+   the contacts put through it.
+4. Every `RECORD_EVERY` steps (500 Hz) the state is recorded (`Record`). The run stops at the end of the
+   plan, or early when the robot is lost: its base touches the terrain (a contact MuJoCo reports) or is
+   `LOST` from where the plan has it, ten times the verdict's base tolerance, so always after a failure
+   the verdict names (`planner.sim.verdict`; the other falls are measured afterwards, `planner.sim.measure`).
+
+The random generator is never used and MuJoCo is deterministic on one machine, so one plan gives one run.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import MissingExtraError
+
+try:
+    import mujoco
+except ImportError as error:         # the optional extra is not installed
+    raise MissingExtraError(f"climb simulate needs MuJoCo, the optional extra climb[sim] ({error}); install it "
+                            f"with: pip install 'climb[sim]'") from None
+
+from .mjcf import JOINTS, TIMESTEP, model_xml
+
+SETTLE = 0.5          # [s] before the plan's clock
+LOST = 0.2            # [m] a base this far from its planned position stops the run
+RECORD_EVERY = 8      # steps between records: 500 Hz at `TIMESTEP` (a pad moving at 1 m/s moves 2 mm between records)
+
+
+@dataclass(frozen=True)
+class Record:
+    """The simulated state every `RECORD_EVERY` steps from the plan's t = 0 (arrays over the m records)."""
+
+    time: np.ndarray          # (m,) [s] simulated time since the plan's clock started
+    qpos: np.ndarray          # (m, 3 + 3 legs): base x, y [m], angle [rad]; per leg hip [rad], length [m], ankle [rad]
+    sole_centre: np.ndarray   # (m, legs, 2) [m] each sole's centre of curvature, world
+    pad: np.ndarray           # (m, legs, 2) [m] each pad frame's origin (the ankle), world
+    force: np.ndarray         # (m, 3 legs) [N, N m] every servo's force (hip, length, ankle per leg)
+    contact: np.ndarray       # (m, legs, 2) [N] the terrain's total force on each sole, world
+    touching: np.ndarray      # (m, legs, segments) bool: the sole has a contact with that terrain piece
+    base_contact: np.ndarray  # (m,) bool: the base touches the terrain
+    settle: float             # [s] the settle before the clock
+    stopped: str | None       # why the run stopped before the plan's end, or None
+
+
+def model_of(scenario, robot, mu_scale):
+    """The compiled `mujoco.MjModel` of the scenario's terrain and the `SimRobot` ``robot``."""
+    return mujoco.MjModel.from_xml_string(model_xml(scenario, robot, mu_scale))
+
+
+def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
+    """Simulate the `planner.sim.reference.Reference` ``ref`` played ``speed`` times faster; returns a `Record`."""
+    model = model_of(scenario, robot, mu_scale)
+    data = mujoco.MjData(model)
+    legs = robot.legs
+    dofs = model.jnt_dofadr[model.actuator_trnid[:, 0]]
+    kp, kv = model.actuator_gainprm[:, 0].copy(), -model.actuator_biasprm[:, 2].copy()
+    duration = ref.duration / speed
+    steps = int(np.ceil(duration / TIMESTEP))
+    settle_steps = int(round(SETTLE / TIMESTEP))
+    clock = np.arange(-settle_steps, steps + 1) * TIMESTEP
+    targets, rates = ref.joint_targets(np.maximum(clock, 0.0), speed)
+    rates[clock < 0.0] = 0.0
+    data.qpos[:2] = ref.origin[0, 0]
+    data.qpos[3:] = targets[0]
+    mujoco.mj_forward(model, data)
+    count = steps // RECORD_EVERY + 1
+    planned_base = ref.bodies(np.arange(count) * RECORD_EVERY * TIMESTEP, speed)[1][:, 0]
+    out = _Buffers(model, legs, scenario.terrain.segment_count, count)
+    stopped, m = None, 0
+    for k, (target, rate) in enumerate(zip(targets, rates)):
+        mujoco.mj_step1(model, data)
+        data.ctrl[:] = target + (data.qfrc_bias[dofs] + kv * rate) / kp
+        mujoco.mj_step2(model, data)
+        step = k - settle_steps
+        if step < 0 or step % RECORD_EVERY:
+            continue
+        base_touch = out.record(m, step * TIMESTEP, data, robot.sole_radius)
+        off = float(np.hypot(*(data.qpos[:2] - planned_base[m])))
+        m += 1
+        if base_touch or off > LOST:
+            why = "the base touched the terrain" if base_touch else f"the base was {off:.2f} m off its plan"
+            stopped = f"stopped at t = {step * TIMESTEP:.4g} s: {why}"
+            break
+        if m == count:
+            break
+    return out.record_of(m, SETTLE, stopped)
+
+
+class _Buffers:
+    """Preallocated arrays of a `Record`, filled one record at a time."""
+
+    def __init__(self, model, legs, segments, count):
+        self.time = np.zeros(count)
+        self.qpos = np.zeros((count, 3 + 3 * legs))
+        self.sole_centre = np.zeros((count, legs, 2))
+        self.pad = np.zeros((count, legs, 2))
+        self.force = np.zeros((count, 3 * legs))
+        self.contact = np.zeros((count, legs, 2))
+        self.touching = np.zeros((count, legs, segments), dtype=bool)
+        self.base_contact = np.zeros(count, dtype=bool)
+        self.pads = np.array([model.body(f"pad{i}").id for i in range(legs)])
+        # per geom id: the leg of a sole, the segment of a terrain piece (-1 otherwise)
+        self.leg_of = np.full(model.ngeom, -1)
+        self.leg_of[[model.geom(f"sole{i}").id for i in range(legs)]] = np.arange(legs)
+        self.segment_of = np.full(model.ngeom, -1)
+        self.segment_of[[model.geom(f"terrain{j}").id for j in range(segments)]] = np.arange(segments)
+        self.base = model.geom("base").id
+
+    def record(self, m, t, data, sole_radius):
+        """Fill record ``m`` from ``data``; returns whether the base touches the terrain.
+
+        Contact forces from ``efc_force``: with elliptic cones and condim 3 a contact's three rows are its
+        normal and two tangential forces in the contact frame, whose normal points from geom1 to geom2 (the
+        force on geom2)."""
+        self.time[m] = t
+        self.qpos[m] = data.qpos
+        self.force[m] = data.actuator_force
+        origins, frames = data.xpos[self.pads], data.xmat[self.pads].reshape(-1, 3, 3)
+        self.pad[m] = origins[:, [0, 2]]
+        self.sole_centre[m] = (origins + sole_radius * frames[:, :, 2])[:, [0, 2]]
+        if data.ncon == 0:
+            return False
+        contact = data.contact
+        geoms = contact.geom
+        if (geoms == self.base).any():
+            self.base_contact[m] = True
+        legs = self.leg_of[geoms]                   # (n, 2)
+        segments = self.segment_of[geoms]
+        sole_first = legs[:, 0] >= 0
+        leg = np.where(sole_first, legs[:, 0], legs[:, 1])
+        segment = np.where(sole_first, segments[:, 1], segments[:, 0])
+        keep = (leg >= 0) & (segment >= 0)
+        if keep.any():
+            rows = contact.efc_address[keep, None] + np.arange(3)
+            local = data.efc_force[rows]                                      # (n, 3) in the contact frame
+            world = np.einsum("nij,ni->nj", contact.frame[keep].reshape(-1, 3, 3), local)
+            world[sole_first[keep]] *= -1.0                                   # on the sole
+            np.add.at(self.contact[m], leg[keep], world[:, [0, 2]])
+            self.touching[m, leg[keep], segment[keep]] = (contact.dist[keep] < 0.0) | (local[:, 0] > 0.0)
+        return bool(self.base_contact[m])
+
+    def record_of(self, m, settle, stopped):
+        return Record(self.time[:m], self.qpos[:m], self.sole_centre[:m], self.pad[:m], self.force[:m],
+                      self.contact[:m], self.touching[:m], self.base_contact[:m], settle, stopped)
