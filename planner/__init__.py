@@ -14,6 +14,7 @@ __getattr__, __dir__, __all__ = lazy_exports(__name__, {
     ".plan": ["Plan", "MARGINS"],
     ".plan_reader": ["read_plan"],
     ".verify": ["verify_plan", "Report"],
+    ".sim.simulation": ["simulate_plan", "Simulation"],
     ".errors": ["ClimbError", "ScenarioError", "PlanFileError", "OutputError", "UsageError", "MissingExtraError",
                 "InfeasibleError", "SolverError"],
 })

@@ -24,6 +24,22 @@ def solved(name):
     return solution, plan_from_solution(solution)
 
 
+def played_faster(data, factor):
+    """A copy of plan-file JSON ``data`` whose every time (samples, intervals, phases, total) is times ``factor``:
+    the same path played 1 / ``factor`` times as fast (its stored inertial values are then the old ones)."""
+    import json
+
+    fast = json.loads(json.dumps(data))
+    for sample in fast["trajectory"]["samples"]:
+        sample["t"] *= factor
+    for interval in fast["timing"]["intervals"]:
+        interval["duration"] *= factor
+    for phase in fast["timing"]["phases"]:
+        phase["duration"] *= factor
+    fast["timing"]["total"] *= factor
+    return fast
+
+
 def assert_drawn_robust_region(polygon, knot, disturbance, bounds, grid=(24, 12), band=1e-3):
     """A drawn robust polygon (closed or not, (n, 2) [m]) is the robust region of ``knot``'s stance inside
     ``bounds`` (xmin, xmax, ymin, ymax), checked point by point on a grid against the equilibrium LP at

@@ -66,6 +66,6 @@ def test_no_public_name_is_also_a_submodule(package):
 def test_importing_the_packages_loads_no_heavy_dependency():
     code = ("import sys, models, planner, viz\n"
             "print(sorted(m for m in ('numpy', 'casadi', 'rerun', 'matplotlib', 'scipy', 'dask', 'distributed', "
-            "'pyarrow') if m in sys.modules))")
+            "'pyarrow', 'mujoco') if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"

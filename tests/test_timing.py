@@ -21,7 +21,7 @@ from planner.plan_reader import read_plan, scenario_from_dict
 from planner.timing import profile, time_plan
 from planner.timing.durations import displacement, masses_of
 from legacy_plans import as_old_file
-from planning import scenario_path, solved
+from planning import played_faster, scenario_path, solved
 
 G = 9.81
 
@@ -133,18 +133,6 @@ def test_the_default_plan_states_its_climb_time(tmp_path, capsys):
     assert data["phases"][-1]["knots"][-1]["base"] == pytest.approx(samples[-1]["base"])
 
 
-def _faster(data, factor):
-    fast = json.loads(json.dumps(data))
-    for sample in fast["trajectory"]["samples"]:
-        sample["t"] *= factor
-    for interval in fast["timing"]["intervals"]:
-        interval["duration"] *= factor
-    for phase in fast["timing"]["phases"]:
-        phase["duration"] *= factor
-    fast["timing"]["total"] *= factor
-    return fast
-
-
 def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(default, tmp_path, capsys):
     _, plan = default
     good = tmp_path / "plan.json"
@@ -152,7 +140,7 @@ def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(de
     assert cli.main(["verify", str(good)]) == 0
     assert "timing: 19." in capsys.readouterr().out
     fast = tmp_path / "fast.json"
-    fast.write_text(json.dumps(_faster(json.loads(good.read_text()), 0.5)))
+    fast.write_text(json.dumps(played_faster(json.loads(good.read_text()), 0.5)))
     assert cli.main(["verify", str(fast)]) == 1
     lines = [line for line in capsys.readouterr().out.splitlines() if "inertial_budget" in line]
     assert len(lines) == len(plan.phases)                       # every phase moves too fast
@@ -160,7 +148,7 @@ def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(de
         assert line.strip().startswith("phase ") and "t = " in line and "(p, q) = (" in line
         assert "outside the box p [-0.05, 0.05], q [-0.02, 0.02]" in line
     slower = tmp_path / "slow.json"                             # slower than the minimum is still safe
-    slower.write_text(json.dumps(_faster(json.loads(good.read_text()), 1.5)))
+    slower.write_text(json.dumps(played_faster(json.loads(good.read_text()), 1.5)))
     assert cli.main(["verify", str(slower)]) == 1               # but the stored inertial values no longer match
     assert "stored inertial" in capsys.readouterr().out
 
@@ -192,7 +180,7 @@ def test_an_external_part_and_speed_limits_lengthen_the_climb(default, tmp_path)
     path.write_text(json.dumps(data))
     assert cli.main(["verify", str(path)]) == 0
     fast = tmp_path / "limited_fast.json"
-    fast.write_text(json.dumps(_faster(data, 0.8)))
+    fast.write_text(json.dumps(played_faster(data, 0.8)))
     assert cli.main(["verify", str(fast)]) == 1                 # 0.8: over the speed limit, 1/0.64 the budget
 
 

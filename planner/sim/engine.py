@@ -10,10 +10,10 @@ The run (docs/simulate.md, "The run"):
    its soles by the servos' and the contacts' compliance (a fraction of a millimetre) and comes to rest,
    so that the climb starts from a loaded, still stance, as the plan's first knot is.
 3. The plan's clock: every step the servo targets of the trajectory at that time (`planner.sim.reference`)
-   plus the feed-forward, then one MuJoCo step. The feed-forward of a joint is MuJoCo's bias force on it
-   (gravity and velocity products of the links below it, evaluated at the current state between
-   ``mj_step1`` and ``mj_step2``), so a swinging leg does not sag and a servo's error carries only the load
-   the contacts put through it.
+   plus the feed-forward, and the foot couplings' sole angles, then one MuJoCo step. The feed-forward of a
+   joint is MuJoCo's bias force on it (gravity and velocity products of the links below it, evaluated at
+   the current state between ``mj_step1`` and ``mj_step2``), so a swinging leg does not sag and a servo's
+   error carries only the load the contacts put through it.
 4. Every `RECORD_EVERY` steps (500 Hz) the state is recorded (`Record`). The run stops at the end of the
    plan, or early when the robot is lost: its base touches the terrain (a contact MuJoCo reports) or is
    `LOST` from where the plan has it, ten times the verdict's base tolerance, so always after a failure
@@ -34,7 +34,7 @@ except ImportError as error:         # the optional extra is not installed
     raise MissingExtraError(f"climb simulate needs MuJoCo, the optional extra climb[sim] ({error}); install it "
                             f"with: pip install 'climb[sim]'") from None
 
-from .mjcf import JOINTS, TIMESTEP, model_xml
+from .mjcf import JOINTS, SERVOED, TIMESTEP, model_xml
 
 SETTLE = 0.5          # [s] before the plan's clock
 LOST = 0.2            # [m] a base this far from its planned position stops the run
@@ -49,7 +49,8 @@ class Record:
     qpos: np.ndarray          # (m, 3 + 3 legs): base x, y [m], angle [rad]; per leg hip [rad], length [m], ankle [rad]
     sole_centre: np.ndarray   # (m, legs, 2) [m] each sole's centre of curvature, world
     pad: np.ndarray           # (m, legs, 2) [m] each pad frame's origin (the ankle), world
-    force: np.ndarray         # (m, 3 legs) [N, N m] every servo's force (hip, length, ankle per leg)
+    force: np.ndarray         # (m, 3 legs) [N m, N, N m] per leg the hip's and the length's servo force and the
+    # foot coupling's torque on the ankle
     contact: np.ndarray       # (m, legs, 2) [N] the terrain's total force on each sole, world
     touching: np.ndarray      # (m, legs, segments) bool: the sole has a contact with that terrain piece
     base_contact: np.ndarray  # (m,) bool: the base touches the terrain
@@ -69,22 +70,29 @@ def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
     legs = robot.legs
     dofs = model.jnt_dofadr[model.actuator_trnid[:, 0]]
     kp, kv = model.actuator_gainprm[:, 0].copy(), -model.actuator_biasprm[:, 2].copy()
+    couplings = [model.equality(f"foot{i}").id for i in range(legs)]
     duration = ref.duration / speed
     steps = int(np.ceil(duration / TIMESTEP))
     settle_steps = int(round(SETTLE / TIMESTEP))
     clock = np.arange(-settle_steps, steps + 1) * TIMESTEP
-    targets, rates = ref.joint_targets(np.maximum(clock, 0.0), speed)
-    rates[clock < 0.0] = 0.0
+    joints, rates = ref.joint_targets(np.maximum(clock, 0.0), speed)
+    soles = ref.bodies(np.maximum(clock, 0.0), speed)[3]
+    servoed = [3 * i + JOINTS.index(joint) for i in range(legs) for joint in SERVOED]    # actuator order
+    # the servo's control: the target, plus feed-forward of the reference velocity through the damping (the
+    # bias force is added every step)
+    commands = joints[:, servoed] + np.where(clock[:, None] < 0.0, 0.0, rates[:, servoed]) * kv / kp
     data.qpos[:2] = ref.origin[0, 0]
-    data.qpos[3:] = targets[0]
+    data.qpos[3:] = joints[0]
+    model.eq_data[couplings, 0] = soles[0]
     mujoco.mj_forward(model, data)
     count = steps // RECORD_EVERY + 1
     planned_base = ref.bodies(np.arange(count) * RECORD_EVERY * TIMESTEP, speed)[1][:, 0]
-    out = _Buffers(model, legs, scenario.terrain.segment_count, count)
+    out = _Buffers(model, legs, scenario.terrain.segment_count, count, couplings)
     stopped, m = None, 0
-    for k, (target, rate) in enumerate(zip(targets, rates)):
+    for k, (command, sole) in enumerate(zip(commands, soles)):
         mujoco.mj_step1(model, data)
-        data.ctrl[:] = target + (data.qfrc_bias[dofs] + kv * rate) / kp
+        data.ctrl[:] = command + data.qfrc_bias[dofs] / kp
+        model.eq_data[couplings, 0] = sole
         mujoco.mj_step2(model, data)
         step = k - settle_steps
         if step < 0 or step % RECORD_EVERY:
@@ -104,7 +112,7 @@ def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
 class _Buffers:
     """Preallocated arrays of a `Record`, filled one record at a time."""
 
-    def __init__(self, model, legs, segments, count):
+    def __init__(self, model, legs, segments, count, couplings):
         self.time = np.zeros(count)
         self.qpos = np.zeros((count, 3 + 3 * legs))
         self.sole_centre = np.zeros((count, legs, 2))
@@ -120,16 +128,22 @@ class _Buffers:
         self.segment_of = np.full(model.ngeom, -1)
         self.segment_of[[model.geom(f"terrain{j}").id for j in range(segments)]] = np.arange(segments)
         self.base = model.geom("base").id
+        self.servoed = [3 * i + JOINTS.index(joint) for i in range(legs) for joint in SERVOED]
+        self.ankle_of = np.zeros(model.neq, dtype=int)          # per equality id: the force column of its ankle
+        self.ankle_of[couplings] = [3 * i + JOINTS.index("ankle") for i in range(legs)]
 
     def record(self, m, t, data, sole_radius):
         """Fill record ``m`` from ``data``; returns whether the base touches the terrain.
 
         Contact forces from ``efc_force``: with elliptic cones and condim 3 a contact's three rows are its
         normal and two tangential forces in the contact frame, whose normal points from geom1 to geom2 (the
-        force on geom2)."""
+        force on geom2). A foot coupling's row is the constraint ankle + hip - psi = 0, whose Jacobian is +1
+        on the ankle: its force is the torque on the ankle."""
         self.time[m] = t
         self.qpos[m] = data.qpos
-        self.force[m] = data.actuator_force
+        self.force[m, self.servoed] = data.actuator_force
+        rows = np.flatnonzero(data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        if len(rows): self.force[m, self.ankle_of[data.efc_id[rows]]] = data.efc_force[rows]
         origins, frames = data.xpos[self.pads], data.xmat[self.pads].reshape(-1, 3, 3)
         self.pad[m] = origins[:, [0, 2]]
         self.sole_centre[m] = (origins + sole_radius * frames[:, :, 2])[:, [0, 2]]

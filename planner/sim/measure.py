@@ -13,7 +13,7 @@ slip                   the sole's sliding on the ground since the pad came to re
                        ds = -r dpsi, psi its angle) [m]
 gap                    the sole's distance from its segment's line, ``n . (centre - a) - r`` [m]
 normal force           the terrain's force on the sole along the segment normal [N] (MuJoCo's contacts)
-sole angle             the sole's turn against its segment; beyond its arc the pad stands on its edge
+sole angle             the sole's turn against its segment; beyond its arc a pad on the ground stands on its edge
 rotation               during a swing, the base angle minus its value at liftoff [rad]
 rotation bound         theta_max of Lemma 6.2 for the scenario's sliding tolerance, from the measured
                        footprints at liftoff (`models.sliding.sliding_lever_arms`)
@@ -42,8 +42,8 @@ class Measures:
     interval: np.ndarray      # (m,) the plan interval each record falls in
     phase: np.ndarray         # (m,) its phase
     loaded: np.ndarray        # (m, legs) bool: the plan has the pad resting there
-    unloading: np.ndarray     # (m, legs) bool: on the interval into the pad's liftoff, which the plan ends with the
-    # pad carrying nothing (lambda = 0 at liftoff)
+    handover: np.ndarray      # (m, legs) bool: on a resting pad's interval into its liftoff or out of its touchdown,
+    # where the plan takes its load to nothing or from nothing (lambda = 0 at liftoff, the touchdown instant)
     sole_half_angle: float    # [rad] the soles' arc on each side of their lowest point
     base_error: np.ndarray    # (m,) [m]
     angle: np.ndarray         # (m,) [rad] base angle
@@ -53,6 +53,7 @@ class Measures:
     normal_force: np.ndarray  # (m, legs) [N] resting pads only
     off_segment: np.ndarray   # (m, legs) [m] how far a resting footprint is beyond its segment's ends (<= 0 on it)
     sole_turn: np.ndarray     # (m, legs) [rad] resting pads only: the sole's turn against its segment
+    touching: np.ndarray      # (m, legs) bool: the sole has a contact with the terrain (MuJoCo's)
     rotation: np.ndarray      # (m,) [rad] during swings only: base angle minus its liftoff value
     rotation_bound: np.ndarray  # (m,) [rad] during swings only: theta_max at the swing's liftoff
     leg_depth: np.ndarray     # (m, legs) [m] >= 0
@@ -94,10 +95,12 @@ def measure(record, ref, scenario, robot, speed):
         turn[rows, leg] = sole_angle[rows, leg] - terrain.angle(j)
     rotation, bound = _swing_rotations(ref, interval, angle, record, terrain, robot, scenario)
     return Measures(
-        time=t, interval=interval, phase=ref.phases[interval], loaded=loaded, unloading=_unloading(ref.loaded)[interval],
+        time=t, interval=interval, phase=ref.phases[interval], loaded=loaded,
+        handover=_handover(ref.loaded)[interval],
         sole_half_angle=robot.sole_half_angle,
         base_error=np.hypot(*(base - planned[:, 0]).T), angle=angle, travel=travel, slip=slip, gap=gap,
-        normal_force=normal, off_segment=off, sole_turn=turn, rotation=rotation, rotation_bound=bound,
+        normal_force=normal, off_segment=off, sole_turn=turn, touching=record.touching.any(axis=2),
+        rotation=rotation, rotation_bound=bound,
         leg_depth=leg_depths(terrain, base, record.pad), base_height=terrain.signed_distance(base),
         strike=_strikes(ref, interval, record), base_contact=record.base_contact, force=record.force,
         sim_base=base, sim_pads=record.pad, plan_base=planned[:, 0], plan_pads=planned[:, 1:])
@@ -124,10 +127,11 @@ def _swing_rotations(ref, interval, angle, record, terrain, robot, scenario):
     return rotation, bound
 
 
-def _unloading(loaded):
-    """(k, legs) per plan interval: the pad rests over it and not over the next (it lifts off at its end)."""
-    out = loaded & ~np.vstack([loaded[1:], np.ones_like(loaded[:1])])
-    return out
+def _handover(loaded):
+    """(k, legs) per plan interval: the pad rests over it but not over the next (it lifts off at its end) or
+    not over the previous one (it touched down at its start); the plan's first interval is no touchdown."""
+    rests = np.ones_like(loaded[:1])
+    return loaded & ~(np.vstack([loaded[1:], rests]) & np.vstack([rests, loaded[:-1]]))
 
 
 def _strikes(ref, interval, record):

@@ -7,9 +7,11 @@ angle is counter-clockwise in the plane (x cross z = -y), as everywhere in climb
   are mitred along the bisectors of the terrain's corners, so neighbouring pieces meet without a gap and no
   piece pokes out of the ground beside it, even at a spike sharper than 90 degrees (a box would).
 * **Robot** (`planner.sim.robot`). The base is a free planar body: slide x, slide z and a hinge, no weld,
-  mocap or equality. Each leg: a hip hinge at the base centre, a prismatic length along the leg, an ankle
-  hinge at the pad. qpos is then the plan's own coordinates: the base position and angle, the leg angle in
-  the base frame, the leg length, and the sole's angle to the leg. The pad frame's origin is the sole's
+  mocap or equality. Each leg: a hip hinge at the base centre, a prismatic length along the leg (both with a
+  position servo, a MuJoCo ``general`` actuator), an ankle hinge at the pad held by the foot coupling, the
+  joint equality ``ankle = psi - hip`` (its psi, ``eq_data[:, 0]``, set by the engine). qpos is then the
+  plan's own coordinates: the base position and angle, the leg angle in the base frame, the leg length,
+  and the sole's angle to the leg. The pad frame's origin is the sole's
   lowest point (the plan's pad point) and its z axis the terrain normal when the pad rests on a segment: the
   sole is a circle of the scenario's pad radius through that origin, centred on that axis. It is a convex
   mesh of the arc over +-`SimRobot.sole_half_angle`, closed by the foot's top `robot.SOLE_THICKNESS` above
@@ -37,10 +39,12 @@ MARGIN = 1e-9              # [m] a sole placed exactly on its segment is detecte
 TERRAIN_DEPTH = 0.05       # [m] a terrain piece's thickness below its segment (less where its ends meet)
 WIDTH = 0.5                # [m] terrain pieces' half-depth out of the plane
 SOLE_WIDTH = 0.05          # [m] the sole's half-depth out of the plane
-SOLE_POINTS = 41          # vertices along the sole's arc (odd: one at its lowest point; 5 mm apart on a 20 cm foot)
+SOLE_POINTS = 41          # vertices along the sole's arc (odd: one at its lowest point; 2.5 mm apart on a 10 cm foot)
 TERRAIN_BIT, BASE_BIT = 1, 1   # contype of the terrain, conaffinity of the base: the base collides with it
 
-JOINTS = ("hip", "length", "ankle")
+JOINTS = ("hip", "length", "ankle")          # per leg, base to pad
+SERVOED = ("hip", "length")                  # the joints with a servo (an actuator of the same name)
+JOINT_UNITS = {"hip": "N m", "length": "N", "ankle": "N m"}   # of the forces on them
 
 
 def _f(value):
@@ -113,7 +117,9 @@ def model_xml(scenario, robot, mu_scale=1.0):
     actuators = [f'<general name="{joint}{i}" joint="{joint}{i}" gainprm="{_f(servo.kp)}" biastype="affine" '
                  f'biasprm="0 {_f(-servo.kp)} {_f(-servo.kv)}" forcelimited="true" '
                  f'forcerange="{_f(-servo.limit)} {_f(servo.limit)}"/>'
-                 for i in range(robot.legs) for joint, servo in zip(JOINTS, (robot.hip, robot.length, robot.ankle))]
+                 for i in range(robot.legs) for joint, servo in zip(SERVOED, (robot.hip, robot.length))]
+    couplings = [f'<joint name="foot{i}" joint1="ankle{i}" joint2="hip{i}" polycoef="0 -1 0 0 0" '
+                 f'solref="{TIMECONST} {DAMPRATIO}" solimp="{SOLIMP}"/>' for i in range(robot.legs)]
     newline = "\n    "
     return f"""<mujoco model="climb">
   <compiler angle="radian"/>
@@ -128,7 +134,7 @@ def model_xml(scenario, robot, mu_scale=1.0):
       <joint name="base_x" type="slide" axis="1 0 0"/>
       <joint name="base_y" type="slide" axis="0 0 1"/>
       <joint name="base_theta" type="hinge" axis="0 -1 0"/>
-      <inertial pos="0 0 0" mass="{_f(robot.base_mass)}" diaginertia="{_f(robot.base_inertia)} {_f(robot.base_inertia)} {_f(robot.base_inertia)}"/>
+      <inertial pos="0 0 0" mass="{_f(robot.base_mass)}" diaginertia="{_diagonal(robot.base_inertia)}"/>
       <geom name="base" type="sphere" size="{_f(robot.base_radius)}" contype="0" conaffinity="{BASE_BIT}" mass="0"/>
 {legs}
     </body>
@@ -136,25 +142,34 @@ def model_xml(scenario, robot, mu_scale=1.0):
   <contact>
     {newline.join(pairs)}
   </contact>
+  <equality>
+    {newline.join(couplings)}
+  </equality>
   <actuator>
     {newline.join(actuators)}
   </actuator>
 </mujoco>"""
 
 
+def _diagonal(inertia):
+    """MJCF diaginertia text of a body turning about MuJoCo's y (the plane's normal) with ``inertia`` [kg m^2]
+    (the other two axes never turn: every joint is planar)."""
+    return " ".join([_f(inertia)] * 3)
+
+
 def _leg_xml(robot, i, sole):
     """Leg ``i``: hip link (its mass at the hip), length link (its mass at the ankle), pad with its sole."""
-    small = _f(robot.link_mass * 1e-4)      # [kg m^2] a link is a point mass; MuJoCo wants some inertia
-    pad = _f(robot.pad_inertia)
+    small = _diagonal(robot.link_mass * 1e-4)      # [kg m^2] a link is a point mass; MuJoCo wants some inertia
+    pad = _diagonal(robot.pad_inertia)
     return f"""      <body name="thigh{i}">
         <joint name="hip{i}" type="hinge" axis="0 -1 0"/>
-        <inertial pos="0 0 0" mass="{_f(robot.link_mass)}" diaginertia="{small} {small} {small}"/>
+        <inertial pos="0 0 0" mass="{_f(robot.link_mass)}" diaginertia="{small}"/>
         <body name="shank{i}">
           <joint name="length{i}" type="slide" axis="1 0 0"/>
-          <inertial pos="0 0 0" mass="{_f(robot.link_mass)}" diaginertia="{small} {small} {small}"/>
+          <inertial pos="0 0 0" mass="{_f(robot.link_mass)}" diaginertia="{small}"/>
           <body name="pad{i}">
             <joint name="ankle{i}" type="hinge" axis="0 -1 0"/>
-            <inertial pos="0 0 0" mass="{_f(robot.pad_mass)}" diaginertia="{pad} {pad} {pad}"/>
+            <inertial pos="0 0 0" mass="{_f(robot.pad_mass)}" diaginertia="{pad}"/>
             <geom name="sole{i}" {sole} contype="0" conaffinity="0" mass="0"/>
           </body>
         </body>

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .mjcf import JOINTS
+from .mjcf import JOINT_UNITS, JOINTS, SERVOED
 from .verdict import ANGLE_TOLERANCE, BASE_TOLERANCE, LEG_DEPTH, SEPARATION_GAP, SLIP_TOLERANCE
 
 FORCE_WINDOW = 0.01       # [s] normal forces are averaged over this: MuJoCo's soft contacts flicker for a step
@@ -47,7 +47,7 @@ def _stats(sim, rows):
     m = sim.measures
     legs = m.loaded.shape[1]
     period = float(m.time[1] - m.time[0]) if len(m.time) > 1 else FORCE_WINDOW
-    normal = _window_mean(np.where(m.unloading, np.nan, m.normal_force), max(1, round(FORCE_WINDOW / period)))
+    normal = _window_mean(np.where(m.handover, np.nan, m.normal_force), max(1, round(FORCE_WINDOW / period)))
     forces = np.abs(m.force[rows]).reshape(-1, legs, len(JOINTS))
     swing = rows & np.isfinite(m.rotation)
     per_leg = lambda a, reduce: [_finite(a[rows, leg], reduce) for leg in range(legs)]   # noqa: E731
@@ -58,8 +58,8 @@ def _stats(sim, rows):
         "rotation_bound": _finite(m.rotation_bound[swing], np.min),
         "travel": per_leg(np.abs(m.travel), np.max),
         "slip": per_leg(np.abs(m.slip), np.max),
-        "gap": per_leg(m.gap, np.max),
-        "min_normal_force": per_leg(normal, np.min),      # not on the interval into the pad's liftoff
+        "gap": per_leg(np.where(m.handover, np.nan, m.gap), np.max),      # as judged: not on a handover interval
+        "min_normal_force": per_leg(normal, np.min),
         "peak_force": ([{joint: float(forces[:, leg, j].max()) for j, joint in enumerate(JOINTS)}
                         for leg in range(legs)] if rows.any() else None),
         "leg_depth": _finite(m.leg_depth[rows], np.max),
@@ -87,7 +87,9 @@ def phase_summaries(sim):
 
 
 def swing_summaries(sim):
-    """Per swing (from its liftoff to its touchdown): the rotation against its bound and the plan's prediction."""
+    """Per swing (from its liftoff to its touchdown): the rotation against its bound and the plan's prediction,
+    and where the pad came down: its gap above and its offset along its new segment at the first record after
+    the touchdown (None when the evaluation ended before)."""
     m, out = sim.measures, []
     moving = np.isfinite(m.rotation) & evaluated(sim)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], moving.astype(int), [0]])))
@@ -95,10 +97,13 @@ def swing_summaries(sim):
     for (first, end), p in zip(zip(edges[::2], edges[1::2]), swing_phases):
         phase = sim.plan.phases[p]
         rotations = [abs(k.predicted_sliding["rotation"]) for k in phase.knots if k.predicted_sliding]
+        landed = end < sim.verdict.evaluated
         out.append({"phase": p, "leg": phase.swing_leg, "start": float(m.time[first]), "end": float(m.time[end - 1]),
                     "rotation": float(np.abs(m.rotation[first:end]).max()),
                     "rotation_bound": float(m.rotation_bound[first]),
-                    "predicted_rotation": 2.0 * max(rotations) if rotations else None})
+                    "predicted_rotation": 2.0 * max(rotations) if rotations else None,
+                    "touchdown_gap": float(m.gap[end, phase.swing_leg]) if landed else None,
+                    "touchdown_offset": float(m.travel[end, phase.swing_leg]) if landed else None})
     return out
 
 
@@ -128,7 +133,7 @@ def to_dict(sim, source=None):
         "failures": [failure_dict(sim, f) for f in sim.verdict.failures],
         "thresholds": thresholds(sim),
         "robot": {"servos": {joint: {"kp": s.kp, "kv": s.kv, "limit": s.limit}
-                             for joint, s in zip(JOINTS, (robot.hip, robot.length, robot.ankle))},
+                             for joint, s in zip(SERVOED, (robot.hip, robot.length))},
                   "base_inertia": robot.base_inertia, "pad_inertia": robot.pad_inertia,
                   "link_mass": robot.link_mass, "sole_radius": robot.sole_radius,
                   "sole_half_angle": robot.sole_half_angle, "point_pad": robot.point_pad},
@@ -141,27 +146,39 @@ def _mm(value):
     return "-" if value is None else f"{value * 1e3:.1f}"
 
 
-def _worst(values):
+def _number(value):
+    return "-" if value is None else f"{value:.1f}"
+
+
+def _worst(values, reduce=max):
     values = [v for v in values if v is not None]
-    return max(values) if values else None
+    return reduce(values) if values else None
 
 
 def summary_text(sim, source):
-    """The summary on stdout: the verdict first, then one line per phase and the totals."""
-    total, first = _stats(sim, evaluated(sim)), sim.verdict.first
-    name = f"{source} ({sim.scenario.name})"
-    how = f"speed x{sim.speed:g}, friction x{sim.mu_scale:g}"
+    """The summary on stdout: the verdict first, then one line per phase, per swing, the worst values, the
+    peak servo forces and the later failures."""
+    return "\n".join([_headline(sim, source), *_phase_lines(sim), *_swing_lines(sim), *_totals(sim),
+                      *_later_failures(sim)])
+
+
+def _headline(sim, source):
+    """Executed or failed (where, when, what), and how fast the run was."""
+    first, how = sim.verdict.first, f"speed x{sim.speed:g}, friction x{sim.mu_scale:g}"
     if first is None:
-        head = f"{name}: executed in MuJoCo ({how}): every check holds"
+        head = f"{source} ({sim.scenario.name}): executed in MuJoCo ({how}): every check holds"
     else:
         phase = sim.plan.phases[first.phase]
         what = "stance" if phase.kind == "stance" else f"swing of leg {phase.swing_leg}"
-        head = (f"{name}: FAILED in MuJoCo ({how}): phase {first.phase} ({what}), t = {first.time:.3f} s "
-                f"(plan time {first.time * sim.speed:.3f} s): {first.describe()}")
-    lines = [head,
-             f"  {sim.climb_time:.2f} s of climb simulated in {sim.wall_time:.1f} s "
-             f"({sim.real_time_factor:.1f}x real time)" + (f"; {sim.record.stopped}" if sim.record.stopped else ""),
-             "  phase  kind             t [s]         base [mm]  travel [mm]  slip [mm]  gap [mm]  min N [N]"]
+        head = (f"{source} ({sim.scenario.name}): FAILED in MuJoCo ({how}): phase {first.phase} ({what}), "
+                f"t = {first.time:.3f} s (plan time {first.time * sim.speed:.3f} s): {first.describe()}")
+    stopped = f"; {sim.record.stopped}" if sim.record.stopped else ""
+    return (f"{head}\n  {sim.climb_time:.2f} s of climb simulated in {sim.wall_time:.1f} s "
+            f"({sim.real_time_factor:.1f}x real time){stopped}")
+
+
+def _phase_lines(sim):
+    lines = ["  phase  kind             t [s]         base [mm]  travel [mm]  slip [mm]  gap [mm]  min N [N]"]
     for s in phase_summaries(sim):
         kind = s["kind"] if s["swing_leg"] is None else f"swing (leg {s['swing_leg']})"
         if s["start"] is None:
@@ -169,37 +186,47 @@ def summary_text(sim, source):
             continue
         lines.append(f"  {s['phase']:>5}  {kind:<15}  {s['start']:6.2f}-{s['end']:6.2f}  {_mm(s['base_error']):>9}  "
                      f"{_mm(_worst(s['travel'])):>11}  {_mm(_worst(s['slip'])):>9}  {_mm(_worst(s['gap'])):>8}  "
-                     f"{_fmt(min((v for v in s['min_normal_force'] if v is not None), default=None)):>9}")
+                     f"{_number(_worst(s['min_normal_force'], min)):>9}")
+    return lines
+
+
+def _swing_lines(sim):
+    lines = []
     for s in swing_summaries(sim):
-        predicted = "" if s["predicted_rotation"] is None else f"; the plan's frictionless excursion {s['predicted_rotation']:.3g} rad"
-        lines.append(f"  swing of leg {s['leg']} (t {s['start']:.2f}-{s['end']:.2f} s): rotation {s['rotation']:.3g} rad "
-                     f"(bound {s['rotation_bound']:.3g}{predicted})")
-    peaks = total["peak_force"]
-    limits = {joint: servo.limit for joint, servo in zip(JOINTS, (sim.robot.hip, sim.robot.length, sim.robot.ankle))}
-    lines += [f"  worst: base error {_mm(total['base_error'])} mm (limit {BASE_TOLERANCE * 1e3:g}), footprint travel "
-              f"{_mm(_worst(total['travel']))} mm (limit {sim.scenario.stability.sliding_tolerance * 1e3:g}), slip "
-              f"{_mm(_worst(total['slip']))} mm (limit {SLIP_TOLERANCE * 1e3:g}), separation "
-              f"{_mm(_worst(total['gap']))} mm (limit {SEPARATION_GAP * 1e3:g})",
-              "  peak servo forces: " + ", ".join(
-                  f"{joint} {max(p[joint] for p in peaks):.3g} of {limits[joint]:.3g} {'N' if joint == 'length' else 'N m'}"
-                  for joint in JOINTS)]
+        predicted = ("" if s["predicted_rotation"] is None
+                     else f"; the plan's frictionless excursion {s['predicted_rotation']:.3g} rad")
+        landing = ("" if s["touchdown_gap"] is None else f"; lands {_mm(s['touchdown_gap'])} mm above and "
+                   f"{_mm(s['touchdown_offset'])} mm along its foothold")
+        lines.append(f"  swing of leg {s['leg']} (t {s['start']:.2f}-{s['end']:.2f} s): rotation "
+                     f"{s['rotation']:.3g} rad (bound {s['rotation_bound']:.3g}{predicted}){landing}")
+    return lines
+
+
+def _totals(sim):
+    total = _stats(sim, evaluated(sim))
+    limits = dict(zip(SERVOED, (f" of {sim.robot.hip.limit:.3g}", f" of {sim.robot.length.limit:.3g}")))
+    peaks = ", ".join(f"{joint} {max(p[joint] for p in total['peak_force']):.3g}{limits.get(joint, '')} "
+                      f"{JOINT_UNITS[joint]}" for joint in JOINTS)
+    return [f"  worst: base error {_mm(total['base_error'])} mm (limit {BASE_TOLERANCE * 1e3:g}), footprint travel "
+            f"{_mm(_worst(total['travel']))} mm (limit {sim.scenario.stability.sliding_tolerance * 1e3:g}), slip "
+            f"{_mm(_worst(total['slip']))} mm (limit {SLIP_TOLERANCE * 1e3:g}), separation "
+            f"{_mm(_worst(total['gap']))} mm (limit {SEPARATION_GAP * 1e3:g})",
+            f"  peak joint forces: {peaks} (the ankle: the foot coupling's torque, no limit)"]
+
+
+def _later_failures(sim):
     later = sim.verdict.failures[1:]
-    for f in later[:ALSO]:
-        lines.append(f"  also: phase {f.phase}, t = {f.time:.3f} s: {f.describe()}")
+    lines = [f"  also: phase {f.phase}, t = {f.time:.3f} s: {f.describe()}" for f in later[:ALSO]]
     if len(later) > ALSO:
         lines.append(f"  ... and {len(later) - ALSO} more (every one in --json)")
-    return "\n".join(lines)
-
-
-def _fmt(value):
-    return "-" if value is None else f"{value:.1f}"
+    return lines
 
 
 def header(legs):
     """The CSV column names, units in brackets."""
     pads = [f"pad{leg}_{name}" for leg in range(legs) for name in (
         "x [m]", "y [m]", "travel [m]", "slip [m]", "gap [m]", "normal_force [N]")]
-    servos = [f"{joint}{leg} [{'N' if joint == 'length' else 'N m'}]" for leg in range(legs) for joint in JOINTS]
+    servos = [f"{joint}{leg} [{JOINT_UNITS[joint]}]" for leg in range(legs) for joint in JOINTS]
     return ["t [s]", "plan_t [s]", "phase", *(f"loaded{leg}" for leg in range(legs)), "base_x [m]", "base_y [m]",
             "base_angle [rad]", "plan_base_x [m]", "plan_base_y [m]", "base_error [m]", "rotation [rad]",
             *pads, *servos]

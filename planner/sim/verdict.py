@@ -16,20 +16,22 @@ travel              a resting footprint moved along its segment by more than sta
 slip                a resting sole slid on its segment by more than `SLIP_TOLERANCE` (1 cm). The plan's
                     equilibrium is frictional (Or & Rimon), so a sliding pad is a friction cone left. A
                     sticking pad creeps in MuJoCo (its friction has no position reference), measured at
-                    0.1-1.6 mm over the shipped plans; a pad out of its cone slides centimetres. 1 cm is
+                    0.6-1.6 mm over each shipped plan; a pad out of its cone slides centimetres. 1 cm is
                     half the base tolerance, so the slide is named before the base error it drags along
 separation          a resting sole more than `SEPARATION_GAP` (1 mm) off its segment: the stance the plan
                     counts on lost a pad (a tipping body lifts one). Not checked on the interval into the
-                    pad's own liftoff, where the plan unloads it to nothing (lambda = 0 at liftoff): a
-                    compliant robot may lift it a little early
+                    pad's own liftoff nor on the one out of its touchdown, where the plan takes its load to
+                    nothing or from nothing (lambda = 0 at liftoff; the touchdown instant): a compliant robot
+                    may lift it a little early, or, its body rocked by a swing, set it down a little late (the
+                    gap at touchdown is reported, `planner.sim.report.swing_summaries`)
 strike              a swinging pad touching the terrain between its lift and its landing interval
 base_contact    x   the base touching the terrain (a MuJoCo contact)
 base_low        x   the base's terrain distance below robot.base_clearance less the base tolerance
 off_segment     x   a resting footprint past an end of its segment
-sole_edge       x   a resting sole turned past the end of its arc: the pad stands on its edge
+sole_edge       x   a resting sole on the ground turned past the end of its arc: the pad stands on its edge
 leg_depth       x   a leg's line more than `LEG_DEPTH` (5 mm) into the ground at a terrain corner. The plans'
                     legs are lines that may graze corners (distance 0), so the simulated ones pass corners at
-                    the tracking error (a fraction of a millimetre to 2 mm on the shipped plans)
+                    the tracking error (at most 0.3 mm into a corner on the shipped plans)
 ============  ====  ==========================================================================================
 """
 
@@ -124,13 +126,13 @@ def check_series(m, scenario):
                      column(swing).astype(bool)),
         "travel": (np.abs(np.nan_to_num(m.travel)), np.full((n, legs), scenario.stability.sliding_tolerance), resting),
         "slip": (np.abs(np.nan_to_num(m.slip)), np.full((n, legs), SLIP_TOLERANCE), resting),
-        "separation": (np.nan_to_num(m.gap, nan=-np.inf), np.full((n, legs), SEPARATION_GAP), resting & ~m.unloading),
+        "separation": (np.nan_to_num(m.gap, nan=-np.inf), np.full((n, legs), SEPARATION_GAP), resting & ~m.handover),
         "strike": (m.strike.astype(float), np.full((n, legs), 0.5), np.ones((n, legs), dtype=bool)),
         "base_contact": (column(m.base_contact), np.full((n, 1), 0.5), everywhere),
         "base_low": (column(scenario.robot.base_clearance - m.base_height), np.full((n, 1), BASE_TOLERANCE),
                      everywhere),
         "off_segment": (np.nan_to_num(m.off_segment, nan=-np.inf), np.zeros((n, legs)), resting),
-        "sole_edge": (np.abs(np.nan_to_num(m.sole_turn)), np.full((n, legs), m.sole_half_angle), resting),
+        "sole_edge": (np.abs(np.nan_to_num(m.sole_turn)), np.full((n, legs), m.sole_half_angle), resting & m.touching),
         "leg_depth": (m.leg_depth, np.full((n, legs), LEG_DEPTH), np.ones((n, legs), dtype=bool)),
     }
 
