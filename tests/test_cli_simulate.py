@@ -92,10 +92,10 @@ def test_a_missing_mujoco_names_the_extra(tmp_path, plan_file):
             f"sys.exit(main(['simulate', {str(plan_file)!r}, '--csv', {str(out)!r}]))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert done.returncode == 2, done.stderr
-    lines = [line for line in done.stderr.splitlines() if not line.startswith("simulating")]
+    lines = done.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("climb: climb simulate needs MuJoCo, the optional extra "
                                                    "climb[sim]") and lines[0].endswith("pip install 'climb[sim]'")
-    assert not out.exists()
+    assert done.stdout == "" and not out.exists()
 
 
 def test_the_command_line_and_the_planner_do_not_import_mujoco():

@@ -95,6 +95,17 @@ def test_the_wheel_carries_the_license(installed):
     assert (dist_info / "licenses" / "LICENSE").read_text() == (ROOT / "LICENSE").read_text()
 
 
+def test_the_wheel_offers_mujoco_only_as_the_sim_extra(installed):
+    """`pip install .` installs no MuJoCo; `pip install 'climb[sim]'` adds it (climb simulate's engine)."""
+    _, site, _ = installed
+    dist_info, = site.glob("climb-*.dist-info")
+    requires = [line for line in (dist_info / "METADATA").read_text().splitlines() if line.startswith("Requires-Dist:")]
+    mujoco = [line for line in requires if "mujoco" in line]
+    assert "Provides-Extra: sim" in (dist_info / "METADATA").read_text()
+    assert 'Requires-Dist: mujoco==4.0.1; extra == "sim"' in mujoco
+    assert all("extra ==" in line for line in mujoco)
+
+
 def test_installed_packages_are_imported_not_the_checkout(installed, tmp_path):
     env_dir, site, env = installed
     done = _run([env_dir / "bin" / "python", "-c",
@@ -109,7 +120,7 @@ def test_installed_climb_helps_and_reports_its_version(installed, tmp_path):
     env_dir, _, env = installed
     climb = env_dir / "bin" / "climb"
     help_text = _run([climb, "--help"], tmp_path, env).stdout
-    for command in ("plan", "replay", "verify", "export", "region", "figures"):
+    for command in ("plan", "replay", "verify", "export", "simulate", "region", "figures"):
         assert command in help_text
     version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
     assert _run([climb, "--version"], tmp_path, env).stdout == f"climb {version}\n"

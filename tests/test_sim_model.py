@@ -111,7 +111,7 @@ def test_the_soles_start_exactly_on_their_segments(default):
 def test_a_sole_is_an_arc_of_the_scenarios_pad_radius(default):
     """Lift a resting pad by h along its segment's normal and turn its sole by delta about its lowest point:
     MuJoCo's distance to the segment is that of a circle of radius r_B, h - r_B (1 - cos delta), to within the
-    sag of the mesh's 2.5 mm facets (r_B dphi^2 / 8 = 0.3 um) and MuJoCo's single-precision vertices."""
+    sag of the mesh's 5 mm facets (r_B dphi^2 / 8 = 1.25 um) and MuJoCo's single-precision vertices."""
     stay = next(s for s in default.ref.stays if s.first == 0 and s.leg == 2)
     normal = np.array(default.scenario.terrain_model.normal(stay.segment))
     r, h = default.robot.sole_radius, 0.005

@@ -2,8 +2,9 @@
 robot in MuJoCo and say whether it executes.
 
 The robot is a multibody: a free planar base with the scenario's mass, three legs of
-servoed joints (hip, length, ankle) with the pad masses at their ends, curved soles of
-the scenario's pad radius, Coulomb friction of each terrain segment. It follows the
+servoed hip and length joints with the pad masses at their ends, feet kept parallel to
+the body, curved soles of the scenario's pad radius, Coulomb friction of each terrain
+segment. It follows the
 plan's timed trajectory from the first knot to the last. What it does is measured: the
 base's tracking error, every resting pad's slip and footprint travel along its segment,
 separation and normal force, the body's rotation during swings, the servo forces, and
@@ -60,6 +61,7 @@ def run(args):
 
     check_factor(args.speed, "--speed", 0.0, strict=True)
     check_factor(args.mu_scale, "--mu-scale", 0.0, strict=False)
+    from ..sim import engine      # noqa: F401  MuJoCo, the optional extra: a missing one is said at once
     plan = read_plan(args.plan)
     if args.rrd:
         check_output_file(args.rrd, "--rrd", RRD_SUFFIX)

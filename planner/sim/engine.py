@@ -77,7 +77,7 @@ def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
     clock = np.arange(-settle_steps, steps + 1) * TIMESTEP
     joints, rates = ref.joint_targets(np.maximum(clock, 0.0), speed)
     soles = ref.bodies(np.maximum(clock, 0.0), speed)[3]
-    servoed = [3 * i + JOINTS.index(joint) for i in range(legs) for joint in SERVOED]    # actuator order
+    servoed = [3 * i + JOINTS.index(joint) for i in range(legs) for joint in SERVOED]    # in actuator order
     # the servo's control: the target, plus feed-forward of the reference velocity through the damping (the
     # bias force is added every step)
     commands = joints[:, servoed] + np.where(clock[:, None] < 0.0, 0.0, rates[:, servoed]) * kv / kp
@@ -87,7 +87,7 @@ def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
     mujoco.mj_forward(model, data)
     count = steps // RECORD_EVERY + 1
     planned_base = ref.bodies(np.arange(count) * RECORD_EVERY * TIMESTEP, speed)[1][:, 0]
-    out = _Buffers(model, legs, scenario.terrain.segment_count, count, couplings)
+    out = _Buffers(model, legs, scenario.terrain.segment_count, count, servoed, couplings)
     stopped, m = None, 0
     for k, (command, sole) in enumerate(zip(commands, soles)):
         mujoco.mj_step1(model, data)
@@ -112,7 +112,8 @@ def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
 class _Buffers:
     """Preallocated arrays of a `Record`, filled one record at a time."""
 
-    def __init__(self, model, legs, segments, count, couplings):
+    def __init__(self, model, legs, segments, count, servoed, couplings):
+        """``servoed``: the force column of each actuator; ``couplings``: the equality id of each leg's foot."""
         self.time = np.zeros(count)
         self.qpos = np.zeros((count, 3 + 3 * legs))
         self.sole_centre = np.zeros((count, legs, 2))
@@ -128,7 +129,7 @@ class _Buffers:
         self.segment_of = np.full(model.ngeom, -1)
         self.segment_of[[model.geom(f"terrain{j}").id for j in range(segments)]] = np.arange(segments)
         self.base = model.geom("base").id
-        self.servoed = [3 * i + JOINTS.index(joint) for i in range(legs) for joint in SERVOED]
+        self.servoed = servoed
         self.ankle_of = np.zeros(model.neq, dtype=int)          # per equality id: the force column of its ankle
         self.ankle_of[couplings] = [3 * i + JOINTS.index("ankle") for i in range(legs)]
 
@@ -143,7 +144,7 @@ class _Buffers:
         self.qpos[m] = data.qpos
         self.force[m, self.servoed] = data.actuator_force
         rows = np.flatnonzero(data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        if len(rows): self.force[m, self.ankle_of[data.efc_id[rows]]] = data.efc_force[rows]
+        self.force[m, self.ankle_of[data.efc_id[rows]]] = data.efc_force[rows]
         origins, frames = data.xpos[self.pads], data.xmat[self.pads].reshape(-1, 3, 3)
         self.pad[m] = origins[:, [0, 2]]
         self.sole_centre[m] = (origins + sole_radius * frames[:, :, 2])[:, [0, 2]]
@@ -169,5 +170,6 @@ class _Buffers:
         return bool(self.base_contact[m])
 
     def record_of(self, m, settle, stopped):
+        """The `Record` of the first ``m`` records."""
         return Record(self.time[:m], self.qpos[:m], self.sole_centre[:m], self.pad[:m], self.force[:m],
                       self.contact[:m], self.touching[:m], self.base_contact[:m], settle, stopped)

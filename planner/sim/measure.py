@@ -60,11 +60,10 @@ class Measures:
     base_height: np.ndarray   # (m,) [m]
     strike: np.ndarray        # (m, legs) bool
     base_contact: np.ndarray  # (m,) bool
-    force: np.ndarray         # (m, 3 legs) [N, N m] servo forces
+    force: np.ndarray         # (m, 3 legs) [N m, N, N m] per leg the hip and length servos', the ankle coupling's
     sim_base: np.ndarray      # (m, 2) [m] the simulated base
     sim_pads: np.ndarray      # (m, legs, 2) [m] the simulated pads (ankles)
     plan_base: np.ndarray     # (m, 2) [m] the planned base at the same instants
-    plan_pads: np.ndarray     # (m, legs, 2) [m]
 
 
 def measure(record, ref, scenario, robot, speed):
@@ -103,7 +102,7 @@ def measure(record, ref, scenario, robot, speed):
         rotation=rotation, rotation_bound=bound,
         leg_depth=leg_depths(terrain, base, record.pad), base_height=terrain.signed_distance(base),
         strike=_strikes(ref, interval, record), base_contact=record.base_contact, force=record.force,
-        sim_base=base, sim_pads=record.pad, plan_base=planned[:, 0], plan_pads=planned[:, 1:])
+        sim_base=base, sim_pads=record.pad, plan_base=planned[:, 0])
 
 
 def _swing_rotations(ref, interval, angle, record, terrain, robot, scenario):

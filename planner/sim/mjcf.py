@@ -24,8 +24,6 @@ angle is counter-clockwise in the plane (x cross z = -y), as everywhere in climb
   instead (`planner.sim.measure`); it ends the run as a fall, so no contact response after it is needed.
 """
 
-import math
-
 import numpy as np
 
 from .robot import SOLE_THICKNESS
@@ -39,7 +37,7 @@ MARGIN = 1e-9              # [m] a sole placed exactly on its segment is detecte
 TERRAIN_DEPTH = 0.05       # [m] a terrain piece's thickness below its segment (less where its ends meet)
 WIDTH = 0.5                # [m] terrain pieces' half-depth out of the plane
 SOLE_WIDTH = 0.05          # [m] the sole's half-depth out of the plane
-SOLE_POINTS = 41          # vertices along the sole's arc (odd: one at its lowest point; 2.5 mm apart on a 10 cm foot)
+SOLE_POINTS = 21           # vertices along the sole's arc (odd: one at its lowest point; 5 mm apart on a 10 cm foot)
 TERRAIN_BIT, BASE_BIT = 1, 1   # contype of the terrain, conaffinity of the base: the base collides with it
 
 JOINTS = ("hip", "length", "ankle")          # per leg, base to pad
