@@ -207,3 +207,28 @@ def test_measured_slip_is_zero_for_a_rolling_sole_and_the_travel_for_a_sliding_o
         assert m.slip[-1, 2] == pytest.approx(slip, abs=1e-9)
         assert m.travel[-1, 2] - m.travel[0, 2] == pytest.approx(0.003, abs=1e-12)
         assert m.gap[-1, 2] == pytest.approx(0.002, abs=1e-9)
+
+
+def test_a_point_pad_is_a_small_sphere_on_its_foothold(default):
+    """A point pad (pad_radius 0, infinite curvature): the sole is a sphere of POINT_PAD_RADIUS whose lowest
+    point is the pad point, so at the first knot it touches its segment, and turned about that point it is a
+    circle of that radius like any sole."""
+    import dataclasses
+
+    from planner.sim.robot import POINT_PAD_RADIUS
+
+    point = dataclasses.replace(default.scenario, robot=dataclasses.replace(default.scenario.robot, pad_radius=0.0))
+    robot = sim_robot(point.robot, point.gravity)
+    assert robot.point_pad and robot.sole_radius == POINT_PAD_RADIUS
+    model = engine.model_of(point, robot, 1.0)
+    data = mujoco.MjData(model)
+    stay = next(s for s in default.ref.stays if s.first == 0 and s.leg == 0)
+    _, positions, _, _, _ = default.ref.bodies(np.array([0.0]))
+    q, _ = default.ref.joint_targets(np.array([0.0]))
+    distance = lambda: mujoco.mj_geomDistance(model, data, model.geom("sole0").id,              # noqa: E731
+                                              model.geom(f"terrain{stay.segment}").id, 1.0, None)
+    for delta in (0.0, 0.5, -1.0):
+        data.qpos[:2], data.qpos[3:] = positions[0, 0], q[0]
+        data.qpos[3 + 2] += delta
+        mujoco.mj_kinematics(model, data)
+        assert distance() == pytest.approx(-POINT_PAD_RADIUS * (1.0 - math.cos(delta)), abs=1e-7)

@@ -3,10 +3,11 @@ equilibrium"; docs/simulate.md, "The stairs").
 
 At its first liftoff the two pads that stay, one on a riser and one on a tread, hold the COM only with a
 squeeze between them: every static solution of the rigid body needs an internal force, even under gravity
-alone (`models.internal_force`). Position-servoed legs track the planned geometry and squeeze only by their
-compliance, so as the COM reaches the two-leg line the riser pad unloads and lifts off, and the body pivots
-about the tread pad: the weak-only mode (separate, stick) of the stairs liftoff stance. The run fails there,
-by a separation (or a slip) of a pad that stays, while the other carries the weight; the robot then falls.
+alone (`models.internal_force`), the riser pad's normal being nearly horizontal. Position-servoed legs track
+the planned geometry and squeeze only by their compliance, so as the COM reaches the two-leg line the riser pad
+unloads and lifts off, and the body pivots about the tread pad: the weak-only mode (separate, stick) of the
+stairs liftoff stance. The run fails there, by a separation (or a slip) of a pad that stays, while the other
+carries the weight; the robot then falls.
 """
 
 import numpy as np

@@ -1,5 +1,6 @@
 """Log a `planner.sim.simulation.Simulation` to a rerun recording: the plan (`viz.recording.log_plan`, its knots
-and its timed trajectory) and over it, on the `time` timeline, the simulated robot and the measured series.
+and its timed trajectory) and over it, on the `time` timeline at plan time (simulated time x speed, so a plan
+played faster still lies under its robot), the simulated robot and the measured series.
 
 The simulated robot (`viz.entities.SIM`): its base, its legs from the base to each ankle, each sole's arc as it
 is posed, and the terrain's force on each sole (an arrow, `viz.recording.FORCE_SCALE` per weight). It is drawn

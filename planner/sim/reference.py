@@ -49,7 +49,6 @@ class Reference:
     sole: np.ndarray          # (k, legs, 2) [rad] each sole's angle at the interval's start, and its turn over it
     loaded: np.ndarray        # (k, legs) bool: the pad rests on its foothold over the interval
     phases: np.ndarray        # (k,) the phase of each interval (its end knot's)
-    ends: tuple               # (k,) (phase, knot) of each interval's end knot
     stays: tuple              # every `Stay`, per leg in time order
 
     @property
@@ -115,7 +114,7 @@ def reference(plan, terrain):
     hip = np.unwrap(np.arctan2(legs_at_start[..., 1], legs_at_start[..., 0]), axis=0)
     return Reference(starts=np.concatenate([[0.0], np.cumsum([d for _, d in moving])]), origin=origin, delta=delta,
                      hip=hip, sole=sole, loaded=loaded, phases=np.array([m.end[0] for m, _ in moving]),
-                     ends=tuple(m.end for m, _ in moving), stays=tuple(stays))
+                     stays=tuple(stays))
 
 
 def _runs(flags):

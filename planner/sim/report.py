@@ -3,7 +3,8 @@
 Every number comes from the measured series (`planner.sim.measure.Measures`) up to the end of the evaluation
 (the first fall, `planner.sim.verdict`), except the plan's own prediction of the rotation during each swing
 (``predicted_rotation``: twice the largest |delta theta| of eq. 25 over the swing's knots, the excursion of
-the frictionless stance of Lemma 6.2), which is there to be compared with, never judged by.
+the frictionless stance of Lemma 6.2; ``predicted_travel``: the footprints' travel at its far end), which is
+there to be compared with, never judged by.
 
 Units: m, rad, N (N m for the hips and ankles), s of simulated time (plan time = simulated time x speed).
 Null where a quantity does not apply (a pad that never rests in a phase, the rotation outside swings).
@@ -88,20 +89,26 @@ def phase_summaries(sim):
 
 def swing_summaries(sim):
     """Per swing (from its liftoff to its touchdown): the rotation against its bound and the plan's prediction,
-    and where the pad came down: its gap above and its offset along its new segment at the first record after
-    the touchdown (None when the evaluation ended before)."""
+    the staying footprints' travel since the liftoff against the plan's predicted excursion (the exact travel
+    at the far end of the frictionless swing, `models.sliding.exact_excursion`), and where the pad came down:
+    its gap above and its offset along its new segment at the first record after the touchdown (None when the
+    evaluation ended before)."""
     m, out = sim.measures, []
     moving = np.isfinite(m.rotation) & evaluated(sim)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], moving.astype(int), [0]])))
     swing_phases = [p for p, phase in enumerate(sim.plan.phases) if phase.kind == "swing"]
     for (first, end), p in zip(zip(edges[::2], edges[1::2]), swing_phases):
         phase = sim.plan.phases[p]
-        rotations = [abs(k.predicted_sliding["rotation"]) for k in phase.knots if k.predicted_sliding]
+        predicted = [k.predicted_sliding for k in phase.knots if k.predicted_sliding]
         landed = end < sim.verdict.evaluated
+        staying = [leg for leg in range(m.loaded.shape[1]) if leg != phase.swing_leg]
+        travel = np.abs(m.travel[first:end, staying] - m.travel[first, staying])
         out.append({"phase": p, "leg": phase.swing_leg, "start": float(m.time[first]), "end": float(m.time[end - 1]),
                     "rotation": float(np.abs(m.rotation[first:end]).max()),
                     "rotation_bound": float(m.rotation_bound[first]),
-                    "predicted_rotation": 2.0 * max(rotations) if rotations else None,
+                    "predicted_rotation": 2.0 * max(abs(k["rotation"]) for k in predicted) if predicted else None,
+                    "travel": _finite(travel, np.max),
+                    "predicted_travel": max(abs(v) for k in predicted for v in k["excursion"]) if predicted else None,
                     "touchdown_gap": float(m.gap[end, phase.swing_leg]) if landed else None,
                     "touchdown_offset": float(m.travel[end, phase.swing_leg]) if landed else None})
     return out
@@ -193,12 +200,13 @@ def _phase_lines(sim):
 def _swing_lines(sim):
     lines = []
     for s in swing_summaries(sim):
-        predicted = ("" if s["predicted_rotation"] is None
-                     else f"; the plan's frictionless excursion {s['predicted_rotation']:.3g} rad")
+        predicted = ("" if s["predicted_rotation"] is None else f"; the plan's frictionless excursion "
+                     f"{s['predicted_rotation']:.3g} rad and {_mm(s['predicted_travel'])} mm")
         landing = ("" if s["touchdown_gap"] is None else f"; lands {_mm(s['touchdown_gap'])} mm above and "
                    f"{_mm(s['touchdown_offset'])} mm along its foothold")
         lines.append(f"  swing of leg {s['leg']} (t {s['start']:.2f}-{s['end']:.2f} s): rotation "
-                     f"{s['rotation']:.3g} rad (bound {s['rotation_bound']:.3g}{predicted}){landing}")
+                     f"{s['rotation']:.3g} rad, footprint travel {_mm(s['travel'])} mm (bound "
+                     f"{s['rotation_bound']:.3g} rad{predicted}){landing}")
     return lines
 
 
