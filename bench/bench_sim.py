@@ -3,7 +3,8 @@
 The default plan (zigzag_30) is planned once, then simulated `RUNS` times: the median wall time of the MuJoCo
 run alone (`Simulation.wall_time`: the servo loop and the records, the model built) gives the real-time factor,
 simulated climb time over wall time; measuring and judging the run, and the rerun recording, are timed apart.
-The machines are shared: medians, and the spread in the note.
+The machines are shared: medians, the spread in the note, and the same factor on the process's CPU time, which
+other load on the machine disturbs less.
 """
 
 import statistics
@@ -28,7 +29,11 @@ RUNS = 5
 
 def run():
     plan = plan_from_solution(solve(load_scenario(DEFAULT)))
-    sims = [simulate_plan(plan) for _ in range(RUNS)]
+    sims, cpus = [], []
+    for _ in range(RUNS):
+        start = time.process_time()
+        sims.append(simulate_plan(plan))
+        cpus.append(time.process_time() - start)
     sim = sims[0]
     walls = [s.wall_time for s in sims]
     wall = statistics.median(walls)
@@ -50,6 +55,9 @@ def run():
                f"executed: {sim.verdict.executed}"),
         at_least("real-time factor (climb time / wall time)", sim.climb_time / wall, "x", 1.0,
                  note="simulated seconds per second of the run"),
+        Result("real-time factor on CPU time (climb time / CPU time of simulate_plan)",
+               sim.climb_time / statistics.median(cpus), "x", note=f"median of {RUNS}; the run, measuring and "
+               f"judging it; min {min(cpus):.2f} s, max {max(cpus):.2f} s of CPU"),
         Result("wall time per MuJoCo step, servo loop included", wall / steps * 1e6, "us",
                note=f"a record of the state every {RECORD_EVERY} steps"),
         Result("measuring and judging the run", judged * 1e3, "ms", note=f"{len(sim.measures.time)} records"),
