@@ -10,14 +10,14 @@ angle is counter-clockwise in the plane (x cross z = -y), as everywhere in climb
   mocap or equality. Each leg: a hip hinge at the base centre, a prismatic length along the leg (both with a
   position servo, a MuJoCo ``general`` actuator), an ankle hinge at the pad held by the foot coupling, the
   joint equality ``ankle = psi - hip`` (its psi, ``eq_data[:, 0]``, set by the engine). qpos is then the
-  plan's own coordinates: the base position and angle, the leg angle in the base frame, the leg length,
-  and the sole's angle to the leg. The pad frame's origin is the sole's
-  lowest point (the plan's pad point) and its z axis the terrain normal when the pad rests on a segment: the
-  sole is a circle of the scenario's pad radius through that origin, centred on that axis. It is a convex
-  mesh of the arc over +-`SimRobot.sole_half_angle`, closed by the foot's top `robot.SOLE_THICKNESS` above
-  (MuJoCo collides its convex hull); a point pad is a sphere of `robot.POINT_PAD_RADIUS`.
+  plan's own coordinates: the base position and angle, the leg angle in the base frame, the leg length, and
+  the sole's angle to the leg. The pad frame's origin is the sole's lowest point (the plan's pad point) and
+  its z axis the terrain normal when the pad rests on a segment: the sole is a circle of the scenario's pad
+  radius through that origin, centred on that axis. It is a convex mesh of the arc over
+  +-`SimRobot.sole_half_angle`, closed by the foot's top `robot.SOLE_THICKNESS` above (MuJoCo collides its
+  convex hull); a point pad is a sphere of `robot.POINT_PAD_RADIUS`.
 * **Contacts** (docs/simulate.md, "Contact settings"). Each sole collides with every terrain piece through
-  an explicit pair carrying that segment's friction (times ``mu_scale``); the base disc collides with the
+  an explicit pair carrying that segment's friction (times ``mu_scale``); the base's sphere collides with the
   terrain through contype/conaffinity (every such contact is a fall). The legs are no colliders: a
   telescoping leg changes length and a MuJoCo geom is rigid, so a rod as long as a stretched leg would poke
   out behind a short one. Whether a leg meets the terrain is measured exactly on the simulated state
