@@ -354,6 +354,134 @@ def footprint_excursion_function():
                        ["points", "normals", "pad_curvature", "com"], ["travel", "tan_theta_eq"])
 
 
+
+
+
+# ----------------------------------------------------------------------------- under a tilted wrench
+
+@dataclass(frozen=True)
+class TiltedExcursion:
+    """The rolling two-pad stance under a constant wrench (p, q) instead of gravity alone (`tilted_excursion`).
+
+    Attributes
+    ----------
+    shift : float        # [m] the effective COM shift A - q = dx + p (c_y - P_y) - q (first order: U'(0) / W)
+    stiffness : float    # [m] K = (y_max - c_y) + p (c_x - Q_x): U''(0) / W, > 0 for a stable stance
+    theta_eq : float     # [rad] the exact rotation of the new equilibrium: A cos t + K sin t = q
+    theta_far : float    # [rad] the far end of the swing released at rest at theta = 0 (inf: it tips over)
+    """
+
+    shift: float
+    stiffness: float
+    theta_eq: float
+    theta_far: float
+
+    def cone_margin(self, theta_max):
+        """[m] first-order slack of Lemma 6.2's cone under the wrench: ``theta_max / 2 K - |A - q|`` (>= 0 keeps the
+        first-order excursion 2 |A - q| / K within ``theta_max``)."""
+        return 0.5 * theta_max * self.stiffness - abs(self.shift)
+
+
+def tilted_excursion(contacts, com, p, q, line_x=None):
+    """The exact excursion of two round pads rolling on straight segments under the wrench (p, q) (`TiltedExcursion`);
+    ``line_x``: the abscissa the COM's shift ``dx`` is measured from, the equilibrium line P_x by default (a plan
+    measures it from its liftoff COM, on that line to within its tolerance).
+
+    The wrench is gravity plus whatever else acts at the COM (the inertial wrench of the moving masses, Or & Rimon
+    Sec. III-A), in the box's weight-relative homogeneous units: force ``W (p, -1)``, torque ``W q`` (W > 0). With
+    the exact rolling motion of `_rolling_geometry` (``c(t) = c + (cos t - 1)(c - Q) + sin t J (c - P)``) its
+    potential is ``U(t) / W = c_y(t) - p c_x(t) - q t``, so
+
+        U'(t) / W = A cos t + K sin t - q,      A = (c_x - P_x) + p (c_y - P_y),  K = (Q_y - c_y) + p (c_x - Q_x)
+        (U(t) - U(0)) / W = A sin t + K (1 - cos t) - q t
+
+    (with p = q = 0: eq. 25 and Lemma 6.2's exact form, `exact_excursion`). To first order the COM is shifted by
+    ``A - q = dx + p (c_y - P_y) - q`` against the stiffness K: the inertial wrench tilts gravity and adds a moment.
+    The new equilibrium is the root of U' nearest 0; released at rest, the frictionless stance swings to the
+    other root of U(t) = U(0), found by bracketing (inf when U keeps falling for half a turn: it tips over).
+    """
+    cx, cy = finite_vector(com, "com")
+    p, q = finite_scalar(p, "p"), finite_scalar(q, "q")
+    centre, apex, _, _, _ = _rolling_geometry(contacts)
+    a = (cx - (centre[0] if line_x is None else finite_scalar(line_x, "line_x"))) + p * (cy - centre[1])
+    k = (apex[1] - cy) + p * (cx - apex[0])
+    if not k > 0.0:
+        raise ModelInputError(f"the stance is not stable under the wrench (p, q) = ({p:.4g}, {q:.4g} m): its stiffness "
+                              f"K = (y_max - c_y) + p (c_x - Q_x) = {k:.4g} m must be > 0 (Lemma 6.2)")
+    rise = math.hypot(a, k)
+    if abs(q) >= rise:
+        raise ModelInputError(f"no equilibrium near the stance under (p, q) = ({p:.4g}, {q:.4g} m): |q| >= "
+                              f"sqrt(A^2 + K^2) = {rise:.4g} m")
+    phase = math.atan2(a, k)                    # A cos t + K sin t = rise sin(t + phase)
+    theta_eq = math.asin(q / rise) - phase
+    return TiltedExcursion(shift=a - q, stiffness=k, theta_eq=theta_eq,
+                           theta_far=_turning_point(lambda t: a * math.sin(t) + k * (1.0 - math.cos(t)) - q * t,
+                                                    theta_eq))
+
+
+def _turning_point(rise, theta_eq):
+    """The root of ``rise`` (U(t) - U(0), zero at 0 and falling towards ``theta_eq``) beyond ``theta_eq``, or +-inf."""
+    if theta_eq == 0.0:
+        return 0.0
+    side = math.copysign(1.0, theta_eq)
+    lo, hi = abs(theta_eq), 2.0 * abs(theta_eq)
+    while rise(side * hi) < 0.0:                 # step out until the potential is back above its start
+        lo, hi = hi, 2.0 * hi
+        if hi > math.pi:
+            return side * math.inf
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if rise(side * mid) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-15 * hi:
+            break
+    return side * 0.5 * (lo + hi)
+
+
+
+@functools.lru_cache(maxsize=None)
+def tilted_margin_function():
+    """CasADi twin of `TiltedExcursion.cone_margin` as two smooth sides, for the NLP (Lemma 6.2 under a wrench).
+
+    Inputs ``points`` (2 x 2), ``normals`` (2 x 2, unit), ``pad_curvature`` (1 x 2, inf for a point pad),
+    ``com0`` (2 x 1, the liftoff COM: its x is the equilibrium line's), ``com`` (2 x 1), ``theta_max`` (1 x 1),
+    ``wrench`` (2 x 1: p [-], q [m]). Output ``sides`` (2 x 1): ``theta_max / 2 K -+ (A - q)`` with
+    ``A = dx + p (c_y - P_y)``, ``dx = com_x - com0_x``, ``K = (Q_y - c_y) + p (c_x - Q_x)`` (`tilted_excursion`;
+    straight segments); both >= 0 iff the first-order excursion under the wrench is within ``theta_max``.
+    """
+    points, normals, kb = ca.SX.sym("points", 2, 2), ca.SX.sym("normals", 2, 2), ca.SX.sym("pad_curvature", 1, 2)
+    com0, com, theta_max, wrench = ca.SX.sym("com0", 2), ca.SX.sym("com", 2), ca.SX.sym("theta_max"), ca.SX.sym("wrench", 2)
+    p_point, _, _ = _st._sx_pair(points, normals)
+    centres = points + ca.repmat(1.0 / kb, 2, 1) * normals
+    n1, n2 = normals[:, 0], normals[:, 1]
+    h1, h2 = ca.dot(n1, centres[:, 0]), ca.dot(n2, centres[:, 1])
+    det = n1[0] * n2[1] - n2[0] * n1[1]
+    q_point = ca.vertcat(h1 * n2[1] - h2 * n1[1], n1[0] * h2 - n2[0] * h1) / det
+    p, q = wrench[0], wrench[1]
+    shift = (com[0] - com0[0]) + p * (com[1] - p_point[1]) - q
+    stiffness = (q_point[1] - com[1]) + p * (com[0] - q_point[0])
+    half = 0.5 * theta_max * stiffness
+    return ca.Function("tilted_sliding_margin", [points, normals, kb, com0, com, theta_max, wrench],
+                       [ca.vertcat(half - shift, half + shift)],
+                       ["points", "normals", "pad_curvature", "com0", "com", "theta_max", "wrench"], ["sides"])
+
+
+def robust_sliding_margin(contacts, com0, com, tolerance, budget):
+    """``(margin, (theta_max, p, q))``: the least first-order slack [m] of Lemma 6.2's cone for the COM ``com`` of a
+    swing, over the corners (p, q) of the wrench box ``budget`` (a `WrenchBox`: the cone is affine in (p, q), so
+    the corners decide the box; `tilted_excursion`, the shift measured from the liftoff COM ``com0``), and the
+    corner that sets it; ``theta_max`` from ``tolerance`` [m] (`theta_max_from_tolerance`). ``(None, ...)`` when
+    no contact has a lever arm (nothing can slide)."""
+    theta_max = theta_max_from_tolerance(contacts, com0, tolerance)
+    if math.isinf(theta_max):
+        return None, (theta_max, 0.0, 0.0)
+    sliding_cone(contacts, com0, theta_max)        # com0 on the stable half-line of its stance, or ModelInputError
+    return min((tilted_excursion(contacts, com, p, q, line_x=com0[0]).cone_margin(theta_max), (theta_max, p, q))
+               for p in budget.p for q in budget.q)
+
 __all__ = ["Excursion", "exact_excursion", "footprint_travel", "travel_extent", "footprint_excursion_function",
            "SlidingCone", "equilibrium_shift", "sliding_cone", "sliding_lever_arms",
-           "theta_max_from_tolerance", "sliding_margin_function", "delta_theta_function"]
+           "theta_max_from_tolerance", "sliding_margin_function", "delta_theta_function", "TiltedExcursion",
+           "tilted_excursion", "tilted_margin_function", "robust_sliding_margin"]

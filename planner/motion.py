@@ -42,6 +42,7 @@ class Interval:
     loaded : tuple           # legs whose pads rest on a foothold during the whole interval
     swinging : int | None    # the leg whose pad moves (None when no pad moves)
     lifts, lands : bool      # the swinging pad leaves its foothold at t = 0 / reaches its new one at t = 1
+    rests : (bool, bool)     # its start / end knot is a liftoff or a touchdown knot, where a timed robot stops
     """
 
     start: tuple
@@ -52,6 +53,7 @@ class Interval:
     swinging: int | None
     lifts: bool
     lands: bool
+    rests: tuple = (False, False)
 
 
 def knot_list(plan):
@@ -78,7 +80,8 @@ def intervals(plan):
         out.append(Interval(start=(p0, i0), end=(p1, i1), base=np.array([k0.base, k1.base], dtype=float),
                             pads=pads, loaded=loaded, swinging=swinging,
                             lifts=swinging is not None and k0.liftoff,
-                            lands=swinging is not None and k1.touchdown))
+                            lands=swinging is not None and k1.touchdown,
+                            rests=(k0.liftoff or k0.touchdown, k1.liftoff or k1.touchdown)))
     return out
 
 

@@ -34,8 +34,8 @@ from models.errors import ModelInputError
 from .errors import PlanFileError, ScenarioError
 from .motion import MODEL
 from .plan import MARGINS, READABLE_SCHEMAS, SCHEMA, Plan, PlanContact, PlanKnot, PlanPhase
-from .scenario import (EQUILIBRIA, MU_STRATEGIES, CostWeights, Foothold, Gait, Goal, Knots, Robot, Scenario,
-                       SolverOptions, Stability, TerrainSpec, TimingOptions)
+from .scenario import (EQUILIBRIA, MU_STRATEGIES, TIMING_PROFILES, CostWeights, Foothold, Gait, Goal, Knots, Robot,
+                       Scenario, SolverOptions, Stability, TerrainSpec, TimingOptions)
 from .terrain_profile import TerrainProfile
 from .timing.trajectory import COLUMNS, ENCODING, Samples
 from .textfile import read_user_text
@@ -47,6 +47,8 @@ LEGACY_MARGINS = {          # the margin names of climb.plan/1 and /2 files -> t
     "reach": "reach", "clearance": None}
 LEGACY_SCHEMAS = ("climb.plan/1", "climb.plan/2")
 UNTIMED_SCHEMA = "climb.plan/1"   # before timing: no timing, no trajectory, no foothold_fraction in attempts
+QUASI_STATIC_SLIDING = ("climb.plan/1", "climb.plan/2", "climb.plan/3")   # planned before the inertial tilt
+NO_TILT = WrenchBox(p=(0.0, 0.0), q=(0.0, 0.0))
 PHASE_KINDS = ("stance", "swing")
 BOX_VERTICES = 4     # WrenchBox.vertices()
 
@@ -244,6 +246,14 @@ def _margin_names(schema):
     return LEGACY_MARGINS if schema in LEGACY_SCHEMAS else {name: name for name in MARGINS}
 
 
+def sliding_budget(schema, scenario):
+    """The inertial wrenches whose tilt the bounded-sliding cones of a plan of ``schema`` hold for: the scenario's
+    inertial budget (`planner.scenario.Scenario.inertial_budget`), or none for files planned before the tilt
+    (climb.plan/1 to /3 stored the quasi-static cone's margins; their timing is checked for sliding under its
+    sampled wrench by `planner.verify_timing`, ``dynamic_sliding``)."""
+    return NO_TILT if schema in QUASI_STATIC_SLIDING else scenario.inertial_budget
+
+
 def margins_not_stored(schema):
     """The `MARGINS` a plan file of ``schema`` does not store (read as null): climb.plan/1 and /2 files store
     one combined clearance margin instead of base_clearance and pad_clearance."""
@@ -261,11 +271,23 @@ def _timing(node, phases):
     untimed = node.get("untimed")
     if (total is None) == (untimed is None):
         raise node.error("must have either a total or an 'untimed' reason", node._child_path("total"))
-    return {"profile": node["profile"].string(), "intervals": intervals,
+    blends = node.get("blends")           # absent before the fly-through profile: every knot a rest
+    description = node.get("description")
+    summary = {name: None if node.get(name) is None else {key: value.number() for key, value in
+                                                          ((k, node[name][k]) for k in node[name].obj().value)}
+               for name in ("peaks", "reserve")}   # absent from untimed plans and before the fly-through profile
+    if description is None:        # before the fly-through profile, "profile" described the one profile there was
+        profile, text = "stop-and-go", node["profile"].string()
+    else:
+        profile, text = node["profile"].string(TIMING_PROFILES), description.string()
+    return {"profile": profile, "description": text,
+            "blends": [0.0] * (len(intervals) + 1) if blends is None else [
+                b.number(minimum=0.0) for b in blends.items(length=len(intervals) + 1)],
+            "intervals": intervals,
             "phases": [{"kind": ph["kind"].string(PHASE_KINDS), "swing_leg": ph["swing_leg"].integer(allow_null=True),
                         "duration": _unlimited(ph["duration"].number(allow_null=True, minimum=0.0))}
                        for ph in node["phases"].items(length=phases)],
-            "total": total, "untimed": None if untimed is None else untimed.string()}
+            "total": total, "untimed": None if untimed is None else untimed.string(), **summary}
 
 
 def _trajectory(node, legs, phases, schema):
@@ -328,7 +350,8 @@ def _samples(node, columns, legs, phases):
     if len(bad):
         raise node.error(f"sample {bad[0]}: loaded must be 0 or 1 per leg, got {loaded[bad[0]].tolist()}")
     return Samples(t=columns["t"], phase=phase.astype(int), base=columns["base"], com=columns["com"],
-                   pads=columns["pads"], loaded=loaded.astype(bool), inertial=columns["inertial"])
+                   pads=columns["pads"], loaded=loaded.astype(bool), inertial=columns["inertial"],
+                   s=columns.get("s"), s_dot=columns.get("s_dot"), s_ddot=columns.get("s_ddot"))
 
 
 def _attempt(node, old):
@@ -476,8 +499,11 @@ def scenario_from_dict(node_or_data, source="<plan>"):
         e = node.get("external")           # absent from climb.plan/1 files: no external part
         external = WrenchBox() if e is None else WrenchBox(p=e["p"].interval(), q=e["q"].interval())
         t = node.get("timing")
-        timing = TimingOptions() if t is None else TimingOptions(**{
-            f.name: _unlimited(t[f.name].number(allow_null=True)) for f in dataclasses.fields(TimingOptions)})
+        # a plan timed before the fly-through profile has none: it stopped at every knot
+        timing = TimingOptions() if t is None else TimingOptions(
+            profile=t["profile"].string(TIMING_PROFILES) if t.get("profile") is not None else "stop-and-go",
+            **{f.name: _unlimited(t[f.name].number(allow_null=True)) for f in dataclasses.fields(TimingOptions)
+               if f.name != "profile"})
         goal_node = node.get("goal")        # absent before issue 15, null without a goal
         goal = None if goal_node is None else Goal(
             x=goal_node["x"].number(), swing_cost=goal_node["swing_cost"].number(),

@@ -36,6 +36,7 @@ MAX_SWINGS = 300          # gait.swings, also through `climb plan --steps`
 MAX_KNOTS = 50            # knots.stance and knots.swing
 EQUILIBRIA = ("strong", "weak")   # stability.equilibrium
 MU_STRATEGIES = ("adaptive", "monotone")   # solver.mu_strategy: Ipopt's barrier parameter update
+TIMING_PROFILES = ("fly-through", "stop-and-go")   # timing.profile (`planner.timing`)
 MAX_ATTEMPTS = 5          # solver.attempts: the length of `planner.strategy.ATTEMPTS`
 MAX_RATE = 1000.0         # [Hz] timing.rate (a 100 s climb at 1 kHz is 10^5 samples)
 MAX_PLAN_KNOTS = 3000     # knots of the whole plan (the default knots give 9 per swing)
@@ -261,8 +262,10 @@ class SolverOptions:
 
 @dataclass(frozen=True)
 class TimingOptions:
-    """How a plan is timed (`planner.timing`): the sample rate and optional speed and acceleration limits."""
+    """How a plan is timed (`planner.timing`): the profile, the sample rate and optional speed and acceleration
+    limits."""
 
+    profile: str = "fly-through"             # one of TIMING_PROFILES
     rate: float = 100.0                      # [Hz] trajectory samples per second, at least (> 0)
     max_base_speed: float = math.inf         # [m/s] > 0; inf: no limit
     max_base_acceleration: float = math.inf  # [m/s^2] > 0
@@ -270,9 +273,12 @@ class TimingOptions:
     max_pad_acceleration: float = math.inf   # [m/s^2] > 0
 
     def __post_init__(self):
+        _require(self.profile in TIMING_PROFILES, "timing.profile",
+                 f"must be one of {', '.join(map(repr, TIMING_PROFILES))}, got {self.profile!r}")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            _require(value > 0 and not math.isnan(value), f"timing.{f.name}", f"must be > 0, got {value:g}")
+            if f.name != "profile":
+                _require(value > 0 and not math.isnan(value), f"timing.{f.name}", f"must be > 0, got {value:g}")
         _require(math.isfinite(self.rate) and self.rate <= MAX_RATE, "timing.rate",
                  f"must be a rate in (0, {MAX_RATE:g}] Hz, got {self.rate:g}")
 
@@ -297,6 +303,14 @@ class Scenario:
     # of the box is the inertial budget of a timed plan (`planner.timing`)
     timing: TimingOptions = field(default_factory=TimingOptions)
     goal: Goal | None = None  # with a goal, the search chooses gait.swings and gait.targets (`planner.footholds`)
+
+    @property
+    def inertial_budget(self):
+        """The `WrenchBox` of inertial wrenches whose sum with every external one stays in the box: for each side,
+        the box's bound minus the external part's bound on that side (the Minkowski difference; it holds 0)."""
+        box, external = self.disturbance, self.external
+        return WrenchBox(p=(box.p[0] - external.p[0], box.p[1] - external.p[1]),
+                         q=(box.q[0] - external.q[0], box.q[1] - external.q[1]))
 
     def __post_init__(self):
         if self.terrain.profile is not None:   # the clearances hold against the polyline; the rock is within tolerance
@@ -442,7 +456,8 @@ class Scenario:
         data = dataclasses.asdict(self)
         data["disturbance"] = {"p": list(self.disturbance.p), "q": list(self.disturbance.q)}
         data["external"] = {"p": list(self.external.p), "q": list(self.external.q)}
-        data["timing"] = {k: None if math.isinf(v) else v for k, v in data["timing"].items()}   # JSON: no inf
+        data["timing"] = {k: None if isinstance(v, float) and math.isinf(v) else v
+                          for k, v in data["timing"].items()}   # JSON: no inf
         return _jsonable(data)
 
 
@@ -681,8 +696,9 @@ def _timing(table):
         return TimingOptions()
     table.allow(*_field_names(TimingOptions))
     defaults = TimingOptions()
-    timing = TimingOptions(**{f.name: table.number(f.name, positive=True, default=getattr(defaults, f.name))
-                              for f in dataclasses.fields(TimingOptions)})
+    timing = TimingOptions(profile=table.string("profile", choices=TIMING_PROFILES, default=defaults.profile),
+                           **{f.name: table.number(f.name, positive=True, default=getattr(defaults, f.name))
+                              for f in dataclasses.fields(TimingOptions) if f.name != "profile"})
     table.finish()
     return timing
 

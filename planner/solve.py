@@ -423,6 +423,7 @@ def parameters(scenario, transcription):
         "base_inertia": robot.base_inertia,
         "pad_curvature": robot.pad_curvature,
         "box": box,
+        "sliding_wrenches": np.array([[p, q] for p in scenario.inertial_budget.p for q in scenario.inertial_budget.q]).T,
         "lambda_margin": stability.lambda_margin,
         "kappa_margin": stability.kappa_margin,
         "strong_margin": stability.strong_margin,

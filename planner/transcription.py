@@ -245,6 +245,7 @@ class Transcription:
                 ("base_inertia", 1, 1),          # [kg m^2]
                 ("pad_curvature", 1, 1),         # kappa_B [1/m], inf for a point pad
                 ("box", 3, VERTICES),            # (p, -1, q) of each box vertex
+                ("sliding_wrenches", 2, VERTICES),   # (p, q) of each corner of the inertial budget
                 ("lambda_margin", 1, 1),
                 ("kappa_margin", 1, 1),
                 ("strong_margin", 1, 1),

@@ -39,9 +39,9 @@ three_leg_lambda       frictionless lambda_i >= lambda_margin (Rimon et al.     
 two_leg_lambda         both two-leg lambda_i > 0 (eq. 21: normals span e)         liftoff, swing knots
 equilibrium_line       COM on the vertical through p (eqs. 20-22)                 liftoff knots
 liftoff_curvature      kappa_G <= -kappa_margin (eq. 20, `relative_curvature`)    liftoff knots
-bounded_sliding        COM shift from the liftoff COM inside A(theta_max)         swing knots after
-                       (Lemma 6.2, `sliding_cone`; theta_max from the sliding     liftoff, touchdown
-                       tolerance, `theta_max_from_tolerance`)                     knots
+bounded_sliding        COM shift from the liftoff COM inside A(theta_max) tilted  swing knots after
+                       by every wrench of the inertial budget (Lemma 6.2,         liftoff, touchdown
+                       `robust_sliding_margin`; theta_max from the tolerance)     knots
 reach                  reach[0] <= |pad - base| <= reach[1], every leg            every knot
 base_clearance         terrain signed distance of the base >= base_clearance      every knot
 pad_clearance          signed distance of the swinging pad >= pad_clearance       swing knots after
@@ -71,11 +71,11 @@ import numpy as np
 
 from models import Contact
 from models.errors import ModelInputError
-from models.sliding import sliding_cone, theta_max_from_tolerance
+from models.sliding import robust_sliding_margin
 from models.stability import frictionless_multipliers, normal_intersection, relative_curvature
 
 from .errors import PlanFileError, ScenarioError, SolverError
-from .plan_reader import margins_not_stored, scenario_from_dict
+from .plan_reader import margins_not_stored, scenario_from_dict, sliding_budget
 from .scenario_diff import differences, format_difference
 from .verify_motion import MOTION_CONDITIONS, check_equilibrium, check_motion, equilibrium_ranges
 from .verify_stored import check_stored, knot_clearances, stored_knots, strong_stances
@@ -375,6 +375,7 @@ def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
     strips = {} if strips is None else strips   # one LP pair per contact set and horizontal force (check_equilibrium)
     liftoff = None                        # (contacts, com0) of the running swing
     swings = 0
+    budget = sliding_budget(plan.schema, scenario)
     # the terrain distances of every base and swinging pad at once (None: each knot computes its own)
     moments = [(knot, phase.swing_leg if phase.kind == "swing" and i > 0 else None)
                for phase in plan.phases for i, knot in enumerate(phase.knots)]
@@ -386,7 +387,7 @@ def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
             support = [leg for leg in range(legs) if leg != lifted]
             try:
                 liftoff = _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario,
-                                      vertices, strips, liftoff, check, decisions, next(clearances))
+                                      vertices, strips, liftoff, check, decisions, next(clearances), budget)
             except ModelInputError as error:      # e.g. non-finite numbers in an in-memory plan
                 check.fail("evaluation", None, f"cannot evaluate this knot: {error}")
         if phase.kind == "swing":
@@ -395,8 +396,8 @@ def _check_knots(plan, scenario, points, check, decisions=None, strips=None):
 
 
 def _check_knot(phase, i, knot, support, lifted, current, points, segments, scenario, vertices, strips,
-                liftoff, check, decisions=None, clearances=None):
-    """Every condition at one knot; returns the (contacts, com0) of the running swing's liftoff."""
+                liftoff, check, decisions=None, clearances=None, budget=None):
+    """Every condition at one knot (``budget``: the inertial wrenches tilting the sliding cone); returns the (contacts, com0) of the running swing's liftoff."""
     terrain, robot, stability = scenario.terrain_model, scenario.robot, scenario.stability
     contacts = _check_contacts(knot, support, current, points, segments, scenario, check)
     com = np.array(knot.com, dtype=float)
@@ -413,7 +414,7 @@ def _check_knot(phase, i, knot, support, lifted, current, points, segments, scen
     if knot.liftoff:
         liftoff = _check_liftoff(contacts, com, stability, check)
     if (phase.kind == "swing" and i > 0) or knot.touchdown:
-        _check_sliding(liftoff, com, stability.sliding_tolerance, check)
+        _check_sliding(liftoff, com, scenario, budget, check)
     _check_kinematics(knot, robot, terrain, lifted if phase.kind == "swing" and i > 0 else None, check, clearances)
     # at liftoff the lifted pad still rests on its old foothold
     if lifted is not None and i == 0:
@@ -502,24 +503,23 @@ def _check_liftoff(contacts, com, stability, check):
     return contacts, com
 
 
-def _check_sliding(liftoff, com, tolerance, check):
+def _check_sliding(liftoff, com, scenario, budget, check):
     if liftoff is None:
         check.fail("bounded_sliding", None, "no valid liftoff knot before this swing knot")
         return
     contacts, com0 = liftoff
+    tolerance = scenario.stability.sliding_tolerance
     try:
-        theta_max = theta_max_from_tolerance(contacts, com0, tolerance)
-        if math.isinf(theta_max):
-            return
-        cone = sliding_cone(contacts, com0, theta_max)
+        margin, (theta_max, p, q) = robust_sliding_margin(contacts, com0, com, tolerance, budget)
     except ModelInputError as error:
         check.fail("bounded_sliding", None, f"no bounded-sliding cone at the liftoff COM: {error}")
         return
-    shift = com - com0
-    margin = cone.margin(shift)
+    if margin is None:
+        return
     check.slack("bounded_sliding", margin, lambda: (
-        f"COM shift {_pt(shift)} m from liftoff is {-margin:.3g} m outside the sliding cone A(theta_max = "
-        f"{theta_max:.4g} rad) of Lemma 6.2 (stability.sliding_tolerance = {tolerance:g} m)"))
+        f"COM shift {_pt(com - com0)} m from liftoff is {-margin:.3g} m outside the sliding cone A(theta_max = "
+        f"{theta_max:.4g} rad) of Lemma 6.2 tilted by the inertial wrench (p, q) = ({p:g}, {q:g} m) of the budget "
+        f"(stability.sliding_tolerance = {tolerance:g} m)"))
 
 
 def _check_kinematics(knot, robot, terrain, swinging, check, clearances=None):

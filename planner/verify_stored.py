@@ -67,12 +67,11 @@ import numpy as np
 
 from models import Contact
 from models.errors import ModelInputError
-from models.sliding import (equilibrium_shift, exact_excursion, sliding_cone, sliding_lever_arms,
-                            theta_max_from_tolerance)
+from models.sliding import equilibrium_shift, exact_excursion, robust_sliding_margin, sliding_lever_arms
 from models.stability import frictionless_multipliers, relative_curvature
 
 from .body import stance_internal_forces
-from .plan_reader import margins_not_stored
+from .plan_reader import margins_not_stored, sliding_budget
 from .verify_strong import StrongDecisions, knot_radius
 
 CONDITION = "stored_values"
@@ -105,6 +104,7 @@ class StoredKnot:
     strong_margin: object = None   # the closed-form strong margin over stances x vertices (or the input error)
     internal_force: object = None  # [N] the least-internal-force QPs' largest (or the input error)
     clearances: tuple | None = None   # [m] terrain signed distance of the base and of the swinging pad (or None)
+    sliding_budget: object = None     # the WrenchBox tilting the sliding cone (`planner.plan_reader.sliding_budget`)
 
     @property
     def stances(self):
@@ -263,7 +263,8 @@ def _knots(plan, scenario, points):
             yield (p, phase.kind, i), StoredKnot(
                 knot=knot, scenario=scenario, contacts=contacts, com=com, stance=phase.kind == "stance",
                 liftoff=liftoff, swinging=lifted if air else None,
-                cone=air or touchdown, swing=swing, swing_footholds=swing_footholds, carried=carried)
+                cone=air or touchdown, swing=swing, swing_footholds=swing_footholds, carried=carried,
+                sliding_budget=sliding_budget(plan.schema, scenario))
         if phase.kind == "swing":
             current[phase.swing_leg] = legs + swings
             swings += 1
@@ -347,10 +348,9 @@ def _bounded_sliding_margin(k):
     if not k.cone:
         return None
     contacts, com0 = _liftoff(k)
-    theta_max = theta_max_from_tolerance(contacts, com0, k.scenario.stability.sliding_tolerance)
-    if math.isinf(theta_max):           # no lever arm: nothing can slide (stored as null)
-        return None
-    return sliding_cone(contacts, com0, theta_max).margin(k.com - com0)
+    margin, _ = robust_sliding_margin(contacts, com0, k.com, k.scenario.stability.sliding_tolerance,
+                                      k.sliding_budget)
+    return margin          # None without a lever arm: nothing can slide (stored as null)
 
 
 def _reach_margin(k):

@@ -38,13 +38,19 @@ import math
 
 import numpy as np
 
+from models import Contact
+from models.errors import ModelInputError
 from models.inertial import homogeneous_coordinates
+from models.sliding import theta_max_from_tolerance, tilted_excursion
 
 from .motion import intervals
 from .timing import profile
 from .timing.durations import displacement, external_vertices, masses_of, moves
+from .timing.optimal import FLY_THROUGH, STOP_AND_GO
+from .timing.summary import motion_summary
+from .verify_flythrough import check_flythrough
 
-TIMING_CONDITIONS = ("timing_samples", "inertial_budget", "timing_limits")
+TIMING_CONDITIONS = ("timing_samples", "blend_geometry", "inertial_budget", "timing_limits", "dynamic_sliding")
 ON_MOTION = 1e-6      # [m] a sample this far from its interval's straight motion is off it
 PROFILE_TOL = 1e-6    # [-] a sample's path parameter against the profile's at its time
 TIME_TOL = 1e-9       # [s] (relative past 1 s) a knot's sample time against the sum of the durations before it
@@ -59,18 +65,50 @@ def check_timing(plan, scenario, check):
         return
     samples = plan.trajectory["samples"]
     masses = masses_of(scenario.robot)
-    times, positions = samples.t, samples.positions
-    walk = _check_samples(plan, samples, times, positions, masses, check)
-    if walk is None:
+    if plan.timing["profile"] == FLY_THROUGH:
+        exact = check_flythrough(plan, scenario, samples, check)
+        if exact is None:
+            return
+        velocity, acceleration = exact
+        rows = np.arange(len(samples))
+    else:
+        times, positions = samples.t, samples.positions
+        walk = _check_samples(plan, samples, times, positions, masses, check)
+        if walk is None:
+            return
+        exact = _profile_accelerations(plan, times, walk, check)
+        velocity, acceleration = (d[1:-1] for d in _differences(times, positions))
+        rows = np.arange(1, len(samples) - 1)
+    _check_wrench(plan, scenario, samples, rows, velocity, acceleration,
+                  None if exact is None else exact[1][rows], check)
+    if exact is not None:
+        _check_summary(plan, scenario, samples, *exact, check)
+
+
+def _check_summary(plan, scenario, samples, velocity, acceleration, check):
+    """The stored peaks and reserve (`planner.timing.summary`) against their recomputation from the exact motion
+    (plans timed before they were stored have none)."""
+    if plan.timing.get("peaks") is None:
         return
-    exact = _profile_accelerations(plan, times, walk, check)
-    velocity, acceleration = (d[1:-1] for d in _differences(times, positions))
-    inner, at = positions[1:-1], times[1:-1]
-    phases = samples.phase[1:-1]
+    check.at(None, None, None)
+    recomputed = motion_summary(scenario, samples.t, samples.positions, velocity, acceleration)
+    for name in ("peaks", "reserve"):
+        stored = plan.timing.get(name) or {}
+        for key, value in recomputed[name].items():
+            error = abs(stored.get(key, math.inf) - value) / max(1.0, abs(value))
+            check.match("timing_samples", error, lambda name=name, key=key, value=value: (
+                f"timing.{name}.{key} = {stored.get(key)} is not the {value:.6g} recomputed from the samples"))
+
+
+def _check_wrench(plan, scenario, samples, rows, velocity, acceleration, exact, check):
+    """The inertial budget, the stored inertial (p, q), the limits and the dynamic sliding at the samples ``rows``
+    (their bodies' ``velocity`` and ``acceleration``; ``exact``: the profile's accelerations, when known)."""
+    masses = masses_of(scenario.robot)
+    inner, at, phases = samples.positions[rows], samples.t[rows], samples.phase[rows]
     box, gravity = scenario.disturbance, scenario.gravity
     try:
         recomputed = None if exact is None else np.column_stack(
-            homogeneous_coordinates(masses, inner, exact[1:-1], gravity))
+            homogeneous_coordinates(masses, inner, exact, gravity))
     except ValueError as error:
         check.at(None, None, None)
         check.fail("inertial_budget", None, str(error))
@@ -81,7 +119,9 @@ def check_timing(plan, scenario, check):
         slack = np.min([p - box.p[0], box.p[1] - p, q - box.q[0], box.q[1] - q], axis=0)
         worse = slack < budget
         budget[worse], external[worse] = slack[worse], vertex
-    stored = samples.inertial[1:-1]
+    inertial = np.column_stack(homogeneous_coordinates(masses, inner, acceleration, gravity))
+    sliding = dynamic_sliding(plan, scenario, samples, rows, inertial)
+    stored = samples.inertial[rows]
     limits = _limit_slacks(scenario.timing, velocity, acceleration)
     for phase, mine in _by_phase(phases):
         check.at(phase, plan.phases[phase].kind, None)
@@ -103,6 +143,54 @@ def check_timing(plan, scenario, check):
             check.slack("timing_limits", slack[i], lambda i=i, key=key, values=values, limit=limit, unit=unit: (
                 f"t = {at[i]:.4g} s: {values[i]:.4g} {unit} (recomputed from the samples) is above "
                 f"timing.{key} = {limit:g} {unit}"))
+        swinging = mine[np.isfinite(sliding[mine, 0])]
+        if len(swinging):
+            i = swinging[np.argmin(sliding[swinging, 0])]
+            check.slack("dynamic_sliding", sliding[i, 0], lambda i=i: (
+                f"swing of leg {int(sliding[i, 1])}, t = {at[i]:.4g} s: the inertial wrench (p, q) = "
+                f"({inertial[i][0]:.4g}, {inertial[i][1]:.4g} m) tilts the two-leg stance {-sliding[i, 0]:.3g} m "
+                f"outside Lemma 6.2's cone (the exact swing from rest reaches {sliding[i, 2]:.4g} rad, theta_max = "
+                f"{sliding[i, 3]:.4g} rad)"))
+
+
+def dynamic_sliding(plan, scenario, samples, rows, inertial):
+    """(len(rows), 4): per sample of ``rows`` on two loaded legs, the first-order slack [m] of Lemma 6.2's cone
+    tilted by its inertial wrench ``inertial`` (p, q) (`models.sliding.tilted_excursion`, the shift measured from
+    the swing's liftoff COM), the swinging leg, the exact far end of the swing from rest [rad] and theta_max;
+    NaN rows elsewhere (three loaded legs: no swing)."""
+    out = np.full((len(rows), 4), np.nan)
+    stances = _swing_stances(plan, scenario)
+    tolerance = scenario.stability.sliding_tolerance
+    for j, i in enumerate(rows):
+        if samples.loaded[i].sum() != 2:
+            continue
+        phase = samples.phase[i] if plan.phases[samples.phase[i]].kind == "swing" else samples.phase[i] - 1
+        stance = stances.get(phase)
+        if stance is None:
+            continue
+        leg, contacts, com0, theta_max = stance
+        if not math.isfinite(theta_max):
+            continue
+        excursion = tilted_excursion(contacts, samples.com[i], *inertial[j], line_x=com0[0])
+        out[j] = (excursion.cone_margin(theta_max), leg, excursion.theta_far, theta_max)
+    return out
+
+
+def _swing_stances(plan, scenario):
+    """``{swing phase: (leg, two-leg contacts, liftoff COM, theta_max)}`` of the plan's swings (liftoff knots)."""
+    curvature = scenario.robot.pad_curvature
+    out = {}
+    for p, phase in enumerate(plan.phases):
+        if phase.kind != "swing":
+            continue
+        liftoff = phase.knots[0]
+        contacts = [Contact(c.point, c.normal, c.mu, curvature) for c in liftoff.contacts if c.leg != phase.swing_leg]
+        try:
+            theta_max = theta_max_from_tolerance(contacts, liftoff.com, scenario.stability.sliding_tolerance)
+        except ModelInputError:
+            continue                     # the knot checks report a stance with no cone
+        out[p] = (phase.swing_leg, contacts, liftoff.com, theta_max)
+    return out
 
 
 def _by_phase(phases):
@@ -178,11 +266,13 @@ def _check_samples(plan, samples, times, positions, masses, check):
 
 
 def _profile_accelerations(plan, times, walk, check):
-    """The accelerations (samples, bodies, 2) of the stated profile at the samples' times, once the samples are
-    checked to follow it (their path parameters are the profile's at their times); None when they do not."""
+    """``(velocities, accelerations)`` (samples, bodies, 2) of the stated profile at the samples' times, once the
+    samples are checked to follow it (their path parameters are the profile's at their times); None when they do
+    not."""
     moving, which, along, knot_times = walk
-    if plan.timing["profile"] != profile.PROFILE:
-        check.fail("timing_samples", None, f"the profile {plan.timing['profile']!r} is not {profile.PROFILE!r}")
+    if plan.timing["profile"] not in (STOP_AND_GO, profile.PROFILE):    # climb.plan/2 and /3 name the profile
+        check.fail("timing_samples", None, f"the profile {plan.timing['profile']!r} is not one of "
+                                           f"{FLY_THROUGH!r}, {STOP_AND_GO!r}")
         return None
     durations = np.diff(knot_times)[which]
     tau = np.clip((times - knot_times[which]) / durations, 0.0, 1.0)
@@ -195,7 +285,8 @@ def _profile_accelerations(plan, times, walk, check):
     if error[i] > PROFILE_TOL:
         return None
     deltas = np.array([displacement(m)[1] for m in moving])[which]
-    return (profile.acceleration(tau) / durations ** 2)[:, None, None] * deltas
+    return ((profile.speed(tau) / durations)[:, None, None] * deltas,
+            (profile.acceleration(tau) / durations ** 2)[:, None, None] * deltas)
 
 
 def _on(interval, positions):

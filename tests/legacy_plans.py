@@ -1,8 +1,14 @@
-"""Plan files of the older formats, made from a current one: what climb.plan/1 and /2 files hold."""
+"""Plan files of the older formats, made from a current one: what climb.plan/1 to /3 files hold."""
 
 import copy
+import dataclasses
 import math
 
+import numpy as np
+
+from planner.plan_reader import NO_TILT
+from planner.timing import PROFILE, time_plan
+from planner.verify_stored import _bounded_sliding_margin, stored_knots
 from sample_columns import sample_objects
 
 OLD_NAMES = {"robust_equilibrium": "force", "strong_equilibrium": "strong", "three_leg_lambda": "lambda",
@@ -10,10 +16,33 @@ OLD_NAMES = {"robust_equilibrium": "force", "strong_equilibrium": "strong", "thr
              "reach": "reach"}      # the climb.plan/1 and /2 margin names; both also stored one "clearance"
 
 
+def quasi_static(plan, scenario):
+    """``plan`` as the planner before climb.plan/4 made it: timed stop-and-go (every knot a rest) and its stored
+    bounded-sliding margins those of the quasi-static cone (no inertial tilt)."""
+    stop = dataclasses.replace(scenario, timing=dataclasses.replace(scenario.timing, profile="stop-and-go"))
+    timing, trajectory = time_plan(plan, stop)
+    plan = dataclasses.replace(plan, timing=timing, trajectory=trajectory, scenario=stop.to_dict())
+    points = [np.array(f["point"], dtype=float) for f in plan.footholds]
+    phases = [list(phase.knots) for phase in plan.phases]
+    for (p, _, i), state in stored_knots(plan, stop, points):
+        if state.cone:
+            state.sliding_budget = NO_TILT
+            knot = phases[p][i]
+            phases[p][i] = dataclasses.replace(knot, margins={**knot.margins,
+                                                              "bounded_sliding": _bounded_sliding_margin(state)})
+    return dataclasses.replace(plan, phases=[dataclasses.replace(phase, knots=tuple(knots))
+                                             for phase, knots in zip(plan.phases, phases)])
+
+
 def as_old_file(data, schema):
-    """``data`` (a climb.plan/4 file's JSON) as a file of ``schema`` would hold it."""
+    """``data`` (a climb.plan/4 file's JSON of a `quasi_static` plan) as a file of ``schema`` would hold it."""
     old = copy.deepcopy(data)
     old["schema"] = schema
+    old["scenario"]["timing"].pop("profile", None)
+    if old.get("timing") is not None:              # before the fly-through profile: "profile" described it
+        for key in ("description", "blends", "peaks", "reserve"):
+            old["timing"].pop(key, None)
+        old["timing"]["profile"] = PROFILE
     if old.get("trajectory") is not None:          # climb.plan/2 and /3: one JSON object per sample
         old["trajectory"]["samples"] = sample_objects(data)
     if schema == "climb.plan/3":

@@ -217,12 +217,12 @@ def mutations(path, rng):
 
 _KNOWN = {
     "": ["name", "description", "gravity", "terrain", "robot", "start", "gait", "disturbance", "stability",
-         "knots", "cost", "solver", "goal"],
+         "knots", "cost", "solver", "goal", "timing"],
     "terrain": ["vertices", "segments", "profile", "tolerance", "start", "repeat", "mu"],
     "goal": ["x", "swing_cost", "max_swings", "evaluations"],
     "robot": ["legs", "base_mass", "pad_mass", "pad_radius", "reach", "base_clearance", "pad_clearance",
               "foothold_margin", "base_inertia"],
-    "start": ["footholds"], "gait": ["swings", "order", "targets"], "disturbance": ["p", "q"],
+    "start": ["footholds"], "gait": ["swings", "order", "targets"], "disturbance": ["p", "q", "external_p", "external_q"],
     "stability": ["sliding_tolerance", "lambda_margin", "kappa_margin", "equilibrium", "strong_margin"],
     "knots": ["stance", "swing"],
     "cost": ["robustness", "sliding", "smoothness"], "solver": ["max_iter", "tol", "mu_strategy", "attempts"],

@@ -6,6 +6,7 @@ one combined clearance margin, the smaller of the base's and the swinging pad's.
 base_clearance and pad_clearance read as not stored, and `climb verify` says so.
 """
 
+import dataclasses
 import json
 
 import pytest
@@ -15,12 +16,15 @@ from planner.errors import PlanFileError
 from planner.plan import MARGINS
 from planner.plan_reader import margins_not_stored, plan_from_dict, read_plan
 from planner.verify import verify_plan
-from legacy_plans import OLD_NAMES, as_old_file
+from legacy_plans import OLD_NAMES, as_old_file, quasi_static
 from planning import solved
+
 
 @pytest.fixture(scope="module")
 def current():
-    return solved("zigzag_30")[1].to_dict()
+    """A current file of the plan the planner before climb.plan/4 would have made (`quasi_static`)."""
+    solution, plan = solved("zigzag_30")
+    return quasi_static(plan, solution.scenario).to_dict()
 
 
 @pytest.mark.parametrize("schema", ["climb.plan/1", "climb.plan/2"])
@@ -100,5 +104,6 @@ def test_a_climb_plan_3_file_reads_its_sample_objects_as_the_same_columns(curren
     the plan verifies."""
     old, new = plan_from_dict(as_old_file(current, "climb.plan/3")), plan_from_dict(current)
     assert old.schema == "climb.plan/3" and len(old.trajectory["samples"]) > 1000
-    assert old.trajectory["samples"] == new.trajectory["samples"]
+    assert dataclasses.replace(old.trajectory["samples"], s=None, s_dot=None, s_ddot=None) == dataclasses.replace(
+        new.trajectory["samples"], s=None, s_dot=None, s_ddot=None)     # /3 had no path parameter
     assert verify_plan(old).ok

@@ -9,6 +9,7 @@ import csv
 import dataclasses
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -17,9 +18,10 @@ from models.inertial import acceleration_interval, homogeneous_coordinates
 from planner import cli
 from planner.motion import intervals
 from planner.plan_reader import read_plan, scenario_from_dict
+from planner.scenario import TimingOptions
 from planner.timing import profile, time_plan
 from planner.timing.durations import displacement, masses_of
-from legacy_plans import as_old_file
+from legacy_plans import as_old_file, quasi_static
 from sample_columns import sample_columns, set_sample_columns
 from planning import scenario_path, solved
 
@@ -75,6 +77,17 @@ def default():
     return solution.scenario, plan
 
 
+@pytest.fixture(scope="module")
+def box_only(default):
+    """The default plan timed stop-and-go by the box alone (no external part, no limits): every interval's
+    duration is then the shortest its minimum-jerk profile allows under the box."""
+    scenario, plan = default
+    free = dataclasses.replace(scenario, external=dataclasses.replace(scenario.external, p=(0.0, 0.0), q=(0.0, 0.0)),
+                               timing=TimingOptions(profile="stop-and-go", rate=scenario.timing.rate))
+    timing, trajectory = time_plan(plan, free)
+    return free, dataclasses.replace(plan, scenario=free.to_dict(), timing=timing, trajectory=trajectory)
+
+
 def test_the_acceleration_interval_is_exact_on_every_interval_of_the_default_plan(default):
     """At the interval's ends the raw wrench touches the box; 0.1 % beyond, it leaves it, wherever on the line."""
     scenario, plan = default
@@ -95,10 +108,10 @@ def test_the_acceleration_interval_is_exact_on_every_interval_of_the_default_pla
                 assert (slack >= -1e-12) == inside and (not inside or slack < 1e-9), (interval.start, s, u)
 
 
-def test_each_duration_is_the_shortest_the_box_allows_for_the_profile(default):
-    """Dense evaluation of the raw wrench along the real motion: the plan's durations keep it inside the box,
+def test_each_duration_is_the_shortest_the_box_allows_for_the_profile(box_only):
+    """Dense evaluation of the raw wrench along the real motion: the stop-and-go durations keep it inside the box,
     0.5 % shorter ones do not (the interval limited by the budget), and halving every one leaves it by far."""
-    scenario, plan = default
+    scenario, plan = box_only
     masses, box = masses_of(scenario.robot), scenario.disturbance
     taus = np.linspace(0.0, 1.0, 4001)
 
@@ -137,6 +150,8 @@ def _faster(data, factor):
     fast = json.loads(json.dumps(data))
     columns = sample_columns(fast)
     columns["t"] *= factor
+    columns["s_dot"] /= factor          # the same path, each point reached ``factor`` times as late
+    columns["s_ddot"] /= factor ** 2
     set_sample_columns(fast, columns)
     for interval in fast["timing"]["intervals"]:
         interval["duration"] *= factor
@@ -146,8 +161,19 @@ def _faster(data, factor):
     return fast
 
 
-def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(default, tmp_path, capsys):
-    _, plan = default
+@pytest.fixture(scope="module")
+def stop_and_go(default):
+    """The default plan timed stop-and-go under the default scenario's budget and limits."""
+    scenario, plan = default
+    stop = dataclasses.replace(scenario, timing=dataclasses.replace(scenario.timing, profile="stop-and-go"))
+    timing, trajectory = time_plan(plan, stop)
+    return stop, dataclasses.replace(plan, scenario=stop.to_dict(), timing=timing, trajectory=trajectory)
+
+
+@pytest.mark.parametrize("timed", ["default", "stop_and_go"])
+def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(timed, request, tmp_path, capsys):
+    """Fly-through (the default) and stop-and-go."""
+    _, plan = request.getfixturevalue(timed)
     good = tmp_path / "plan.json"
     plan.write(good)
     assert cli.main(["verify", str(good)]) == 0
@@ -159,7 +185,7 @@ def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(de
     assert len(lines) == len(plan.phases)                       # every phase moves too fast
     for line in lines:
         assert line.strip().startswith("phase ") and "t = " in line and "(p, q) = (" in line
-        assert "outside the box p [-0.05, 0.05], q [-0.02, 0.02]" in line
+        assert "outside the box p [-0.05, 0.05], q [-0.02, 0.02]" in line or "outside the inertial budget" in line
     slower = tmp_path / "slow.json"                             # slower than the minimum is still safe
     slower.write_text(json.dumps(_faster(json.loads(good.read_text()), 1.5)))
     assert cli.main(["verify", str(slower)]) == 1               # but the stored inertial values no longer match
@@ -167,11 +193,19 @@ def test_a_plan_played_twice_as_fast_is_rejected_naming_phase_time_and_wrench(de
 
 
 def _with(tmp_path, name, **tables):
+    """Scenario ``name`` with ``tables`` = {table: {key: TOML value}} set (replaced where the file has the key)."""
     text = scenario_path(name).read_text()
     for table, entries in tables.items():
-        body = "".join(f"{k} = {v}\n" for k, v in entries.items())
-        text = text.replace(f"[{table}]\n", f"[{table}]\n{body}") if f"[{table}]\n" in text \
-            else text + f"\n[{table}]\n{body}"
+        header = re.search(rf"^\[{table}\][^\n]*\n", text, re.M)
+        if header is None:
+            text, header = text + f"\n[{table}]\n", None
+            header = re.search(rf"^\[{table}\][^\n]*\n", text, re.M)
+        head, body = text[:header.end()], text[header.end():]
+        end = re.search(r"^\[", body, re.M)
+        own, rest = (body, "") if end is None else (body[:end.start()], body[end.start():])
+        for key, value in entries.items():
+            own = re.sub(rf"^{key} = [^\n]*\n", "", own, flags=re.M)
+        text = head + "".join(f"{k} = {v}\n" for k, v in entries.items()) + own + rest
     path = tmp_path / f"{name}.toml"
     path.write_text(text)
     return path
@@ -180,8 +214,8 @@ def _with(tmp_path, name, **tables):
 def test_an_external_part_and_speed_limits_lengthen_the_climb(default, tmp_path):
     scenario, plan = default
     from planner.scenario import load_scenario
-    limited = load_scenario(_with(tmp_path, "zigzag_30", disturbance={"external_p": "[-0.02, 0.02]"},
-                                  timing={"max_base_speed": 0.15, "max_pad_acceleration": 5.0}))
+    limited = load_scenario(_with(tmp_path, "zigzag_30", disturbance={"external_p": "[-0.025, 0.025]"},
+                                  timing={"max_base_speed": 0.15, "max_pad_acceleration": 2.0}))
     timing, trajectory = time_plan(plan, limited)
     assert timing["total"] > 1.2 * plan.timing["total"]
     reasons = {t["limited_by"] for t in timing["intervals"]}
@@ -229,8 +263,8 @@ def test_export_writes_one_row_per_sample_with_units(default, tmp_path, capsys):
 
 
 def test_an_old_plan_is_read_and_verified_but_has_nothing_to_export(default, tmp_path, capsys):
-    _, plan = default
-    data = as_old_file(plan.to_dict(), "climb.plan/1")
+    scenario, plan = default
+    data = as_old_file(quasi_static(plan, scenario).to_dict(), "climb.plan/1")
     path = tmp_path / "old.json"
     path.write_text(json.dumps(data))
     old = read_plan(path)
@@ -247,5 +281,5 @@ def test_a_box_without_room_leaves_the_plan_untimed(default):
     no_room = dataclasses.replace(scenario, external=scenario.disturbance)
     timing, trajectory = time_plan(plan, no_room)
     assert trajectory is None and timing["total"] is None
-    assert "no inertial budget" in timing["untimed"] and "disturbance.external_" in timing["untimed"]
+    assert "leave no motion" in timing["untimed"] and "disturbance.external_" in timing["untimed"]
     assert math.isinf(timing["intervals"][0]["duration"])

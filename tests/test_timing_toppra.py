@@ -36,17 +36,21 @@ Our minimum-jerk quintic with peak |s''| = P / T^2 (P = PEAK_ACCELERATION = 10 /
 sqrt(P) / 2 = 1.2014 for a symmetric interval (a = d). The quintic is slower by design (it is smooth: its
 acceleration is continuous and vanishes at the knots; the bang-bang jumps from +a to -d).
 
-Measured on zigzag_30 (21 moving intervals, all limited by the inertial budget; toppra on 201 gridpoints):
-T_q / T_toppra min 1.2015, median 1.2038, max 1.3037, equal to T_q / T_bb and to the expected ratio above
-to 3.2e-6; T_toppra / T_bb - 1 between 2e-7 and 3.2e-6 (1.4e-3 on 11 gridpoints, 6e-7 on 1001: toppra's
-only error is its switching segment). Intervals bound by a p side have a ~ d (ratios 1.2029-1.2183);
-those bound by a q side range from 1.2015 to 1.3037 (a / d from 0.70 to 1.29: for q in [-w, w] and
-eta > 0 the q sides give a = w g / (eta - w Dc_y), d = w g / (eta + w Dc_y), far apart when the COM's vertical
-displacement w Dc_y is not small against eta; all six are swing intervals).
+Measured on zigzag_30 timed stop-and-go by its box alone (21 moving intervals, all limited by the inertial
+budget; toppra on 201 gridpoints): T_q / T_toppra min 1.2023, median 1.2058, max 1.3290, equal to T_q / T_bb and
+to the expected ratio above; T_toppra / T_bb - 1 between 3e-7 and 3.2e-6 (toppra's only error is its switching
+segment). The q sides give a and d far apart when the COM's vertical displacement is not small against eta
+(for q in [-w, w]: a = w g / (eta - w Dc_y), d = w g / (eta + w Dc_y)).
+
+The fly-through profile (`planner.timing.optimal`) is checked the same way on its own path: toppra along each
+rest-to-rest run's blended path (`BlendedPath`, the run's straight pieces and corner blends with their exact
+derivatives: here the velocity-squared term is not zero on the blends) under the same box. Measured: ours /
+toppra's min 1.0102, median 1.0117, max 1.0271 over 5 runs (ours keeps 2 % of the box at its grid points).
 
 `bench/bench_timing.py` reports the same ratios and toppra's time.
 """
 
+import dataclasses
 import math
 import statistics
 from dataclasses import dataclass
@@ -61,7 +65,11 @@ from toppra.constraint import DiscretizationType
 
 from models.inertial import acceleration_interval, homogeneous_coordinates
 from planner.motion import intervals
+from planner.scenario import TimingOptions
+from planner.timing import time_plan
+from planner.timing.blends import choose_blends
 from planner.timing.durations import displacement, masses_of, moves
+from planner.timing.path import runs
 from planner.timing.profile import PEAK_ACCELERATION
 
 GRIDPOINTS = 201          # toppra's discretisation of s in [0, 1]
@@ -207,11 +215,26 @@ def summary(values):
 
 # --- tests ------------------------------------------------------------------------------------------------
 
+def box_only(scenario, profile):
+    """``scenario`` timed by its box alone (no external part, no limits) with the given profile."""
+    return dataclasses.replace(scenario, external=dataclasses.replace(scenario.external, p=(0.0, 0.0), q=(0.0, 0.0)),
+                               timing=TimingOptions(profile=profile, rate=scenario.timing.rate))
+
+
 @pytest.fixture(scope="module")
-def timed():
+def solved_default():
     from planning import solved
     solution, plan = solved(SCENARIO)
     return solution.scenario, plan
+
+
+@pytest.fixture(scope="module")
+def timed(solved_default):
+    """The default plan timed stop-and-go by the box alone: every duration is the quintic's under the box."""
+    scenario, plan = solved_default
+    free = box_only(scenario, "stop-and-go")
+    timing, trajectory = time_plan(plan, free)
+    return free, dataclasses.replace(plan, timing=timing, trajectory=trajectory)
 
 
 @pytest.fixture(scope="module")
@@ -323,3 +346,66 @@ def test_toppra_trajectory_holds_and_a_faster_one_does_not(timed, comparisons):
         half = _box_excess(scenario, masses, positions[peak:peak + 1], 4.0 * accelerations[peak:peak + 1])
         assert half >= 1.0, (c.index, half)     # far outside: 4x the acceleration that touches a side
         assert _box_excess(scenario, masses, positions, accelerations / 0.98 ** 2) > 0, c.index
+
+
+# --- the fly-through profile: toppra along the same blended path ------------------------------------------
+
+class BlendedPath(toppra.interpolator.AbstractGeometricPath):
+    """A `planner.timing.path.Run` (straight pieces and quadratic corner blends) as toppra's geometric path of the
+    stacked mass positions, s in [0, run.length]; the derivatives are the run's own closed forms."""
+
+    def __init__(self, run):
+        self.run = run
+
+    def __call__(self, path_positions, order=0):
+        scalar = np.isscalar(path_positions)
+        values = self.run.evaluate(np.atleast_1d(path_positions))[order]
+        flat = values.reshape(len(values), -1)
+        return flat[0] if scalar else flat
+
+    @property
+    def dof(self):
+        return self.run.knots[0].size
+
+    @property
+    def path_interval(self):
+        return np.array([0.0, float(self.run.length)])
+
+    @property
+    def waypoints(self):
+        return None
+
+
+FLY_GRIDPOINTS = 120      # toppra's gridpoints per knot interval of a run (the blends' ends included)
+FLY_THROUGH_RATIO = (0.995, 1.03)   # ours / toppra's: ours keeps GRID_MARGIN = 2 % of the box at its grid points
+
+
+@pytest.fixture(scope="module")
+def fly_through(solved_default):
+    """(our duration, toppra's duration) of every run of the default plan timed fly-through by the box alone."""
+    scenario, plan = solved_default
+    free = box_only(scenario, "fly-through")
+    timing, _ = time_plan(plan, free)
+    constraint = box_constraint(free)
+    out = []
+    for run in choose_blends(runs(intervals(plan)), free):
+        ours = sum(timing["intervals"][k]["duration"] for k in run.starts)
+        grid = np.unique(np.concatenate([np.linspace(0.0, run.length, FLY_GRIDPOINTS * run.length + 1),
+                                         run.breakpoints()]))
+        algorithm = toppra.algorithm.TOPPRA([constraint], BlendedPath(run), gridpoints=grid,
+                                            solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
+        trajectory = algorithm.compute_trajectory(sd_start=0.0, sd_end=0.0)
+        assert trajectory is not None, f"run from plan knot {run.starts[0]}: toppra found no parameterisation"
+        out.append((run, ours, float(trajectory.duration)))
+    return out
+
+
+def test_fly_through_runs_are_toppra_time_optimal_on_the_blended_path(fly_through):
+    """Each rest-to-rest run of the fly-through timing (blended corners, not stopping at its inner knots) takes
+    toppra's time-optimal duration on the same path under the same box, within our 2 % grid margin."""
+    ratios = [ours / theirs for _, ours, theirs in fly_through]
+    print(f"\nfly-through / toppra over {len(ratios)} runs: min {min(ratios):.4f}, "
+          f"median {statistics.median(ratios):.4f}, max {max(ratios):.4f}")
+    assert any(len(run.intervals) > 1 and run.blends[1:-1].any() for run, _, _ in fly_through)
+    for (run, ours, theirs), ratio in zip(fly_through, ratios):
+        assert FLY_THROUGH_RATIO[0] <= ratio <= FLY_THROUGH_RATIO[1], (run.starts.tolist(), ours, theirs)

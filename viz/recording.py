@@ -32,6 +32,7 @@ import rerun as rr
 
 from planner.atomic import temporary_beside
 from planner.plan import MARGINS
+from planner.timing.summary import motion_text
 from planner.verify import margin_text
 
 from . import entities as E
@@ -457,6 +458,11 @@ def summary_markdown(plan):
              "| cost term | weight | value | weighted |", "|---|---|---|---|"]
     lines += [f"| {name} | {t['weight']:g} | {t['value']:.4g} | {t['weighted']:.4g} |"
               for name, t in plan.cost_terms.items()]
+    timing = plan.timing
+    if timing is not None and timing.get("total") is not None:
+        lines += ["", f"climb time {timing['total']:.4g} s ({timing['profile']})"]
+        motion = motion_text(timing)
+        lines += [] if motion is None else ["", motion]
     worst = plan.worst_margin()
     lines += ["", f"smallest margin: {worst['name']} {margin_text(worst['value'])} "
                   f"(phase {worst['phase']}, knot {worst['knot']}; 0-based, as in the plan file)", "",

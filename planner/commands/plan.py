@@ -41,6 +41,7 @@ from ..footholds.explain import explain, search_line
 from ..scenario import load_scenario
 from ..terrain_profile import profile_summary
 from ..strategy import plan_scenario
+from ..timing.summary import motion_text
 from ..verify import TOL, margin_text
 from .outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
 from .plan_batch import is_batch, run_batch
@@ -176,7 +177,8 @@ SUMMARY_PHASES = 9   # phases listed by the timing line; the rest are in the pla
 
 
 def timing_line(plan):
-    """The summary line of the plan's timing: total and per-phase durations, or why it is untimed."""
+    """The summary lines of the plan's timing: total and per-phase durations, peaks and reserve, or why it is
+    untimed."""
     timing = plan.timing
     if timing is None:
         return "  untimed"
@@ -188,5 +190,12 @@ def timing_line(plan):
     phases = ", ".join(f"... ({len(timing['phases']) - SUMMARY_PHASES + 1} more phases)" if ph is None
                        else f"{_phase_name(ph)} {ph['duration']:.3g}" for ph in listed)
     samples = len(plan.trajectory["samples"])
-    return (f"  climb time {timing['total']:.4g} s (minimum for the inertial budget and limits, minimum-jerk "
-            f"intervals): {phases} s; {samples} trajectory samples at >= {plan.trajectory['rate']:g} Hz")
+    how = {"fly-through": "fly-through: at rest at liftoff and touchdown only, corners blended",
+           "stop-and-go": "stop-and-go: at rest at every knot, minimum-jerk intervals"}.get(timing["profile"],
+                                                                                           timing["profile"])
+    lines = [f"  climb time {timing['total']:.4g} s ({how}; the fastest the inertial budget and limits allow): "
+             f"{phases} s; {samples} trajectory samples at >= {plan.trajectory['rate']:g} Hz"]
+    motion = motion_text(timing)
+    if motion is not None:
+        lines.append(f"  {motion}")
+    return "\n".join(lines)

@@ -25,6 +25,12 @@ def position(tau):
     return tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
 
 
+def speed(tau):
+    """sigma'(tau): the path speed per 1 / T."""
+    tau = np.asarray(tau, dtype=float)
+    return 30.0 * tau ** 2 * (1.0 - tau) ** 2
+
+
 def acceleration(tau):
     """sigma''(tau): the path acceleration per 1 / T^2."""
     tau = np.asarray(tau, dtype=float)

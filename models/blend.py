@@ -1,0 +1,123 @@
+"""Exact geometry of the corner blends of a trajectory that does not stop at a knot.
+
+A timed plan may pass an interior knot ``K`` of a rest-to-rest run without stopping: near ``K`` every body
+leaves its straight path at ``A = K + beta (K_prev - K)`` and rejoins the next one at ``B = K + beta (K_next - K)``
+on the quadratic Bezier curve with control point ``K`` (`bezier`), all bodies at one common parameter. Each
+body's blend lies in its triangle ``(A, K, B)``, and every point a leg occupies lies in the convex hull of its
+base's and its pad's triangles. So a blend is safe when those polygons are (no sampling):
+
+`triangle_clearance`
+    the slack of a point's triangle against the terrain at a clearance c > 0: the least exact clearance of its
+    three edges (`models.sweep.path_clearance`). The terrain is a connected polyline running past the
+    triangle, so a triangle whose edges all keep c > 0 from it has no terrain inside either.
+`polygon_enters_terrain`
+    whether any terrain segment enters the open interior of a convex polygon (the hull of a leg's triangles);
+    a hull that stays out of the terrain and holds the base, which is above it, is above it all. The foothold
+    of a loaded leg is a vertex of its hull and may touch its segment.
+`triangle_distance`
+    the distance of the origin to a triangle (the pad-minus-base triangle of a leg: the inner reach); the outer
+    reach holds on the whole triangle when it holds at its vertices (the norm is convex).
+
+This module owns no physics and never imports ``planner`` or ``viz``.
+"""
+
+import numpy as np
+
+from .sweep import path_clearance
+
+__all__ = ["bezier", "convex_hull", "polygon_enters_terrain", "triangle_clearance", "triangle_distance"]
+
+INSIDE = 1e-9    # [m] a terrain point must be this far inside the polygon to count as entering it
+
+
+def bezier(a, k, b, tau):
+    """Points, first and second derivatives (in tau) of the quadratic Bezier curve A -> B with control point K.
+
+    ``a``, ``k``, ``b``: arrays of one shape (any leading axes, e.g. (bodies, 2)); ``tau``: (n,) in [0, 1].
+    Returns three arrays of shape (n, *shape).
+    """
+    a, k, b = (np.asarray(v, dtype=float) for v in (a, k, b))
+    tau = np.asarray(tau, dtype=float).reshape((-1,) + (1,) * a.ndim)
+    point = (1 - tau) ** 2 * a + 2 * tau * (1 - tau) * k + tau ** 2 * b
+    first = 2 * (1 - tau) * (k - a) + 2 * tau * (b - k)
+    second = np.broadcast_to(2 * (a - 2 * k + b), point.shape)
+    return point, first, second
+
+
+def triangle_clearance(terrain, triangle, clearance):
+    """[m] the least (signed distance - clearance) over the triangle ``(A, K, B)`` (3, 2): its edges' exact minimum.
+
+    ``clearance`` > 0 [m] (see the module docstring for why the edges decide the triangle)."""
+    corners = np.asarray(triangle, dtype=float)
+    return min(path_clearance(terrain, corners[i], corners[(i + 1) % 3], clearance, clearance).slack
+               for i in range(3))
+
+
+def convex_hull(points):
+    """The convex hull of ``points`` (n, 2), counter-clockwise, without repeated or collinear vertices (monotone
+    chain); fewer than 3 vertices for degenerate input."""
+    pts = sorted(set(map(tuple, np.asarray(points, dtype=float).tolist())))
+    if len(pts) <= 2:
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
+
+
+def polygon_enters_terrain(terrain, polygon, inside=INSIDE):
+    """Whether some terrain segment enters the open convex ``polygon`` (counter-clockwise, `convex_hull`) by more
+    than ``inside`` [m]; a polygon of fewer than 3 vertices (a point, a segment) has no interior to enter.
+
+    Each terrain segment is clipped against the polygon's edges moved inwards by ``inside`` (Cyrus-Beck): it
+    enters when a part of it remains.
+    """
+    polygon = np.asarray(polygon, dtype=float)
+    if len(polygon) < 3:
+        return False
+    edges = np.roll(polygon, -1, axis=0) - polygon
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]])                      # outward for ccw
+    normals /= np.hypot(normals[:, 0], normals[:, 1])[:, None]
+    limits = np.einsum("kj,kj->k", normals, polygon) - inside                   # inside: n . x <= limit
+    vertices = terrain.vertices
+    for p0, p1 in zip(vertices[:-1], vertices[1:]):
+        rate, at0 = normals @ (p1 - p0), normals @ p0
+        lo, hi = 0.0, 1.0
+        for r, start, limit in zip(rate, at0, limits):
+            if r == 0.0:
+                if start > limit:
+                    lo, hi = 1.0, 0.0
+                    break
+            elif r > 0.0:
+                hi = min(hi, (limit - start) / r)
+            else:
+                lo = max(lo, (limit - start) / r)
+        if lo < hi:
+            return True
+    return False
+
+
+def triangle_distance(triangle):
+    """[m] the distance from the origin to the triangle ``(A, K, B)`` (3, 2): 0 when it contains the origin."""
+    t = np.asarray(triangle, dtype=float)
+    signs = [t[i, 0] * t[(i + 1) % 3, 1] - t[i, 1] * t[(i + 1) % 3, 0] for i in range(3)]
+    if all(s >= 0 for s in signs) or all(s <= 0 for s in signs):
+        return 0.0
+    distances = []
+    for i in range(3):
+        a, b = t[i], t[(i + 1) % 3]
+        d = b - a
+        length = float(d @ d)
+        along = 0.0 if length == 0.0 else float(np.clip(-(a @ d) / length, 0.0, 1.0))
+        distances.append(float(np.hypot(*(a + along * d))))
+    return min(distances)
