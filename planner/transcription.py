@@ -55,7 +55,10 @@ class Structure:
     pad_planes: tuple         # per air knot: the same for the swinging pad
     base_discs: tuple = ()    # (knot, terrain vertex): a peak the base passes between knot and knot + 1
     pad_discs: tuple = ()     # (knot, terrain vertex): the same for the swinging pad
-    leg_ends: tuple = ()      # (knot, leg, terrain vertex): a peak kept below the leg at that knot
+    leg_sides: tuple = ()     # (knot, leg, reference, sign): the pad on one side of the base (reference
+                              # constraints.legs.BASE) or of a terrain vertex at that knot
+    leg_ends: tuple = ()      # (knot, leg, terrain vertex, sign): a peak kept below the leg at that knot
+                              # (sign 0: the product form, `constraints.legs`)
     leg_middles: tuple = ()   # the same between knot and knot + 1 (Bernstein middle rows)
     strong_modes: tuple = ()  # (knot, instant, box vertex, mode): strong-equilibrium rows (`planner.strong_selection`)
 
@@ -83,11 +86,11 @@ class Indices:
         self.pads = np.array([[self.pad_of_foothold[f] if f is not None else [self.zero, *air[:, k.air], self.zero,
                                                                                self.zero]
                                for f in k.footholds] for k in knots])  # (knots, legs, PAD)
-        self.forces = {}
-        for i, k in enumerate(knots):
-            block, column = transcription.force_column[i]
-            self.forces[i] = self.x(block)[:, column]
-        self.touchdown_forces = {k: self.x("forces_td")[:, j] for k, j in transcription.touchdown_column.items()}
+        # one index matrix per block, and copies of its columns: a view would keep the whole matrix alive for
+        # every knot (quadratic in the plan's length: 400 MB at 256 swings)
+        blocks = {name: self.x(name) for name in ("forces3", "forces2", "forces_td")}
+        self.forces = {i: blocks[block][:, column].copy() for i, (block, column) in transcription.force_column.items()}
+        self.touchdown_forces = {k: blocks["forces_td"][:, j].copy() for k, j in transcription.touchdown_column.items()}
 
     def x(self, name):
         """v-indices of the decision block ``name`` as its (rows, cols) matrix."""
@@ -242,6 +245,7 @@ class Transcription:
                 ("base_inertia", 1, 1),          # [kg m^2]
                 ("pad_curvature", 1, 1),         # kappa_B [1/m], inf for a point pad
                 ("box", 3, VERTICES),            # (p, -1, q) of each box vertex
+                ("sliding_wrenches", 2, VERTICES),   # (p, q) of each corner of the inertial budget
                 ("lambda_margin", 1, 1),
                 ("kappa_margin", 1, 1),
                 ("strong_margin", 1, 1),
@@ -252,7 +256,8 @@ class Transcription:
                 ("pad_planes", 4, max(1, sum(map(len, structure.pad_planes)))),
                 ("base_discs", 4, max(1, len(structure.base_discs))),   # vertex, c0, c1
                 ("pad_discs", 4, max(1, len(structure.pad_discs))),
-                ("leg_vertex", 2, max(1, len(structure.leg_ends) + len(structure.leg_middles))),
+                ("leg_vertex", 3, max(1, len(structure.leg_ends) + len(structure.leg_middles))),   # peak, sign
+                ("leg_reference", 3, max(1, len(structure.leg_sides))),   # vertex x, is the base, sign
                 ("weights", len(TERMS), 1)):     # in planner.cost.TERMS order
             p.add(name, rows, cols)
         for name, rows, cols in (("foothold_s", new, 1), ("base", 2, knot_count), ("air", 2, schedule.air_count),

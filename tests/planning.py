@@ -26,12 +26,18 @@ def solved(name):
 
 def played_faster(data, factor):
     """A copy of plan-file JSON ``data`` whose every time (samples, intervals, phases, total) is times ``factor``:
-    the same path played 1 / ``factor`` times as fast (its stored inertial values are then the old ones)."""
+    the same path played 1 / ``factor`` times as fast, each point reached ``factor`` times as late (path speeds
+    divided by ``factor``, path accelerations by its square; the stored inertial values are then the old ones)."""
     import json
 
+    from sample_columns import sample_columns, set_sample_columns
+
     fast = json.loads(json.dumps(data))
-    for sample in fast["trajectory"]["samples"]:
-        sample["t"] *= factor
+    columns = sample_columns(fast)
+    columns["t"] *= factor
+    columns["s_dot"] /= factor
+    columns["s_ddot"] /= factor ** 2
+    set_sample_columns(fast, columns)
     for interval in fast["timing"]["intervals"]:
         interval["duration"] *= factor
     for phase in fast["timing"]["phases"]:

@@ -25,8 +25,8 @@ def position(tau):
     return tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
 
 
-def velocity(tau):
-    """sigma'(tau): the path velocity per 1 / T."""
+def speed(tau):
+    """sigma'(tau): the path speed per 1 / T."""
     tau = np.asarray(tau, dtype=float)
     return 30.0 * tau ** 2 * (1.0 - tau) ** 2
 
