@@ -13,6 +13,7 @@ mujoco = pytest.importorskip("mujoco")
 
 from models import Terrain                                        # noqa: E402
 from models.sweep import leg_sweep                                # noqa: E402
+from planner.motion import intervals                              # noqa: E402
 from planner.plan_reader import scenario_from_dict               # noqa: E402
 from planner.sim import engine                                    # noqa: E402
 from planner.sim.measure import NEAR_CORNER, PAD_KEEPOUT, leg_depths, measure   # noqa: E402
@@ -64,25 +65,28 @@ def test_the_servo_references_put_mujocos_robot_on_the_plans_trajectory_samples(
     every pad where the sample has it, and every resting sole flat on its segment (its z axis the normal)."""
     samples = default.plan.trajectory["samples"]
     terrain = default.scenario.terrain_model
-    for sample in samples:
-        default.pose(sample["t"])
+    for t, sample_pads in zip(samples.t, samples.pads):
+        default.pose(t)
         pads = default.data.xpos[default.pads][:, [0, 2]]
-        assert np.abs(pads - np.array(sample["pads"])).max() < 1e-9, sample["t"]
-        k = default.ref.interval_at(np.array([sample["t"]]))[0]
+        assert np.abs(pads - sample_pads).max() < 1e-9, t
+        k = default.ref.interval_at(np.array([t]))[0]
         for stay in default.ref.stays:
             if stay.first <= k <= stay.last:
                 axis = default.data.xmat[default.pads[stay.leg]].reshape(3, 3)[[0, 2], 2]
                 assert np.abs(axis - np.array(terrain.normal(stay.segment))).max() < 1e-9
 
 
-def test_the_reference_velocities_are_the_derivatives_of_the_positions_and_vanish_at_the_knots(default):
+def test_the_reference_velocities_are_the_derivatives_of_the_positions_and_vanish_where_the_plan_rests(default):
     t = np.linspace(0.01, default.ref.duration - 0.01, 4001)
     h = 1e-5
     q, dq = default.ref.joint_targets(t)
     numeric = (default.ref.joint_targets(t + h)[0] - default.ref.joint_targets(t - h)[0]) / (2 * h)
     assert np.abs(numeric - dq).max() < 1e-6 * max(1.0, np.abs(dq).max())
-    _, knot_rates = default.ref.joint_targets(default.ref.starts)
-    assert np.abs(knot_rates).max() < 1e-12
+    motions = intervals(default.plan)
+    rests = [j for j, k in enumerate(default.ref.motion.moving) if motions[k].rests[0]] + \
+            [j + 1 for j, k in enumerate(default.ref.motion.moving) if motions[k].rests[1]]
+    _, knot_rates = default.ref.joint_targets(default.ref.starts[sorted(set(rests))])
+    assert len(rests) > 2 and np.abs(knot_rates).max() < 1e-12
     # twice as fast: the same path in half the time, at twice the rates
     q2, dq2 = default.ref.joint_targets(t / 2, speed=2.0)
     assert np.abs(q2 - q).max() < 1e-12 and np.abs(dq2 - 2 * dq).max() < 1e-9

@@ -81,7 +81,7 @@ def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
     # the servo's control: the target, plus feed-forward of the reference velocity through the damping (the
     # bias force is added every step)
     commands = joints[:, servoed] + np.where(clock[:, None] < 0.0, 0.0, rates[:, servoed]) * kv / kp
-    data.qpos[:2] = ref.origin[0, 0]
+    data.qpos[:2] = ref.bodies(np.zeros(1))[1][0, 0]
     data.qpos[3:] = joints[0]
     model.eq_data[couplings, 0] = soles[0]
     mujoco.mj_forward(model, data)

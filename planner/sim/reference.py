@@ -1,11 +1,11 @@
 """What the servos track: the plan's timed motion as joint references, and which pad rests where.
 
-The motion is the plan's own (README, "Between knots" and "Timing"): between consecutive knots every body
-moves on its straight line (`planner.motion.intervals`) at the minimum-jerk path parameter
-(`planner.timing.profile`) over the interval's duration (``plan.timing``). The trajectory samples of the
-plan file are points of exactly this motion (`climb verify` checks it); the simulator evaluates it at every
-MuJoCo step instead of interpolating the samples, because a servo fed piecewise-linear references gets a
-velocity jump, and a kick of its damping, at every sample.
+The motion is the plan's own (README, "Between knots" and "Timing"): its path (every body on its straight line
+between knots, `planner.motion.intervals`, with the blended corners of a fly-through run, `planner.timing.path`)
+at the path parameter of its time law (the trajectory samples' ``t, s, s_dot``), both evaluated by
+`planner.timing.law` at every MuJoCo step, for the fly-through and the stop-and-go profile alike. Not the samples
+interpolated: a servo fed piecewise-linear references gets a velocity jump, and a kick of its damping, at every
+sample.
 
 With the planned body angle 0 (the plan's base has no orientation), each leg's references are
 
@@ -13,9 +13,11 @@ With the planned body angle 0 (the plan's base has no orientation), each leg's r
     ankle       alpha = psi - phi              psi: the sole's angle (its tangent's, from +x)
 
 A resting pad's sole lies on its segment: psi is that segment's angle. A swinging pad's sole turns from the
-old segment's angle to the new one's (the least way round) in proportion to the pad's path travelled, so it
-turns only while the pad moves. Angles are unwrapped, so every reference is continuous, and at every knot
-the robot is at rest. ``speed`` plays the plan faster: simulated time t is plan time t * speed.
+old segment's angle to the new one's (the least way round), shared among the swing's intervals in proportion to
+the pad's travel over each and, within an interval, in proportion to the path parameter's progress through it
+(its fraction of s), so it turns only while the pad moves. Angles are unwrapped, so every reference is
+continuous; the robot rests where the plan rests (every knot stop-and-go; liftoff, touchdown and the ends
+fly-through). ``speed`` plays the plan faster: simulated time t is plan time t * speed.
 """
 
 import math
@@ -24,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..motion import intervals
-from ..timing import profile
+from ..timing.law import timed_motion
 
 
 @dataclass(frozen=True)
@@ -42,9 +44,8 @@ class Stay:
 class Reference:
     """The plan's timed motion (module docstring), over its k moving intervals; times in plan time [s]."""
 
-    starts: np.ndarray        # (k + 1,) [s] each interval's start, then the end of the plan
-    origin: np.ndarray        # (k, 1 + legs, 2) [m] base and pads at each interval's start
-    delta: np.ndarray         # (k, 1 + legs, 2) [m] their displacements over it
+    motion: object            # the `planner.timing.law.TimedMotion` of the plan
+    starts: np.ndarray        # (k + 1,) [s] each moving interval's start, then the end of the plan
     hip: np.ndarray           # (k, legs) [rad] each leg's angle at each interval's start, unwrapped along the plan
     sole: np.ndarray          # (k, legs, 2) [rad] each sole's angle at the interval's start, and its turn over it
     loaded: np.ndarray        # (k, legs) bool: the pad rests on its foothold over the interval
@@ -54,26 +55,24 @@ class Reference:
     @property
     def duration(self):
         """[s] the plan's climb time."""
-        return float(self.starts[-1])
+        return self.motion.duration
 
     def interval_at(self, plan_t):
-        """(m,) the interval holding each plan time of ``plan_t`` (the last one at and after the end)."""
-        return np.clip(np.searchsorted(self.starts, plan_t, side="right") - 1, 0, len(self.phases) - 1)
+        """(m,) the moving interval the motion is on at each plan time of ``plan_t`` (the last one at and after
+        the end)."""
+        return self.motion.at(plan_t).moving
 
     def bodies(self, t, speed=1.0):
         """The planned bodies at simulated times ``t`` (m,) of the plan played ``speed`` times faster:
-        (interval, positions, velocities, soles, sole rates): intervals (m,); base and pads (m, 1 + legs, 2) [m],
-        [m/s]; sole angles and their rates (m, legs) [rad], [rad/s] (velocities per simulated second)."""
-        plan_t = np.clip(np.asarray(t, dtype=float) * speed, 0.0, self.duration)
-        k = self.interval_at(plan_t)
-        length = self.starts[k + 1] - self.starts[k]
-        tau = (plan_t - self.starts[k]) / length
-        s = profile.position(tau)
-        rate = profile.velocity(tau) / length * speed
-        positions = self.origin[k] + s[:, None, None] * self.delta[k]
-        velocities = rate[:, None, None] * self.delta[k]
-        soles = self.sole[k, :, 0] + s[:, None] * self.sole[k, :, 1]
-        return k, positions, velocities, soles, rate[:, None] * self.sole[k, :, 1]
+        (interval, positions, velocities, soles, sole rates): moving intervals (m,); base and pads
+        (m, 1 + legs, 2) [m], [m/s]; sole angles and their rates (m, legs) [rad], [rad/s] (velocities per
+        simulated second)."""
+        state = self.motion.at(np.asarray(t, dtype=float) * speed)
+        k = state.moving
+        progress = state.s - state.interval           # the fraction of the interval's path parameter covered
+        rate = state.s_dot * speed
+        soles = self.sole[k, :, 0] + progress[:, None] * self.sole[k, :, 1]
+        return k, state.positions, state.velocities * speed, soles, rate[:, None] * self.sole[k, :, 1]
 
     def joint_targets(self, t, speed=1.0):
         """(positions, velocities) of every leg joint at simulated times ``t`` (m,): (m, 3 legs) each, per leg
@@ -94,13 +93,15 @@ class Reference:
 
 
 def reference(plan, terrain):
-    """The `Reference` of a timed ``plan`` (a `planner.plan.Plan`) on its ``terrain`` (`models.Terrain`)."""
+    """The `Reference` of a timed ``plan`` (a `planner.plan.Plan`) on its ``terrain`` (`models.Terrain`).
+    Raises `planner.errors.PlanFileError` when the plan's samples carry no time law (`planner.timing.law`)."""
+    motion, motions = timed_motion(plan), intervals(plan)
     durations = [interval["duration"] for interval in plan.timing["intervals"]]
-    moving = [(m, d) for m, d in zip(intervals(plan), durations) if d > 0.0]
-    origin = np.array([np.vstack([m.base[0], m.pads[0]]) for m, _ in moving])
-    delta = np.array([np.vstack([m.base[1], m.pads[1]]) for m, _ in moving]) - origin
+    moving = [motions[k] for k in motion.moving]
+    origin = np.array([np.vstack([m.base[0], m.pads[0]]) for m in moving])
+    delta = np.array([np.vstack([m.base[1], m.pads[1]]) for m in moving]) - origin
     legs = origin.shape[1] - 1
-    loaded = np.array([[leg in m.loaded for leg in range(legs)] for m, _ in moving], dtype=bool)
+    loaded = np.array([[leg in m.loaded for leg in range(legs)] for m in moving], dtype=bool)
     footholds = np.array([f["point"] for f in plan.footholds], dtype=float)
     stays, sole = [], np.zeros((len(moving), legs, 2))
     for leg in range(legs):
@@ -112,8 +113,8 @@ def reference(plan, terrain):
         sole[:, leg] = _sole_turns(delta[:, 1 + leg], leg_stays, terrain)
     legs_at_start = origin[:, 1:] - origin[:, :1]
     hip = np.unwrap(np.arctan2(legs_at_start[..., 1], legs_at_start[..., 0]), axis=0)
-    return Reference(starts=np.concatenate([[0.0], np.cumsum([d for _, d in moving])]), origin=origin, delta=delta,
-                     hip=hip, sole=sole, loaded=loaded, phases=np.array([m.end[0] for m, _ in moving]),
+    return Reference(motion=motion, starts=np.concatenate([[0.0], np.cumsum([durations[k] for k in motion.moving])]),
+                     hip=hip, sole=sole, loaded=loaded, phases=np.array([m.end[0] for m in moving]),
                      stays=tuple(stays))
 
 

@@ -55,11 +55,15 @@ def check_factor(value, option, minimum, strict):
 
 
 def check_simulable(plan, source="the plan"):
-    """Raise `PlanFileError` naming ``source`` unless the simulator can run ``plan``: it has a timed motion and
-    pads with mass (MuJoCo wants a mass in every moving body)."""
+    """Raise `PlanFileError` naming ``source`` unless the simulator can run ``plan``: it has a timed motion with its
+    time law (`planner.timing.law`) and pads with mass (MuJoCo wants a mass in every moving body)."""
     if plan.untimed_reason is not None:
         raise PlanFileError(f"{source}: has no timed trajectory to simulate ({plan.untimed_reason}); plan the "
                             f"scenario again with climb plan")
+    if plan.trajectory["samples"].s is None:
+        raise PlanFileError(f"{source}: its trajectory samples carry no path parameter s, the time law the simulator "
+                            f"follows (a file from before the fly-through timing); plan the scenario again with "
+                            f"climb plan")
     pad_mass = plan.scenario["robot"]["pad_mass"]
     if pad_mass <= 0.0:
         raise PlanFileError(f"{source}: robot.pad_mass = {pad_mass:g} kg: the simulator needs pads with mass "
