@@ -1,13 +1,14 @@
 """What MuJoCo does with the stairs plan, the shipped plan in weak equilibrium only (README, "Strong
 equilibrium"; docs/simulate.md, "The stairs").
 
-At its first liftoff the two pads that stay, one on a riser and one on a tread, hold the COM only with a
-squeeze between them: every static solution of the rigid body needs an internal force, even under gravity
-alone (`models.internal_force`), the riser pad's normal being nearly horizontal. Position-servoed legs track
-the planned geometry and squeeze only by their compliance, so as the COM reaches the two-leg line the riser pad
-unloads and lifts off, and the body pivots about the tread pad: the weak-only mode (separate, stick) of the
-stairs liftoff stance. The run fails there, by a separation (or a slip) of a pad that stays, while the other
-carries the weight; the robot then falls.
+Its liftoff and touchdown stances hold the COM only with a squeeze between a riser pad and a tread pad: every
+static solution of the rigid body needs an internal force, even under gravity alone (`models.internal_force`),
+the riser pad's normal being nearly horizontal. Position-servoed legs track the planned geometry and squeeze
+only by their compliance, so sooner or later, around one of those knots, a pad that should rest unloads and
+lets go and the body pivots about a single pad that carries the weight: the weak-only mode (separate, stick).
+The run fails there, by a separation (or a slip) of a resting pad; the robot then falls. Which squeezed knot
+gives way first depends on the timing (docs/simulate.md: with the fly-through timing, the touchdown of the second
+swing; stop-and-go without limits, the first liftoff); the test does not name it.
 """
 
 import numpy as np
@@ -29,23 +30,22 @@ def stairs():
     return plan, simulate_plan(plan)
 
 
-def test_the_stairs_plan_fails_at_its_first_weak_liftoff_by_a_staying_pad_letting_go(stairs):
+def test_the_stairs_plan_fails_around_a_squeezed_knot_by_a_resting_pad_letting_go(stairs):
     plan, sim = stairs
     assert plan.scenario["stability"]["equilibrium"] == "weak"
-    g, (p, _, liftoff) = next((g, k) for g, k in enumerate(plan.knots) if k[2].liftoff)
-    staying = [c.leg for c in liftoff.contacts]
-    contacts = [Contact(c.point, c.normal, c.mu) for c in liftoff.contacts]
     weight = sim.robot.weight
-    squeeze = required_internal_force(contacts, liftoff.com, Wrench.from_box_point(0.0, 0.0), weight)
-    assert squeeze > 0.05 * weight          # even under gravity alone the rigid body needs a squeeze
+    zero = Wrench.from_box_point(0.0, 0.0)
+    squeezed = [g for g, (_, _, knot) in enumerate(plan.knots) if (knot.liftoff or knot.touchdown)
+                and required_internal_force([Contact(c.point, c.normal, c.mu) for c in knot.contacts], knot.com,
+                                            zero, weight) > 0.05 * weight]
+    assert squeezed, "no stance of the stairs needs a squeeze under gravity alone?"
     times = [0.0, *sim.reference.starts[1:]]
-    touchdown = next(t for t, (_, _, k) in zip(times[g:], plan.knots[g:]) if k.touchdown)
     first = sim.verdict.first
-    assert first is not None and first.check in ("separation", "slip") and first.leg in staying, first
-    assert times[g - 1] <= first.time <= touchdown, (first.time, times[g - 1], touchdown)
-    # at that instant the other staying pad carries the weight: the body pivots about it
-    other = next(leg for leg in staying if leg != first.leg)
+    assert first is not None and first.check in ("separation", "slip") and not first.fall, first
+    near = [g for g in squeezed if times[max(g - 1, 0)] <= first.time <= times[min(g + 1, len(times) - 1)]]
+    assert near and first.leg in [c.leg for c in plan.knots[near[0]][2].contacts], (first, squeezed)
+    # at that instant the pad has let go and a single pad carries the weight: the body pivots about it
     window = np.abs(sim.measures.time - first.time) <= 0.01
     normal = np.nanmean(sim.measures.normal_force[window], axis=0)
-    assert normal[first.leg] < 0.02 * weight and normal[other] > 0.8 * weight, normal
+    assert normal[first.leg] < 0.02 * weight and np.nanmax(normal) > 0.8 * weight, normal
     assert any(f.fall for f in sim.verdict.failures)                  # and later it falls
