@@ -39,7 +39,7 @@ class Measures:
     """The measured series, one row per record (m records, legs pads); NaN where a quantity does not apply."""
 
     time: np.ndarray          # (m,) [s] simulated time since the plan's clock started
-    interval: np.ndarray      # (m,) the plan interval each record falls in
+    interval: np.ndarray      # (m,) the moving interval each record falls in (`planner.sim.reference.Reference`)
     phase: np.ndarray         # (m,) its phase
     loaded: np.ndarray        # (m, legs) bool: the plan has the pad resting there
     handover: np.ndarray      # (m, legs) bool: on a resting pad's interval into its liftoff or out of its touchdown,

@@ -16,7 +16,7 @@ travel              a resting footprint moved along its segment by more than sta
 slip                a resting sole slid on its segment by more than `SLIP_TOLERANCE` (1 cm). The plan's
                     equilibrium is frictional (Or & Rimon), so a sliding pad is a friction cone left. A
                     sticking pad creeps in MuJoCo (its friction has no position reference), measured at
-                    0.6-1.6 mm over each shipped plan; a pad out of its cone slides centimetres. 1 cm is
+                    0.6-1.8 mm over each shipped plan; a pad out of its cone slides centimetres. 1 cm is
                     half the base tolerance, so the slide is named before the base error it drags along
 separation          a resting sole more than `SEPARATION_GAP` (1 mm) off its segment: the stance the plan
                     counts on lost a pad (a tipping body lifts one). Not checked on the interval into the
