@@ -7,7 +7,6 @@ acceleration interval, toppra's time-optimal parameterisation of the same blende
 stance (`tests/test_tilted_sliding.py`).
 """
 
-import copy
 import dataclasses
 import json
 import math
@@ -22,7 +21,7 @@ from planner.scenario import load_scenario
 from planner.solve import solve
 from planner.timing import time_plan
 from planner.timing.topp import Rows, time_optimal
-from planning import scenario_path, solved
+from planning import played_faster, scenario_path, solved
 from sample_columns import sample_columns, set_sample_columns
 
 
@@ -74,29 +73,13 @@ def test_a_straight_rest_to_rest_motion_takes_the_bang_bang_time():
         assert u.max() == pytest.approx(a) and u.min() == pytest.approx(-d)
 
 
-def _faster(data, factor):
-    """A plan file played ``factor`` times as fast: every time divided, path speeds and accelerations scaled."""
-    fast = copy.deepcopy(data)
-    columns = sample_columns(fast)
-    columns["t"] /= factor
-    columns["s_dot"] *= factor
-    columns["s_ddot"] *= factor ** 2
-    set_sample_columns(fast, columns)
-    for entry in fast["timing"]["intervals"]:
-        entry["duration"] /= factor
-    for phase in fast["timing"]["phases"]:
-        phase["duration"] /= factor
-    fast["timing"]["total"] /= factor
-    return fast
-
-
 def test_the_default_plan_played_faster_fails_its_budget_naming_phase_and_time(default, tmp_path, capsys):
     data = default.to_dict()
     good = tmp_path / "good.json"
     good.write_text(json.dumps(data))
     assert cli.main(["verify", str(good)]) == 0
     fast = tmp_path / "fast.json"
-    fast.write_text(json.dumps(_faster(data, 1.5)))
+    fast.write_text(json.dumps(played_faster(data, 1 / 1.5)))
     assert cli.main(["verify", str(fast)]) == 1
     out = capsys.readouterr().out
     assert "inertial_budget" in out and "t = " in out and "outside the box" in out
