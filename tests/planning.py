@@ -24,6 +24,28 @@ def solved(name):
     return solution, plan_from_solution(solution)
 
 
+def played_faster(data, factor):
+    """A copy of plan-file JSON ``data`` whose every time (samples, intervals, phases, total) is times ``factor``:
+    the same path played 1 / ``factor`` times as fast, each point reached ``factor`` times as late (path speeds
+    divided by ``factor``, path accelerations by its square; the stored inertial values are then the old ones)."""
+    import json
+
+    from sample_columns import sample_columns, set_sample_columns
+
+    fast = json.loads(json.dumps(data))
+    columns = sample_columns(fast)
+    columns["t"] *= factor
+    columns["s_dot"] /= factor
+    columns["s_ddot"] /= factor ** 2
+    set_sample_columns(fast, columns)
+    for interval in fast["timing"]["intervals"]:
+        interval["duration"] *= factor
+    for phase in fast["timing"]["phases"]:
+        phase["duration"] *= factor
+    fast["timing"]["total"] *= factor
+    return fast
+
+
 def assert_drawn_robust_region(polygon, knot, disturbance, bounds, grid=(24, 12), band=1e-3):
     """A drawn robust polygon (closed or not, (n, 2) [m]) is the robust region of ``knot``'s stance inside
     ``bounds`` (xmin, xmax, ymin, ymax), checked point by point on a grid against the equilibrium LP at
