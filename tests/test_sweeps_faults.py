@@ -119,6 +119,29 @@ def kills_its_worker_at_the_second_point(point, axis_keys, **options):
     return slow_plan(point, axis_keys, **options)
 
 
+def _wait_for(pattern, directory, within_s=60.0):
+    """The first file of ``directory`` matching ``pattern``, once there is one."""
+    deadline = time.monotonic() + within_s
+    while not list(directory.glob(pattern)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return next(directory.glob(pattern))
+
+
+def finished_after_point_0_then_slow(point, axis_keys, **options):
+    """Point 1's first start returns once point 0's row is stored (the file ``released``), leaving the file
+    ``finished.<pid>`` as it returns; its next start takes 3 s. The other points as `slow_plan`."""
+    _started(options, point)
+    out = Path(options["out_dir"])
+    if point.index == 1 and starts(out, point.point_id) == 1:
+        _wait_for("released", out)
+        (out / f"finished.{os.getpid()}").touch()
+    elif point.index == 1:
+        time.sleep(3.0)
+    if point.index in (0, 1):
+        return {**empty_row(point, axis_keys, options["worker"]), "status": "optimal", "message": str(os.getpid())}
+    return slow_plan(point, axis_keys, **options)
+
+
 def _table(directory):
     return pq.read_table(directory / "results.parquet").to_pylist()
 
@@ -130,7 +153,7 @@ def test_a_point_that_kills_its_worker_is_crashed_after_one_retry_on_any_schedul
     spec = load_sweep(sweep_file(tmp_path, masses(3)))
     run_sweep(spec, tmp_path / "out", scheduler=external.address, task=kills_its_worker_at_the_second_point)
     table = _table(tmp_path / "out")
-    assert [row["status"] for row in table] == ["optimal", "crashed", "optimal"]
+    assert [row["status"] for row in table] == ["optimal", "crashed", "optimal"], table
     assert "died while planning it (2 time(s)" in table[1]["message"]
     assert starts(tmp_path / "out", spec.points()[1].point_id) == 2     # a third start only records the crash
     external.client.wait_for_workers(2, timeout=120)       # the nannies restarted both
@@ -159,6 +182,28 @@ def test_a_dead_worker_costs_no_stored_point_a_second_run(tmp_path, external):
     assert killed and [row["status"] for row in _table(tmp_path / "out")] == ["optimal"] * 8
     twice = [point.index for point in spec.points() if starts(tmp_path / "out", point.point_id) > 1]
     assert len(twice) <= 1, twice            # at most the point that worker was running
+    external.client.wait_for_workers(2, timeout=120)
+
+
+def test_a_result_lost_with_its_worker_before_it_was_fetched_is_waited_for_again(tmp_path, external):
+    """Point 1's worker is killed after it finished, while the client is busy with point 0's row: Dask computes it
+    again (3 s), and the client used to record the point as an error instead of waiting for it."""
+    spec = load_sweep(sweep_file(tmp_path, masses(3)))
+    out = tmp_path / "out"
+
+    def kill_point_1_s_worker_at_point_0_s_row(row, done, total):
+        if row["point"] == 0:
+            (out / "released").touch()
+            pid = int(_wait_for("finished.*", out).suffix[1:])
+            time.sleep(0.3)                   # point 1's result is reported to the scheduler
+            os.kill(pid, signal.SIGKILL)
+            time.sleep(1.0)                   # the scheduler loses that result and starts point 1 again
+
+    run_sweep(spec, out, scheduler=external.address, task=finished_after_point_0_then_slow,
+              on_row=kill_point_1_s_worker_at_point_0_s_row)
+    table = _table(out)
+    assert [row["status"] for row in table] == ["optimal"] * 3, table
+    assert starts(out, spec.points()[1].point_id) == 2
     external.client.wait_for_workers(2, timeout=120)
 
 

@@ -4,7 +4,8 @@
 core, or ``workers``) or connects to the scheduler at ``scheduler``, and only then writes to the output
 directory. It hands out one point per live worker process and collects each as it finishes: the client
 writes the row the moment it arrives (`SweepStore`) and releases the point's result, so a worker that dies
-loses no stored row and makes Dask recompute nothing stored. Ctrl-C (KeyboardInterrupt) closes the cluster
+loses no stored row and makes Dask recompute nothing stored (a result that dies with its worker before the client
+fetched it is computed again, and waited for as a running point). Ctrl-C (KeyboardInterrupt) closes the cluster
 and leaves the stored rows and results.parquet readable.
 
 Each worker process plans its points one after the other with `planner.sweeps.point.plan_point` (one at a
@@ -252,6 +253,9 @@ def _collect(client, spec, points, store, progress, task, hard_grace_s, no_worke
             except queue.Empty:
                 if workerless.expired(workers):
                     _stop_workerless(client, spec, run, running, waiting, store, progress, no_worker_s)
+                continue
+            if not future.done():   # its result went with its worker before it was fetched: Dask computes it again
+                future.add_done_callback(finished.put)
                 continue
             point = running.pop(future)
             del by_id[point.point_id]
