@@ -107,3 +107,11 @@ def test_a_climb_plan_3_file_reads_its_sample_objects_as_the_same_columns(curren
     assert dataclasses.replace(old.trajectory["samples"], s=None, s_dot=None, s_ddot=None) == dataclasses.replace(
         new.trajectory["samples"], s=None, s_dot=None, s_ddot=None)     # /3 had no path parameter
     assert verify_plan(old).ok
+
+
+def test_a_climb_plan_3_trajectory_is_refused_for_export_naming_its_missing_time_law(current, tmp_path, capsys):
+    path, table = tmp_path / "old.json", tmp_path / "old.csv"
+    path.write_text(json.dumps(as_old_file(current, "climb.plan/3")))
+    assert cli.main(["export", str(path), "--csv", str(table)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "climb.plan/3" in err and "no time law" in err and not table.exists()

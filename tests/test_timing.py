@@ -236,7 +236,19 @@ def test_export_writes_one_row_per_sample_with_units(default, tmp_path, capsys):
     rows = list(csv.reader(table.open()))
     header, body = rows[0], rows[1:]
     assert header[:6] == ["t [s]", "phase", "base_x [m]", "base_y [m]", "com_x [m]", "com_y [m]"]
-    assert header[-5:] == ["loaded0", "loaded1", "loaded2", "inertial_p [-]", "inertial_q [m]"]
+    assert header[12:26] == ["loaded0", "loaded1", "loaded2", "inertial_p [-]", "inertial_q [m]", "s [-]",
+                             "s_dot [1/s]", "s_ddot [1/s^2]", "base_vx [m/s]", "base_vy [m/s]", "pad0_vx [m/s]",
+                             "pad0_vy [m/s]", "pad1_vx [m/s]", "pad1_vy [m/s]"]
+    table = np.array([[float(v) for v in row] for row in body])
+    t = table[:, 0]
+    # the velocities against central differences of the positions (rows are at least 100 per second)
+    for name in ("base", "pad0", "pad1", "pad2"):
+        for axis in "xy":
+            x, v = table[:, header.index(f"{name}_{axis} [m]")], table[:, header.index(f"{name}_v{axis} [m/s]")]
+            central = (x[2:] - x[:-2]) / (t[2:] - t[:-2])
+            scale = max(1.0, np.abs(v).max())
+            accel = 3.0 * 3.0                      # [m/s^2] the limits, with room: the error of a central step
+            assert np.abs(central - v[1:-1]).max() <= accel * np.diff(t).max() + 1e-9 * scale, (name, axis)
     samples = plan.trajectory["samples"]
     assert len(body) == len(samples)
     for i in range(0, len(samples), 97):
