@@ -236,3 +236,45 @@ def test_a_point_pad_is_a_small_sphere_on_its_foothold(default):
         data.qpos[3 + 2] += delta
         mujoco.mj_kinematics(model, data)
         assert distance() == pytest.approx(-POINT_PAD_RADIUS * (1.0 - math.cos(delta)), abs=1e-7)
+
+
+@pytest.mark.parametrize("name", ["default", "stairs"])
+def test_the_fed_forward_forces_balance_the_weight_inside_the_friction_cones(name, request):
+    """The planned contact forces the servos press with (`planner.sim.reference.nominal_forces`), at every knot:
+    they sum to the weight, have no moment about the COM (Or & Rimon eq. 1 under gravity alone), lie in their
+    friction cones, and vanish on the pads that do not rest (the swinging one; the arriving one at touchdown)."""
+    setup = request.getfixturevalue(name)
+    weight = setup.scenario.robot.total_mass * setup.scenario.gravity
+    for g, (p, _, knot) in enumerate(setup.plan.knots):
+        forces = setup.ref.forces[g]
+        resting = {c.leg for c in knot.contacts}
+        if knot.touchdown:
+            resting.discard(setup.plan.phases[p - 1].swing_leg)
+        assert not np.abs(forces[[leg for leg in range(len(forces)) if leg not in resting]]).any(), g
+        assert np.abs(forces.sum(axis=0) - [0.0, weight]).max() < 1e-6 * weight, g
+        moment = sum((c.point[0] - knot.com[0]) * forces[c.leg][1] - (c.point[1] - knot.com[1]) * forces[c.leg][0]
+                     for c in knot.contacts)
+        assert abs(moment) < 1e-6 * weight, g
+        for c in knot.contacts:
+            normal = np.array(c.normal)
+            pressing = forces[c.leg] @ normal
+            sliding = abs(forces[c.leg] @ np.array([-normal[1], normal[0]]))
+            assert sliding <= c.mu * pressing + 1e-6 * weight, (g, c.leg)
+
+
+def test_the_contact_feed_forward_is_minus_the_transposed_jacobian_of_mujocos_pad(default):
+    """-J^T f at the joint references, against MuJoCo's own Jacobian of each pad body's origin (mj_jacBody)."""
+    rng = np.random.default_rng(3)
+    legs = default.robot.legs
+    for t in np.linspace(0.0, default.ref.duration, 7):
+        default.pose(t)
+        q, _ = default.ref.joint_targets(np.array([t]))
+        forces = rng.normal(scale=50.0, size=(1, legs, 2))
+        ours = engine.contact_feedforward(q, forces, legs)[0].reshape(legs, 2)
+        for leg in range(legs):
+            jacp = np.zeros((3, default.model.nv))
+            mujoco.mj_jacBody(default.model, default.data, jacp, None, default.pads[leg])
+            for column, joint in enumerate(("hip", "length")):
+                dof = default.model.jnt_dofadr[default.model.joint(f"{joint}{leg}").id]
+                expected = -jacp[[0, 2], dof] @ forces[0, leg]
+                assert ours[leg, column] == pytest.approx(expected, rel=1e-9, abs=1e-9), (t, leg, joint)

@@ -3,12 +3,13 @@ equilibrium"; docs/simulate.md, "The stairs").
 
 Its liftoff and touchdown stances hold the COM only with a squeeze between a riser pad and a tread pad: every
 static solution of the rigid body needs an internal force, even under gravity alone (`models.internal_force`),
-the riser pad's normal being nearly horizontal. Position-servoed legs track the planned geometry and squeeze
-only by their compliance, so sooner or later, around one of those knots, a pad that should rest unloads and
-lets go and the body pivots about a single pad that carries the weight: the weak-only mode (separate, stick).
-The run fails there, by a separation (or a slip) of a resting pad; the robot then falls. Which squeezed knot
-gives way first depends on the timing (docs/simulate.md: with the fly-through timing, the touchdown of the second
-swing; stop-and-go without limits, the first liftoff); the test does not name it.
+the riser pad's normal being nearly horizontal. With the plan's contact forces fed forward (the default,
+`planner.sim.engine.contact_feedforward`) the servos press with that squeeze and the plan executes. With
+position servos only, the legs track the planned geometry and squeeze only by their compliance, so sooner or
+later, around one of those knots, a pad that should rest unloads and lets go and the body pivots about a single
+pad that carries the weight: the weak-only mode (separate, stick). That run fails there, by a separation (or a
+slip) of a resting pad; the robot then falls. Which squeezed knot gives way first depends on the timing; the
+test does not name it.
 """
 
 import numpy as np
@@ -27,10 +28,15 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def stairs():
     plan = solved("stairs")[1]
-    return plan, simulate_plan(plan)
+    return plan, simulate_plan(plan, feedforward=False)
 
 
-def test_the_stairs_plan_fails_around_a_squeezed_knot_by_a_resting_pad_letting_go(stairs):
+def test_the_stairs_plan_executes_when_the_servos_press_with_its_squeeze():
+    sim = simulate_plan(solved("stairs")[1])
+    assert sim.verdict.executed, [f.describe() for f in sim.verdict.failures]
+
+
+def test_with_position_servos_only_it_fails_around_a_squeezed_knot_by_a_resting_pad_letting_go(stairs):
     plan, sim = stairs
     assert plan.scenario["stability"]["equilibrium"] == "weak"
     weight = sim.robot.weight
@@ -39,7 +45,7 @@ def test_the_stairs_plan_fails_around_a_squeezed_knot_by_a_resting_pad_letting_g
                 and required_internal_force([Contact(c.point, c.normal, c.mu) for c in knot.contacts], knot.com,
                                             zero, weight) > 0.05 * weight]
     assert squeezed, "no stance of the stairs needs a squeeze under gravity alone?"
-    times = [0.0, *sim.reference.starts[1:]]
+    times = np.concatenate([[0.0], np.cumsum([i["duration"] for i in plan.timing["intervals"]])])
     first = sim.verdict.first
     assert first is not None and first.check in ("separation", "slip") and not first.fall, first
     near = [g for g in squeezed if times[max(g - 1, 0)] <= first.time <= times[min(g + 1, len(times) - 1)]]

@@ -1,11 +1,14 @@
-"""climb simulate PLAN [--rrd FILE] [--csv FILE] [--json] [--speed F] [--mu-scale F]: run a plan on a simulated
-robot in MuJoCo and say whether it executes.
+"""climb simulate PLAN [--rrd FILE] [--csv FILE] [--json] [--speed F] [--mu-scale F] [--servos-only]: run a plan
+on a simulated robot in MuJoCo and say whether it executes.
 
 The robot is a multibody: a free planar base with the scenario's mass, three legs of
 servoed hip and length joints with the pad masses at their ends, feet kept parallel to
 the body, curved soles of the scenario's pad radius, Coulomb friction of each terrain
 segment. It follows the
-plan's timed trajectory from the first knot to the last. What it does is measured: the
+plan's timed trajectory from the first knot to the last, its servos pressing each resting
+pad with the contact force the plan balanced (its internal squeeze included) on top of
+tracking the joint references; --servos-only drops that feed-forward (position servos
+alone share a three-pad stance's load by their deflections). What it does is measured: the
 base's tracking error, every resting pad's slip and footprint travel along its segment,
 separation and normal force, the body's rotation during swings, the servo forces, and
 falls (a footprint off its segment, a pad on its sole's edge, a leg into the terrain,
@@ -53,6 +56,8 @@ def register(subparsers):
                         help="play the plan F times faster (default 1)")
     parser.add_argument("--mu-scale", type=float, default=1.0, metavar="F",
                         help="multiply every terrain friction coefficient by F (default 1)")
+    parser.add_argument("--servos-only", action="store_true",
+                        help="position servos only: do not feed the plan's contact forces forward (its squeeze)")
     parser.set_defaults(run=run)
 
 
@@ -72,7 +77,7 @@ def run(args):
     from ..sim import report, simulate_plan
 
     print(f"simulating {plan.timing['total'] / args.speed:.4g} s of climb in MuJoCo ...", file=sys.stderr, flush=True)
-    sim = simulate_plan(plan, speed=args.speed, mu_scale=args.mu_scale)
+    sim = simulate_plan(plan, speed=args.speed, mu_scale=args.mu_scale, feedforward=not args.servos_only)
     if args.json:
         print(json.dumps({**report.to_dict(sim, args.plan), "wall_time": sim.wall_time}, indent=1))
     else:

@@ -41,6 +41,22 @@ LOST = 0.2            # [m] a base this far from its planned position stops the 
 RECORD_EVERY = 8      # steps between records: 500 Hz at `TIMESTEP` (a pad moving at 1 m/s moves 2 mm between records)
 
 
+def contact_feedforward(joints, forces, legs):
+    """(m, 2 legs) [N m, N] the hip torque and length force, in actuator order, that hold each pad against the
+    terrain's planned force on it (``forces``, (m, legs, 2) [N]) at the joint references ``joints`` (m, 3 legs):
+    ``-J^T f`` with the pad's Jacobian in (hip angle, length), d pad / d phi = L n, d pad / d L = u (u along the
+    leg, n across it). A position servo alone settles each closed-chain stance on whatever forces its
+    deflections give (a third pad may carry nothing, docs/simulate.md); fed forward, the servos press with the
+    forces the plan balanced, its internal squeeze included, and correct only the rest."""
+    q = joints.reshape(len(joints), legs, 3)
+    hip, length = q[..., 0], q[..., 1]
+    along = np.stack([np.cos(hip), np.sin(hip)], axis=-1)
+    across = np.stack([-np.sin(hip), np.cos(hip)], axis=-1)
+    torque = -length * np.einsum("mlk,mlk->ml", forces, across)
+    force = -np.einsum("mlk,mlk->ml", forces, along)
+    return np.stack([torque, force], axis=-1).reshape(len(joints), -1)
+
+
 @dataclass(frozen=True)
 class Record:
     """The simulated state every `RECORD_EVERY` steps from the plan's t = 0 (arrays over the m records)."""
@@ -63,8 +79,9 @@ def model_of(scenario, robot, mu_scale):
     return mujoco.MjModel.from_xml_string(model_xml(scenario, robot, mu_scale))
 
 
-def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
-    """Simulate the `planner.sim.reference.Reference` ``ref`` played ``speed`` times faster; returns a `Record`."""
+def run(scenario, robot, ref, speed=1.0, mu_scale=1.0, feedforward=True):
+    """Simulate the `planner.sim.reference.Reference` ``ref`` played ``speed`` times faster, the servos pressing
+    with its contact forces (`contact_feedforward`) unless ``feedforward`` is False; returns a `Record`."""
     model = model_of(scenario, robot, mu_scale)
     data = mujoco.MjData(model)
     legs = robot.legs
@@ -81,6 +98,8 @@ def run(scenario, robot, ref, speed=1.0, mu_scale=1.0):
     # the servo's control: the target, plus feed-forward of the reference velocity through the damping (the
     # bias force is added every step)
     commands = joints[:, servoed] + np.where(clock[:, None] < 0.0, 0.0, rates[:, servoed]) * kv / kp
+    if feedforward:
+        commands += contact_feedforward(joints, ref.contact_forces(np.maximum(clock, 0.0), speed), legs) / kp
     data.qpos[:2] = ref.bodies(np.zeros(1))[1][0, 0]
     data.qpos[3:] = joints[0]
     model.eq_data[couplings, 0] = soles[0]

@@ -51,6 +51,7 @@ class Reference:
     loaded: np.ndarray        # (k, legs) bool: the pad rests on its foothold over the interval
     phases: np.ndarray        # (k,) the phase of each interval (its end knot's)
     stays: tuple              # every `Stay`, per leg in time order
+    forces: np.ndarray        # (knots, legs, 2) [N] the terrain's force on each pad at each plan knot (`nominal_forces`)
 
     @property
     def duration(self):
@@ -73,6 +74,14 @@ class Reference:
         rate = state.s_dot * speed
         soles = self.sole[k, :, 0] + progress[:, None] * self.sole[k, :, 1]
         return k, state.positions, state.velocities * speed, soles, rate[:, None] * self.sole[k, :, 1]
+
+    def contact_forces(self, t, speed=1.0):
+        """(m, legs, 2) [N] the terrain's planned force on each pad at simulated times ``t``: `nominal_forces`
+        interpolated in the plan's path parameter between its knots."""
+        s = np.clip(self.motion.at(np.asarray(t, dtype=float) * speed).s, 0.0, len(self.forces) - 1.0)
+        k = np.minimum(np.floor(s).astype(int), len(self.forces) - 2)
+        share = (s - k)[:, None, None]
+        return (1.0 - share) * self.forces[k] + share * self.forces[k + 1]
 
     def joint_targets(self, t, speed=1.0):
         """(positions, velocities) of every leg joint at simulated times ``t`` (m,): (m, 3 legs) each, per leg
@@ -115,7 +124,30 @@ def reference(plan, terrain):
     hip = np.unwrap(np.arctan2(legs_at_start[..., 1], legs_at_start[..., 0]), axis=0)
     return Reference(motion=motion, starts=np.concatenate([[0.0], np.cumsum([durations[k] for k in motion.moving])]),
                      hip=hip, sole=sole, loaded=loaded, phases=np.array([m.end[0] for m in moving]),
-                     stays=tuple(stays))
+                     stays=tuple(stays), forces=nominal_forces(plan, legs))
+
+
+def nominal_forces(plan, legs):
+    """(knots, legs, 2) [N] the terrain's force on each pad at every knot of ``plan`` under gravity alone: the
+    mean of the stored forces over the box's vertices (Or & Rimon eq. 1 is linear in the wrench and the friction
+    cones are convex, so for the symmetric box the mean balances the weight inside the cones; it keeps the
+    plan's internal squeeze). At a touchdown knot, the touchdown instant's (the arriving pad still carries
+    nothing: it takes its load over the next interval); an unloaded pad's force is 0."""
+    out = np.zeros((len(plan.knots), legs, 2))
+    for g, (_, _, knot) in enumerate(plan.knots):
+        contacts = [c.leg for c in knot.contacts]
+        forces = knot.forces
+        if knot.touchdown and knot.touchdown_forces is not None:
+            swung = next(leg for leg in contacts if leg not in _carrying(plan, g))
+            contacts, forces = [leg for leg in contacts if leg != swung], knot.touchdown_forces
+        mean = np.mean(np.asarray(forces, dtype=float), axis=0)      # (contacts, 2)
+        out[g, contacts] = mean
+    return out
+
+
+def _carrying(plan, g):
+    """The legs loaded at the knot before plan knot ``g`` (at a touchdown: the two that carried the swing)."""
+    return {c.leg for c in plan.knots[g - 1][2].contacts}
 
 
 def _runs(flags):

@@ -135,6 +135,7 @@ def to_dict(sim, source=None):
     return {
         "schema": SIMULATION_SCHEMA, "plan": None if source is None else str(source),
         "scenario": sim.scenario.name, "speed": sim.speed, "mu_scale": sim.mu_scale,
+        "feedforward": sim.feedforward,
         "executed": sim.verdict.executed, "stopped": sim.record.stopped,
         "climb_time": sim.climb_time, "simulated": float(sim.measures.time[-1]), "settle": sim.record.settle,
         "failures": [failure_dict(sim, f) for f in sim.verdict.failures],
@@ -171,7 +172,8 @@ def summary_text(sim, source):
 
 def _headline(sim, source):
     """Executed or failed (where, when, what), and how fast the run was."""
-    first, how = sim.verdict.first, f"speed x{sim.speed:g}, friction x{sim.mu_scale:g}"
+    first, how = sim.verdict.first, f"speed x{sim.speed:g}, friction x{sim.mu_scale:g}" + (
+        "" if sim.feedforward else ", position servos only")
     if first is None:
         head = f"{source} ({sim.scenario.name}): executed in MuJoCo ({how}): every check holds"
     else:

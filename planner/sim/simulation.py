@@ -27,6 +27,7 @@ class Simulation:
     robot: object             # the `planner.sim.robot.SimRobot`
     speed: float              # the plan played this many times faster
     mu_scale: float           # every segment's friction times this
+    feedforward: bool         # the servos press with the plan's contact forces (`planner.sim.engine.contact_feedforward`)
     reference: object         # `planner.sim.reference.Reference`
     record: object            # `planner.sim.engine.Record`
     measures: object          # `planner.sim.measure.Measures`
@@ -70,9 +71,10 @@ def check_simulable(plan, source="the plan"):
                             f"(MuJoCo wants a mass in every moving body); plan with robot.pad_mass > 0")
 
 
-def simulate_plan(plan, speed=1.0, mu_scale=1.0):
+def simulate_plan(plan, speed=1.0, mu_scale=1.0, feedforward=True):
     """Run the timed ``plan`` on the simulated robot, ``speed`` times faster, with every friction coefficient
-    times ``mu_scale``; returns a `Simulation`. Raises `PlanFileError` for a plan without a trajectory or whose
+    times ``mu_scale``, the servos pressing with the plan's contact forces unless ``feedforward`` is False
+    (position servos only); returns a `Simulation`. Raises `PlanFileError` for a plan without a trajectory or whose
     robot the simulator cannot build, `UsageError` for a bad ``speed`` or ``mu_scale``, and
     `planner.errors.MissingExtraError` (naming climb[sim]) when MuJoCo is not installed."""
     speed = check_factor(speed, "--speed", 0.0, strict=True)
@@ -84,8 +86,9 @@ def simulate_plan(plan, speed=1.0, mu_scale=1.0):
     robot = sim_robot(scenario.robot, scenario.gravity)
     ref = reference(plan, scenario.terrain_model)
     start = time.perf_counter()
-    record = engine.run(scenario, robot, ref, speed, mu_scale)
+    record = engine.run(scenario, robot, ref, speed, mu_scale, feedforward)
     wall = time.perf_counter() - start
     measures = measure(record, ref, scenario, robot, speed)
-    return Simulation(plan=plan, scenario=scenario, robot=robot, speed=speed, mu_scale=mu_scale, reference=ref,
+    return Simulation(plan=plan, scenario=scenario, robot=robot, speed=speed, mu_scale=mu_scale,
+                      feedforward=feedforward, reference=ref,
                       record=record, measures=measures, verdict=verdict(measures, scenario), wall_time=wall)
