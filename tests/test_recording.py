@@ -131,9 +131,18 @@ def test_logged_com_equals_the_plan(plan, plan_rrd):
     np.testing.assert_allclose(logged, [k.com for _, _, k in plan.knots], atol=1e-6)   # float32 in rerun
 
 
+def _distance_to_polyline(points, vertices):
+    """(n,) each point's distance to the polyline through ``vertices``."""
+    a, b = vertices[:-1], vertices[1:]
+    d = b - a
+    t = np.clip(np.einsum("nsk,sk->ns", points[:, None] - a, d) / np.maximum((d * d).sum(axis=1), 1e-300), 0, 1)
+    return np.hypot(*np.moveaxis(points[:, None] - (a + t[..., None] * d), -1, 0)).min(axis=1)
+
+
 def test_swing_path_at_the_knots_of_each_swing_cleared_elsewhere(plan, plan_rrd):
-    """At every knot of a swing and at its touchdown: the swinging pad's polyline from its old foothold through
-    the air knots to its new foothold (the motion model's pad path), taken here from the plan's phases."""
+    """At every knot of a swing and at its touchdown: the swinging pad's path from its old foothold to its new
+    one, the trajectory's samples between (the corners of the air knots blended), within a quarter of each
+    corner of the knots' polyline, taken here from the plan's phases."""
     chunks = read_chunks(plan_rrd)
     logged = rows_by_time(chunks, E.SWING_PATH, E.KNOT_TIMELINE, "LineStrips2D:strips")
     assert set(timeline_values({"path": chunks[E.SWING_PATH]}, E.KNOT_TIMELINE)) == set(range(len(plan.knots)))
@@ -149,7 +158,11 @@ def test_swing_path_at_the_knots_of_each_swing_cleared_elsewhere(plan, plan_rrd)
     footholds = np.array([f["point"] for f in plan.footholds])
     for g, path in expected.items():
         assert len(logged[g]) == 1
-        np.testing.assert_allclose(np.array(logged[g][0], dtype=float), path, atol=1e-6)    # float32 in rerun
+        drawn, path = np.array(logged[g][0], dtype=float), np.array(path, dtype=float)
+        np.testing.assert_allclose(drawn[[0, -1]], path[[0, -1]], atol=1e-6)    # float32 in rerun
+        assert len(drawn) > 10 * len(path)                                     # sampled, not the knots
+        corners = np.hypot(*(path[:-2] - 2 * path[1:-1] + path[2:]).T).max()
+        assert _distance_to_polyline(drawn, path).max() <= corners / 4 + 1e-6
         assert np.min(np.hypot(*(footholds - path[0]).T)) < 1e-9 and np.min(np.hypot(*(footholds - path[-1]).T)) < 1e-9
     stance = [g for g, (p, _, knot) in enumerate(plan.knots) if plan.phases[p].kind == "stance" and not knot.touchdown]
     assert stance and all(not logged.get(g) for g in stance)

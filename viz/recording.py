@@ -143,7 +143,7 @@ def log_plan(rec, plan, box=None):
         if times is not None:
             rec.set_time(E.TIME_TIMELINE, duration=nanos([times[g]])[0])
         _log_paths(rec, com_path[:g + 1], base_path[:g + 1])
-        _log_swing_path(rec, knots, swing_of.get(g))
+        _log_swing_path(rec, plan, swing_of.get(g))
         _log_contacts(rec, knot, box_of, weight)
         _log_regions(rec, knot, box_of, box, liftoffs.get(g), tolerance)
         _log_series(rec, knot, liftoffs.get(g))
@@ -264,12 +264,18 @@ def _log_inertial(rec, plan, index):
                 rec.send_columns(f"{path}/{child}", span, rr.Scalars.columns(scalars=[bound, bound]))
 
 
-def _log_swing_path(rec, knots, swing):
+def _log_swing_path(rec, plan, swing):
+    """The swinging pad's whole path: the trajectory samples' over the swing's knots (its corners blended where
+    the robot flies through), or the straight pieces between knots of an untimed plan."""
     if swing is None:
         rec.log(E.SWING_PATH, rr.Clear(recursive=False))
         return
     leg, along = swing
-    path = np.array([knots[g][2].pads[leg] for g in along], dtype=float)
+    path = np.array([plan.knots[g][2].pads[leg] for g in along], dtype=float)
+    samples = None if plan.trajectory is None else plan.trajectory["samples"]
+    if samples is not None and samples.s is not None:
+        during = (samples.s >= along[0]) & (samples.s <= along[-1])
+        path = np.vstack([path[:1], samples.pads[during, leg], path[-1:]])
     rec.log(E.SWING_PATH, rr.LineStrips2D([path], radii=0.006, colors=[LEG_COLORS[leg % 3]],
                                           labels=[f"swing path, leg {leg}"], show_labels=False, draw_order=32.0))
 
