@@ -155,7 +155,7 @@ class Report:
                 name, entry = tight
                 where = ("the footholds" if entry["phase"] is None
                          else f"phase {entry['phase']}, knot {entry['knot']}")
-                text += f"; tightest: {name} slack {entry['slack']:.3g} at {where}"
+                text += f"; tightest: {name} slack {margin_text(entry['slack'])} at {where}"
             lines = [text]
         else:
             lines = [f"{label}: {len(self.violations)} violation(s) in {self.checks} checks at {self.knots} knots "

@@ -159,7 +159,8 @@ def summary(plan):
         f"{plan.scenario['name']}: {plan.status}, cost {plan.cost:.10g} = {terms}",
         f"  attempt {len(solver['attempts'])} of {plan.scenario['solver']['attempts']} "
         f"({solver['attempts'][-1]['name']}) verified" if solver["attempts"] else "  not verified",
-        f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
+        f"  {solver['iterations']} Ipopt iterations ({_status_words(plan.status, solver['return_status'])}), Ipopt "
+        f"{solver['solve_time_s']:.3f} s, "
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",
         f"  smallest margins (a margin >= 0 means its condition holds; \"0 at its bound\" means within {TOL:g} of 0, "
@@ -167,6 +168,14 @@ def summary(plan):
         timing_line(plan),
         *([] if plan.search is None else [search_line(plan.search)]),
     ])
+
+
+def _status_words(status, return_status):
+    """Ipopt's return status as the plan's user reads it: a "feasible" plan is one whose solve did not converge but
+    whose last iterate passed the verification, whatever Ipopt said of it."""
+    if status == "feasible":
+        return f"did not converge: Ipopt stopped with {return_status}; its last iterate verifies"
+    return return_status
 
 
 def _phase_name(phase):
