@@ -11,10 +11,10 @@ import sys
 
 from models.errors import ClimbError, ModelInputError
 
-from .commands import export, figures, plan, region, replay, simulate, sweep, verify
+from .commands import export, figures, plan, region, replay, scenarios, simulate, sweep, verify
 from .errors import EXIT_BAD_INPUT
 
-COMMANDS = (plan, replay, verify, export, simulate, region, figures, sweep)
+COMMANDS = (plan, replay, verify, export, simulate, region, figures, sweep, scenarios)
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE   # the shell's status of a tool ended by SIGPIPE
 EPILOG = """exit status: 0 done; 1 a plan fails verification (verify, export) or the simulated robot fails
 (simulate) or, in batch mode, not every scenario was planned (a sweep: some point crashed); 2 bad input (a

@@ -18,7 +18,7 @@ from planning import scenario_path, solved
 
 ROOT = Path(__file__).resolve().parent.parent
 STANCE = ROOT / "scenarios" / "stances" / "two_pads_flat.toml"
-HELPED = ("plan", "replay", "verify", "export", "simulate", "region")   # figures has its own owner and tests
+HELPED = ("plan", "replay", "verify", "export", "simulate", "region", "scenarios")   # figures has its own owner and tests
 # a source reference in a help text: a dotted module path or a source file
 SOURCE_REFERENCE = re.compile(r"\b(models|planner|viz|bench|tests)(\.[a-z_]+)+\b|\b[\w/]+\.py\b")
 

@@ -41,7 +41,7 @@ def _copy_source(dest):
     """The files a build reads, without the checkout's build leftovers (egg-info, caches)."""
     for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy2(ROOT / name, dest / name)
-    for package in PACKAGES:
+    for package in (*PACKAGES, "scenarios"):
         shutil.copytree(ROOT / package, dest / package, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     (dest / PROBE).parent.mkdir(exist_ok=True)
     (dest / PROBE).write_text("{}\n")
@@ -137,3 +137,27 @@ def test_installed_climb_plans_and_verifies_the_default_scenario(installed, tmp_
     assert plan["status"] == expected["status"]
     assert plan["cost"] == pytest.approx(expected["cost"], rel=golden["rtol"])
     _run([climb, "verify", "plan.json"], tmp_path, env)
+
+
+def test_the_wheel_installs_the_shipped_scenarios_as_data(installed):
+    env_dir, _, _ = installed
+    shipped = sorted(p.relative_to(ROOT / "scenarios") for pattern in ("*.toml", "profiles/*.csv", "stances/*.toml",
+                                                                       "sweeps/*.toml")
+                     for p in (ROOT / "scenarios").glob(pattern))
+    folder = env_dir / "share" / "climb" / "scenarios"
+    assert shipped and [p for p in shipped if not (folder / p).is_file()] == []
+
+
+def test_installed_climb_lists_copies_and_plans_a_shipped_scenario_by_name(installed, tmp_path):
+    """From a plain install, outside the source tree: climb scenarios lists them, copies one out with its terrain
+    profile, and climb plan NAME plans a shipped one."""
+    env_dir, _, env = installed
+    climb = env_dir / "bin" / "climb"
+    listed = _run([climb, "scenarios"], tmp_path, env).stdout
+    assert all(p.stem in listed for p in (ROOT / "scenarios").glob("*.toml"))
+    assert str(env_dir / "share" / "climb" / "scenarios") in listed
+    _run([climb, "scenarios", "rocky_climb"], tmp_path, env)
+    assert (tmp_path / "rocky_climb.toml").read_text() == (ROOT / "scenarios" / "rocky_climb.toml").read_text()
+    assert (tmp_path / "profiles" / "rocky_slope.csv").is_file()
+    _run([climb, "plan", "zigzag_30", "-o", "named.json"], tmp_path, env)
+    assert json.loads((tmp_path / "named.json").read_text())["scenario"]["name"] == "zigzag_30"

@@ -29,13 +29,15 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 import numpy as np  # noqa: E402
 
+from planner.shipped import shipped_scenarios  # noqa: E402
+
 from . import regions as R  # noqa: E402
 from .palette import REDDISH_PURPLE, VERMILLION, leg_hex, to_hex  # noqa: E402
 from .plan_figure import HALO, draw_pose, draw_terrain  # noqa: E402
 from .png import save_png  # noqa: E402
 
 DPI = 160
-DEFAULT_SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "zigzag_30.toml"
+DEFAULT_SCENARIO = shipped_scenarios().get("zigzag_30")   # None when climb was installed without its scenarios
 NAME = "rimon_fig10"
 PANEL_WIDTH = 6.0         # [in]
 CONE_LENGTH = 0.22        # [m] drawn length of a friction-cone edge

@@ -13,7 +13,7 @@ masses in the box's homogeneous coordinates (weight-relative force, torque over
 weight), without the external part. s is the time law: the plan's path parameter
 (its knot index, fractional between knots) with its rate and its acceleration, which
 holds until the next row; the velocities are the bodies' exact ones at the row's
-instant (`planner.timing.law`), what a servo controller feeds forward. The plan is re-checked first, as by climb
+instant, what a servo controller feeds forward. The plan is re-checked first, as by climb
 verify (a controller must not run a plan that fails it); the CSV file must be in an
 existing directory you can write in (checked before that), and it is written
 atomically (no half-written file, ever).

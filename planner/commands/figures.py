@@ -74,9 +74,9 @@ def _maneuver_scenario(path):
 
     from ..scenario import load_scenario
 
-    if path is None and not DEFAULT_SCENARIO.is_file():      # an installed climb without its source tree
-        raise UsageError(f"--scenario: rimon_fig10 plans scenarios/zigzag_30.toml of the climb source tree, "
-                         f"not found at {DEFAULT_SCENARIO}; pass the scenario file with --scenario FILE")
+    if path is None and DEFAULT_SCENARIO is None:      # climb installed without its data files
+        raise UsageError("--scenario: rimon_fig10 plans the shipped zigzag_30, which this install does not have; "
+                         "pass a scenario file with --scenario FILE")
     return load_scenario(path or DEFAULT_SCENARIO)
 
 

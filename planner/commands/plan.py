@@ -39,6 +39,7 @@ from viz.options import add_viewer_arguments, wants_viewer
 from ..errors import UsageError
 from ..footholds.explain import explain, search_line
 from ..scenario import load_scenario
+from ..shipped import scenario_argument
 from ..terrain_profile import profile_summary
 from ..strategy import plan_scenario
 from ..timing.summary import motion_text
@@ -60,8 +61,9 @@ written or an error); 130 interrupted."""
 def register(subparsers):
     parser = subparsers.add_parser("plan", help="plan a climb from one or more scenario files", description=__doc__,
                                    epilog=EXIT_STATUS, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("scenario", nargs="+", metavar="SCENARIO",
-                        help="scenario file (.toml), e.g. scenarios/zigzag_30.toml; several: batch mode")
+    parser.add_argument("scenario", nargs="+", metavar="SCENARIO", type=scenario_argument,
+                        help="scenario file (.toml), e.g. scenarios/zigzag_30.toml, or the name of a shipped one "
+                             "(climb scenarios lists them), e.g. zigzag_30; several: batch mode")
     parser.add_argument("-o", "--output", metavar="FILE|DIR",
                         help=f"plan file to write (.json, in an existing directory; default: {DEFAULT_OUTPUT}); in "
                              f"batch mode the directory of the plan files DIR/<stem>.plan.json (required; created "
