@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass
 
 import casadi as ca
+import numpy as np
 
 from .contact import check_contacts
 from .errors import ModelInputError
@@ -403,8 +404,7 @@ def tilted_excursion(contacts, com, p, q, line_x=None):
     cx, cy = finite_vector(com, "com")
     p, q = finite_scalar(p, "p"), finite_scalar(q, "q")
     centre, apex, _, _, _ = _rolling_geometry(contacts)
-    a = (cx - (centre[0] if line_x is None else finite_scalar(line_x, "line_x"))) + p * (cy - centre[1])
-    k = (apex[1] - cy) + p * (cx - apex[0])
+    a, k = _tilted_first_order(centre, apex, cx, cy, p, centre[0] if line_x is None else finite_scalar(line_x, "line_x"))
     if not k > 0.0:
         raise ModelInputError(f"the stance is not stable under the wrench (p, q) = ({p:.4g}, {q:.4g} m): its stiffness "
                               f"K = (y_max - c_y) + p (c_x - Q_x) = {k:.4g} m must be > 0 (Lemma 6.2)")
@@ -417,6 +417,23 @@ def tilted_excursion(contacts, com, p, q, line_x=None):
     return TiltedExcursion(shift=a - q, stiffness=k, theta_eq=theta_eq,
                            theta_far=_turning_point(lambda t: a * math.sin(t) + k * (1.0 - math.cos(t)) - q * t,
                                                     theta_eq))
+
+
+def _tilted_first_order(centre, apex, cx, cy, p, line_x):
+    """``(A, K)`` of `tilted_excursion` for COMs (cx, cy) under p (scalars or arrays alike): ``A = (c_x - line_x)
+    + p (c_y - P_y)``, ``K = (Q_y - c_y) + p (c_x - Q_x)``, P the normals' intersection ``centre``, Q ``apex``."""
+    return (cx - line_x) + p * (cy - centre[1]), (apex[1] - cy) + p * (cx - apex[0])
+
+
+def tilted_cone_margins(contacts, com0, coms, p, q, theta_max):
+    """(n,) [m] `TiltedExcursion.cone_margin` of `tilted_excursion` at each COM of ``coms`` (n, 2) under its own
+    wrench (p_i, q_i), the shift measured from the liftoff COM ``com0``: many samples of one swing at once (the
+    stance's rolling geometry computed once). A stance that is not stable under its wrench (K <= 0) has a
+    margin <= -|A - q| there."""
+    centre, apex, _, _, _ = _rolling_geometry(contacts)
+    coms = np.asarray(coms, dtype=float)
+    a, k = _tilted_first_order(centre, apex, coms[:, 0], coms[:, 1], np.asarray(p, dtype=float), float(com0[0]))
+    return 0.5 * theta_max * k - np.abs(a - np.asarray(q, dtype=float))
 
 
 def _turning_point(rise, theta_eq):
@@ -484,4 +501,4 @@ def robust_sliding_margin(contacts, com0, com, tolerance, budget):
 __all__ = ["Excursion", "exact_excursion", "footprint_travel", "travel_extent", "footprint_excursion_function",
            "SlidingCone", "equilibrium_shift", "sliding_cone", "sliding_lever_arms",
            "theta_max_from_tolerance", "sliding_margin_function", "delta_theta_function", "TiltedExcursion",
-           "tilted_excursion", "tilted_margin_function", "robust_sliding_margin"]
+           "tilted_excursion", "tilted_cone_margins", "tilted_margin_function", "robust_sliding_margin"]

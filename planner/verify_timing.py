@@ -41,7 +41,7 @@ import numpy as np
 from models import Contact
 from models.errors import ModelInputError
 from models.inertial import homogeneous_coordinates
-from models.sliding import theta_max_from_tolerance, tilted_excursion
+from models.sliding import theta_max_from_tolerance, tilted_cone_margins, tilted_excursion
 
 from .motion import intervals
 from .timing import profile
@@ -120,7 +120,7 @@ def _check_wrench(plan, scenario, samples, rows, velocity, acceleration, exact, 
         worse = slack < budget
         budget[worse], external[worse] = slack[worse], vertex
     inertial = np.column_stack(homogeneous_coordinates(masses, inner, acceleration, gravity))
-    sliding = dynamic_sliding(plan, scenario, samples, rows, inertial)
+    margins, owners, stances = dynamic_sliding(plan, scenario, samples, rows, inertial)
     stored = samples.inertial[rows]
     limits = _limit_slacks(scenario.timing, velocity, acceleration)
     for phase, mine in _by_phase(phases):
@@ -143,37 +143,45 @@ def _check_wrench(plan, scenario, samples, rows, velocity, acceleration, exact, 
             check.slack("timing_limits", slack[i], lambda i=i, key=key, values=values, limit=limit, unit=unit: (
                 f"t = {at[i]:.4g} s: {values[i]:.4g} {unit} (recomputed from the samples) is above "
                 f"timing.{key} = {limit:g} {unit}"))
-        swinging = mine[np.isfinite(sliding[mine, 0])]
+        swinging = mine[np.isfinite(margins[mine])]
         if len(swinging):
-            i = swinging[np.argmin(sliding[swinging, 0])]
-            check.slack("dynamic_sliding", sliding[i, 0], lambda i=i: (
-                f"swing of leg {int(sliding[i, 1])}, t = {at[i]:.4g} s: the inertial wrench (p, q) = "
-                f"({inertial[i][0]:.4g}, {inertial[i][1]:.4g} m) tilts the two-leg stance {-sliding[i, 0]:.3g} m "
-                f"outside Lemma 6.2's cone (the exact swing from rest reaches {sliding[i, 2]:.4g} rad, theta_max = "
-                f"{sliding[i, 3]:.4g} rad)"))
+            i = swinging[np.argmin(margins[swinging])]
+            check.slack("dynamic_sliding", margins[i], lambda i=i: _dynamic_sliding_detail(
+                stances[owners[i]], samples.com[rows[i]], inertial[i], margins[i], at[i]))
 
 
 def dynamic_sliding(plan, scenario, samples, rows, inertial):
-    """(len(rows), 4): per sample of ``rows`` on two loaded legs, the first-order slack [m] of Lemma 6.2's cone
-    tilted by its inertial wrench ``inertial`` (p, q) (`models.sliding.tilted_excursion`, the shift measured from
-    the swing's liftoff COM), the swinging leg, the exact far end of the swing from rest [rad] and theta_max;
-    NaN rows elsewhere (three loaded legs: no swing)."""
-    out = np.full((len(rows), 4), np.nan)
+    """``(margins, owners, stances)``: per sample of ``rows`` on two loaded legs, the first-order slack [m] of Lemma
+    6.2's cone tilted by its inertial wrench ``inertial`` (p, q) (`models.sliding.tilted_cone_margins`, the shift
+    measured from the swing's liftoff COM; NaN elsewhere: three loaded legs, no swing), the swing phase it belongs
+    to (-1 elsewhere), and the `_swing_stances`."""
+    margins, owners = np.full(len(rows), np.nan), np.full(len(rows), -1)
     stances = _swing_stances(plan, scenario)
-    tolerance = scenario.stability.sliding_tolerance
-    for j, i in enumerate(rows):
-        if samples.loaded[i].sum() != 2:
-            continue
-        phase = samples.phase[i] if plan.phases[samples.phase[i]].kind == "swing" else samples.phase[i] - 1
-        stance = stances.get(phase)
-        if stance is None:
-            continue
-        leg, contacts, com0, theta_max = stance
-        if not math.isfinite(theta_max):
-            continue
-        excursion = tilted_excursion(contacts, samples.com[i], *inertial[j], line_x=com0[0])
-        out[j] = (excursion.cone_margin(theta_max), leg, excursion.theta_far, theta_max)
-    return out
+    rows = np.asarray(rows)
+    phases = samples.phase[rows]
+    swinging = np.array([plan.phases[ph].kind == "swing" for ph in phases], dtype=bool)
+    two = samples.loaded[rows].sum(axis=1) == 2
+    owner = np.where(swinging, phases, phases - 1)        # a touchdown's stance sample belongs to the swing before
+    for phase, (_, contacts, com0, theta_max) in stances.items():
+        mine = np.flatnonzero(two & (owner == phase))
+        if len(mine) and math.isfinite(theta_max):
+            margins[mine] = tilted_cone_margins(contacts, com0, samples.com[rows[mine]], inertial[mine, 0],
+                                                inertial[mine, 1], theta_max)
+            owners[mine] = phase
+    return margins, owners, stances
+
+
+def _dynamic_sliding_detail(stance, com, wrench, margin, t):
+    """The words of a dynamic_sliding violation at time ``t``: the swing, the wrench, how far outside the cone, and
+    the exact swing from rest under that wrench (`models.sliding.tilted_excursion`)."""
+    leg, contacts, com0, theta_max = stance
+    p, q = wrench
+    try:
+        far = f"the exact swing from rest reaches {tilted_excursion(contacts, com, p, q, line_x=com0[0]).theta_far:.4g} rad"
+    except ModelInputError as error:
+        far = f"the stance is not stable under that wrench: {error}"
+    return (f"swing of leg {leg}, t = {t:.4g} s: the inertial wrench (p, q) = ({p:.4g}, {q:.4g} m) tilts the "
+            f"two-leg stance {-margin:.3g} m outside Lemma 6.2's cone ({far}, theta_max = {theta_max:.4g} rad)")
 
 
 def _swing_stances(plan, scenario):

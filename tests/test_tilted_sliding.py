@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from models import Contact
-from models.sliding import exact_excursion, sliding_cone, tilted_excursion
+from models.sliding import exact_excursion, sliding_cone, tilted_cone_margins, tilted_excursion
 
 
 def _stance(rng):
@@ -135,3 +135,18 @@ def test_a_push_that_tilts_gravity_towards_the_shift_doubles_the_rotation():
     assert abs(still.theta_far) <= theta_max
     pushed = min((tilted_excursion(contacts, com, p, 0.0) for p in (-0.05, 0.05)), key=lambda e: -abs(e.theta_far))
     assert abs(pushed.theta_far) > theta_max and pushed.cone_margin(theta_max) < 0
+
+
+def test_the_batched_cone_margins_are_each_samples_tilted_excursion():
+    """`tilted_cone_margins` (what climb verify evaluates at every sample of a swing) is, sample by sample, the cone
+    margin of `tilted_excursion`, which the tests above check against the rolling potential."""
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        contacts, com, *_ = _stance(rng)
+        coms = com + rng.normal(scale=0.02, size=(30, 2))
+        p, q = rng.uniform(-0.05, 0.05, 30), rng.uniform(-0.02, 0.02, 30)
+        theta_max = rng.uniform(0.02, 0.2)
+        batched = tilted_cone_margins(contacts, com, coms, p, q, theta_max)
+        for c, pi, qi, margin in zip(coms, p, q, batched):
+            one = tilted_excursion(contacts, c, pi, qi, line_x=com[0]).cone_margin(theta_max)
+            assert margin == pytest.approx(one, abs=1e-12)
