@@ -2,6 +2,7 @@
 error on stderr, one hint on how to open a recording, margins that do not read as violations."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -69,6 +70,22 @@ def test_a_single_plan_prints_results_on_stdout_and_every_notice_and_one_hint_on
     assert hints == [err[-1]], captured.err          # one hint, the last line
     assert hints[0].startswith(f"open it with: rerun --web-viewer --bind 127.0.0.1 {rrd}")
     assert plan.exists() and rrd.stat().st_size > 0 and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(autouse=True)
+def activated(monkeypatch):
+    """The hints name climb and rerun as typed in an activated virtualenv (their scripts on PATH)."""
+    monkeypatch.setenv("PATH", f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+
+
+def test_outside_an_activated_virtualenv_the_hint_names_the_scripts_beside_python(tmp_path, capsys, monkeypatch):
+    """`make plan` runs .venv/bin/python without activating the virtualenv: the hint's commands must still run."""
+    monkeypatch.setenv("PATH", str(tmp_path))          # neither climb nor rerun on it
+    plan = tmp_path / "plan.json"
+    assert cli.main(["plan", str(scenario_path("zigzag_30")), "-o", str(plan)]) == 0
+    hint = capsys.readouterr().err.splitlines()[-1]
+    climb = Path(sys.executable).parent / "climb"
+    assert hint.startswith(f"show it with: {climb} replay {plan} --serve") and climb.is_file()
 
 
 def test_a_plan_without_a_recording_hints_at_replay(tmp_path, capsys):

@@ -7,6 +7,7 @@ and only inside an existing directory (`check_batch_directory`).
 """
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -68,8 +69,19 @@ def open_hint(rrd=None, plan_path=None):
     without a display too (README, "Viewing from a remote or headless machine"); bound to 127.0.0.1 like
     every viewer climb starts (rerun's own default is every interface)."""
     if rrd is not None:
-        hint = (f"open it with: rerun --web-viewer --bind {HOST} {rrd}   (in a browser, also without a display; "
-                f"with one: rerun {rrd})")
+        rerun = _beside_python("rerun")
+        hint = (f"open it with: {rerun} --web-viewer --bind {HOST} {rrd}   (in a browser, also without a display; "
+                f"with one: {rerun} {rrd})")
     else:
-        hint = f"show it with: climb replay {plan_path} --serve   (or --rrd FILE.rrd, or --figure FILE.png)"
+        hint = (f"show it with: {_beside_python('climb')} replay {plan_path} --serve   (or --rrd FILE.rrd, or "
+                f"--figure FILE.png)")
     print(hint, file=sys.stderr, flush=True)
+
+
+def _beside_python(command):
+    """``command`` as the user can type it: its name when it is on PATH, else the script installed beside this
+    Python (a virtualenv that is not activated, as `make plan` runs it)."""
+    if shutil.which(command) is not None:
+        return command
+    script = Path(sys.executable).parent / command
+    return str(script) if script.is_file() else command
