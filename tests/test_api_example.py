@@ -34,14 +34,14 @@ def test_readme_example_writes_a_verified_plan_its_recording_and_figure(tmp_path
     shutil.copy2(ROOT / "scenarios" / "zigzag_30.toml", tmp_path / "scenarios")
     monkeypatch.chdir(tmp_path)
     exec(compile(readme_example(), "README.md (Python API)", "exec"), {"__name__": "readme_example"})
-    plan = read_plan(tmp_path / "zigzag_30.plan.json")
+    plan = read_plan(tmp_path / "out" / "zigzag_30.plan.json")
     golden = json.loads((ROOT / "tests" / "golden_costs.json").read_text())
     assert plan.cost == pytest.approx(golden["scenarios"]["zigzag_30"]["cost"], rel=golden["rtol"])
     printed = capsys.readouterr().out
     assert printed.startswith(f"{plan.status} {plan.cost}") and "zigzag_30" in printed
-    chunks = read_chunks(tmp_path / "zigzag_30.rrd")
+    chunks = read_chunks(tmp_path / "out" / "zigzag_30.rrd")
     assert timeline_values(chunks, E.KNOT_TIMELINE) == list(range(len(plan.knots)))
-    assert (tmp_path / "zigzag_30.png").read_bytes().startswith(b"\x89PNG")
+    assert (tmp_path / "out" / "zigzag_30.png").read_bytes().startswith(b"\x89PNG")
 
 
 @pytest.mark.parametrize("package", PACKAGES, ids=lambda p: p.__name__)
