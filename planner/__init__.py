@@ -1,7 +1,7 @@
 """climb's planner: scenario files, the CasADi/Ipopt transcription of the 3-2-3 gait, plans, the CLI.
 
 The public names below are imported on first use (`models.lazy`), so `import planner` does not
-load casadi. README, "Python API", shows them in use.
+load casadi. docs/plan-file.md, "Python API", shows them in use.
 """
 
 from models.lazy import lazy_exports

@@ -1,4 +1,4 @@
-"""The planner's errors; the CLI maps each to an exit code (README, "Exit codes").
+"""The planner's errors; the CLI maps each to an exit code (docs/cli.md, "Exit codes").
 
 ClimbError (models.errors)
  +-- ScenarioError    a scenario or stance file is wrong          -> exit 2

@@ -10,7 +10,7 @@ A pad resting on a foothold at both knots does not move; only the swinging pad d
 from its old foothold (liftoff knot) through the air knots to its new foothold
 (touchdown knot). The COM, a fixed-mass-weighted mean of base and pads, is then affine
 in ``t`` too, which is what lets the convex conditions be checked at the knots only
-(README, "Between knots").
+(docs/planning.md, "Between knots").
 
 Loaded legs of an interval: the pads that rest on a foothold at both of its knots. So
 the interval that ends at a liftoff is three-legged (the lifted pad carries its load

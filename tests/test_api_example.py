@@ -1,4 +1,4 @@
-"""The Python API: the README's example runs as written, and the packages' public names (`models.lazy`)."""
+"""The Python API: the example of docs/plan-file.md runs as written, and the packages' public names (`models.lazy`)."""
 
 import json
 import re
@@ -21,8 +21,9 @@ PACKAGES = (models, planner, viz)
 
 
 def readme_example():
-    """The one ```python block of the README's "Python API" section."""
-    section = re.search(r"^## Python API\n(.*?)^## ", (ROOT / "README.md").read_text(), re.S | re.M).group(1)
+    """The one ```python block of the "Python API" section of docs/plan-file.md."""
+    section = re.search(r"^## Python API\n(.*?)(?:^## |\Z)", (ROOT / "docs" / "plan-file.md").read_text(),
+                        re.S | re.M).group(1)
     blocks = re.findall(r"^```python\n(.*?)^```$", section, re.S | re.M)
     assert len(blocks) == 1
     return blocks[0]
@@ -33,7 +34,7 @@ def test_readme_example_writes_a_verified_plan_its_recording_and_figure(tmp_path
     (tmp_path / "scenarios").mkdir()
     shutil.copy2(ROOT / "scenarios" / "zigzag_30.toml", tmp_path / "scenarios")
     monkeypatch.chdir(tmp_path)
-    exec(compile(readme_example(), "README.md (Python API)", "exec"), {"__name__": "readme_example"})
+    exec(compile(readme_example(), "docs/plan-file.md (Python API)", "exec"), {"__name__": "readme_example"})
     plan = read_plan(tmp_path / "out" / "zigzag_30.plan.json")
     golden = json.loads((ROOT / "tests" / "golden_costs.json").read_text())
     assert plan.cost == pytest.approx(golden["scenarios"]["zigzag_30"]["cost"], rel=golden["rtol"])

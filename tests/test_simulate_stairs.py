@@ -1,4 +1,4 @@
-"""What MuJoCo does with the stairs plan, the shipped plan in weak equilibrium only (README, "Strong
+"""What MuJoCo does with the stairs plan, the shipped plan in weak equilibrium only (docs/planning.md, "Strong
 equilibrium"; docs/simulate.md, "The stairs").
 
 Its liftoff and touchdown stances hold the COM only with a squeeze between a riser pad and a tread pad: every

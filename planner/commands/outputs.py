@@ -66,7 +66,7 @@ def written(what, path):
 
 def open_hint(rrd=None, plan_path=None):
     """The one hint on how to look at what was written, on stderr. rerun's web viewer works on a machine
-    without a display too (README, "Viewing from a remote or headless machine"); bound to 127.0.0.1 like
+    without a display too (docs/cli.md, "Viewing from a remote or headless machine"); bound to 127.0.0.1 like
     every viewer climb starts (rerun's own default is every interface)."""
     if rrd is not None:
         rerun = _beside_python("rerun")

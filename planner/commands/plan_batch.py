@@ -1,4 +1,4 @@
-"""Batch mode of climb plan: ``climb plan A.toml B.toml ... -o DIR`` (README, "Batch planning").
+"""Batch mode of climb plan: ``climb plan A.toml B.toml ... -o DIR`` (docs/cli.md, "Batch planning").
 
 Runs when more than one scenario is given, or when ``-o`` names an existing directory or ends with "/".
 DIR is created when missing, but only inside an existing directory (checked before planning anything).

@@ -1,6 +1,6 @@
 """Climb to a goal: choose the target segments and the number of swings (issue 15).
 
-The algorithm, and why (README "Planning to a goal" has the user's view):
+The algorithm, and why (docs/cli.md, "Planning to a goal" has the user's view):
 
 1. The graph (`planner.footholds.graph`): stances on segments linked by swings that pass cheap
    necessary conditions (Rimon et al. Prop. 5.1 on the two legs that stay, Or & Rimon Thm. 1 with their

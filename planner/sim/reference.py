@@ -1,6 +1,6 @@
 """What the servos track: the plan's timed motion as joint references, and which pad rests where.
 
-The motion is the plan's own (README, "Between knots" and "Timing"): its path (every body on its straight line
+The motion is the plan's own (docs/planning.md, "Between knots" and "Timing"): its path (every body on its straight line
 between knots, `planner.motion.intervals`, with the blended corners of a fly-through run, `planner.timing.path`)
 at the path parameter of its time law (the trajectory samples' ``t, s, s_dot``), both evaluated by
 `planner.timing.law` at every MuJoCo step, for the fly-through and the stop-and-go profile alike. Not the samples

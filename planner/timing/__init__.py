@@ -5,7 +5,7 @@ budget and the speed and acceleration limits (`durations`), and the samples of t
 ``trajectory`` (`trajectory`). It reads a `planner.plan.Plan`'s knots and the scenario; it never touches
 the NLP or CasADi, and the NLP never sees time: the path is planned quasi-statically, then timed.
 
-The model (README, "Timing"): the robot rests where the model needs it (liftoff, touchdown, the ends) and flies
+The model (docs/timing.md): the robot rests where the model needs it (liftoff, touchdown, the ends) and flies
 through the other knots on blended corners at the fastest speed the constraints allow (`optimal`,
 ``timing.profile = "fly-through"``), or stops at every knot on minimum-jerk intervals (``"stop-and-go"``). The
 inertial wrench of the moving masses plus the external part of the box (``[disturbance] external_p,

@@ -1,7 +1,7 @@
 """How much of each corner a fly-through run blends: the largest fraction that is provably as safe as the corner.
 
 An interior knot of a run (`planner.timing.path`) is blended with fraction ``beta`` when its blend keeps every
-condition that holds along the straight intervals (README, "Timing"):
+condition that holds along the straight intervals (docs/timing.md):
 
 - robust equilibrium, the three-leg multipliers, the sliding cone, the footprints' excursions and the outer reach
   are convex in the COM (or in the pad-base vector) for the fixed contacts of a run: every body's blend lies in
