@@ -177,6 +177,25 @@ def test_missing_chromium_names_the_package(monkeypatch, plan_rrd, tmp_path, cap
     assert not (tmp_path / "x.png").exists()
 
 
+def test_missing_websockets_is_one_line_and_exit_2(monkeypatch, plan_rrd, tmp_path, capsys):
+    """A plain pip install has no websockets (a development dependency): one line naming it, not a traceback."""
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_websockets(name, *args, **kwargs):
+        if name.startswith("websockets"):
+            raise ModuleNotFoundError("No module named 'websockets'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_websockets)
+    monkeypatch.setattr(screenshot, "WebViewer", FakeServer)
+    assert screenshot.main([str(plan_rrd), str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "pip install websockets" in err and "Traceback" not in err
+    assert not (tmp_path / "x.png").exists()
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="needs Debian's chromium (apt-get install chromium)")
 def test_real_capture_in_the_web_viewer(plan_rrd, tmp_path):

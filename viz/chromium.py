@@ -16,6 +16,8 @@ import tempfile
 import time
 import urllib.request
 
+from planner.errors import MissingExtraError
+
 from .viewer import HOST, ViewerError, free_port
 
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")
@@ -38,7 +40,11 @@ class HeadlessChromium:
     """One headless Chromium showing ``url`` in a ``size`` (width, height) viewport; use as a context manager."""
 
     def __init__(self, url, size=(1600, 1000), timeout=60.0):
-        from websockets.sync.client import connect      # a dev dependency: screenshots are a developer tool
+        try:
+            from websockets.sync.client import connect      # a dev dependency: screenshots are a developer tool
+        except ImportError as error:
+            raise MissingExtraError(f"screenshots need the websockets package ({error}): pip install websockets, "
+                                    f"or the development install (make test sets it up)") from None
 
         binary, port = chromium_binary(), free_port()
         self.profile = tempfile.mkdtemp(prefix="climb-chromium-")

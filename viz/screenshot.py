@@ -24,6 +24,7 @@ import numpy as np
 
 from models.errors import ClimbError
 from planner.atomic import write_atomically
+from planner.errors import MissingExtraError
 
 from . import entities as E
 from .chromium import HeadlessChromium
@@ -212,9 +213,9 @@ def main(argv=None):
     try:
         for path in screenshots(args.rrd, shots, (width, height), args.timeout):
             print(f"screenshot written to {path}", file=sys.stderr)
-    except ClimbError as error:          # the viewer, Chromium or an output path
+    except ClimbError as error:          # the viewer, Chromium, a missing package or an output path
         print(f"viz.screenshot: {error}; no picture was changed by the failed capture", file=sys.stderr)
-        return 1
+        return 2 if isinstance(error, MissingExtraError) else 1
     return 0
 
 
