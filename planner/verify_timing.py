@@ -106,20 +106,20 @@ def _check_wrench(plan, scenario, samples, rows, velocity, acceleration, exact, 
     masses = masses_of(scenario.robot)
     inner, at, phases = samples.positions[rows], samples.t[rows], samples.phase[rows]
     box, gravity = scenario.disturbance, scenario.gravity
-    try:
+    budget, external = np.full(len(at), np.inf), np.zeros((len(at), 2))
+    try:     # the profile's accelerations, then the samples' (a failed iterate's can outrun gravity too)
         recomputed = None if exact is None else np.column_stack(
             homogeneous_coordinates(masses, inner, exact, gravity))
+        for vertex in external_vertices(scenario):
+            p, q = homogeneous_coordinates(masses, inner, acceleration, gravity, vertex)
+            slack = np.min([p - box.p[0], box.p[1] - p, q - box.q[0], box.q[1] - q], axis=0)
+            worse = slack < budget
+            budget[worse], external[worse] = slack[worse], vertex
+        inertial = np.column_stack(homogeneous_coordinates(masses, inner, acceleration, gravity))
     except ValueError as error:
         check.at(None, None, None)
         check.fail("inertial_budget", None, str(error))
         return
-    budget, external = np.full(len(at), np.inf), np.zeros((len(at), 2))
-    for vertex in external_vertices(scenario):
-        p, q = homogeneous_coordinates(masses, inner, acceleration, gravity, vertex)
-        slack = np.min([p - box.p[0], box.p[1] - p, q - box.q[0], box.q[1] - q], axis=0)
-        worse = slack < budget
-        budget[worse], external[worse] = slack[worse], vertex
-    inertial = np.column_stack(homogeneous_coordinates(masses, inner, acceleration, gravity))
     sliding = dynamic_sliding(plan, scenario, samples, rows, inertial)
     stored = samples.inertial[rows]
     limits = _limit_slacks(scenario.timing, velocity, acceleration)
