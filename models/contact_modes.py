@@ -41,6 +41,27 @@ that margin. The test is exact when the geometry is non-degenerate and the
 sliding denominators ``d_i``, ``det G`` are non-zero; `strongly_balanced` falls back
 to the LP enumeration otherwise, and when the margin is within its tolerance of 0.
 
+A point mass (radius of gyration 0: the plan's robot without pad masses and
+without base inertia) has no rotational inertia, so the scaled coordinates above
+do not exist. Lengths are then measured in units of ``L``, the RMS distance of the
+contacts from the COM, and the mass matrix is ``diag(1, 1, eps)`` with ``eps = I /
+(M L^2) = 0`` (`mode_candidates` takes ``eps``; 1 is the scaled body above). A point
+mass is the limit of a body whose inertia tends to 0, and every mode keeps a finite
+limit but free fall: a pivot turns about its pad at ``alpha = (torque about the
+pad) / |r_j|^2``, a slide or two slides balance the torque with their normal forces.
+Free fall from rest with a torque ``w_tau != 0`` becomes a *spin*, infinitely fast in
+the limit, consistent exactly when it separates every contact, ``sign(w_tau)
+cross(r_m, n_m) >= 0``; without a torque the body falls without turning (``n_m . w
+>= 0``). The spin's conditions are dimensionless signs of the lever arms, whatever
+``|w_tau|``: a point mass spins off under any torque its contacts do not resist.
+Only this dynamic test sees the inertia: weak equilibrium (Or & Rimon, Thm. 1: an LP
+in the COM and the wrench) and the stance stability test of Rimon, Mason, Burdick & Or
+(Thm. 1, eqs. 7-9: COM height, lambda and curvatures) involve neither ``I`` nor ``M``,
+so a point mass keeps the same feasible and stable COM regions, and its strong
+equilibrium is their subset where no mode of the limit above is consistent. Checked
+against the 4^k-mode LPs at a small inertia, a brute-force enumeration and MuJoCo
+(tests/test_point_mass.py, tests/test_mujoco_strong_equilibrium.py).
+
 The same arithmetic builds floats, CasADi SX (`strong_mode_function`) and numpy
 arrays (`strong_margins`, `mode_exclusions_of`: many stances and wrenches in one
 evaluation, bit for bit the floats of one call each), so the NLP constrains exactly
@@ -59,7 +80,8 @@ from .contact import Wrench, check_contacts
 from .equilibrium import in_equilibrium, pairwise_region
 from .errors import ModelInputError
 from .geometry import finite_scalar, finite_vector
-from .strong_equilibrium import strong_equilibrium
+from .interval import Interval
+from .strong_equilibrium import body_units, rms_arm, strong_equilibrium
 
 __all__ = ["ModeCandidate", "StrongMargin", "mode_candidates", "mode_exclusions", "mode_exclusions_of", "strong_margin",
            "strong_margins", "strongly_balanced", "strong_decisions", "strong_mode_function", "mode_count"]
@@ -97,7 +119,7 @@ def _det3(u, v, w):
             + u[2] * (v[0] * w[1] - v[1] * w[0]))
 
 
-def mode_candidates(normals, arms, mus, wrench):
+def mode_candidates(normals, arms, mus, wrench, eps=1):
     """The modes that can move from rest and the sign conditions of their unique solutions.
 
     Pang & Trinkle's acceleration-level contact problem from rest, solved per mode in
@@ -115,12 +137,18 @@ def mode_candidates(normals, arms, mus, wrench):
     mode is impossible whatever the wrench, and they say so with a margin that does
     not shrink with ``|s|``.
 
+    With the mass matrix ``M = diag(1, 1, eps)`` the formulas stay finite at ``eps =
+    0`` (the point mass): they use ``M v`` and ``eps M^-1 = diag(eps, eps, 1)``, never
+    ``M^-1``. At ``eps = 1`` every added term is an exact 0 or a product by 1, so the
+    numbers are bit for bit those of the identity mass matrix.
+
     Parameters
     ----------
     normals : sequence of (nx, ny)   # unit, terrain into body
-    arms : sequence of (rx, ry)      # (contact - com) / rho
+    arms : sequence of (rx, ry)      # (contact - com) / L, L = rho (or, for a point mass, the RMS arm)
     mus : sequence of float
-    wrench : (w_x, w_y, w_tau / rho) # weight-relative external wrench, scaled
+    wrench : (w_x, w_y, w_tau / L)   # weight-relative external wrench, scaled
+    eps : float                      # I / (M L^2) >= 0: 1 for a body with inertia, 0 for a point mass
 
     Returns
     -------
@@ -144,13 +172,24 @@ def mode_candidates(normals, arms, mus, wrench):
     def sliding_edge(i, s):
         return _add(rows[i][0], (-s * mus[i], rows[i][1]))
 
-    candidates = [ModeCandidate(name(), tuple(_dot(jn, w) for jn in others(())), w, None)]
+    def inertial(u):
+        """``M u``."""
+        return (u[0], u[1], eps * u[2])
+
+    def weighted(u):
+        """``eps M^-1 u``: finite at eps = 0."""
+        return (eps * u[0], eps * u[1], u[2])
+
+    candidates = [_free_fall(others(()), w, eps, name())]
     for j in range(k):
         jn, jt = rows[j]
         v = _cross3(jn, jt)
         det = _dot(v, v)                       # 1 + |r_j|^2 >= 1: no scaling needed
-        s = _det3(w, jn, jt) / det
-        fn, ft = -_det3(v, w, jt) / det, -_det3(v, jn, w) / det
+        s = _det3(w, jn, jt) / _dot(v, inertial(v))      # w . v / (v^T M v); v^T M v = eps + |r_j|^2
+        # f_j = (J_j J_j^T)^-1 J_j (s M v - w), and J_j v = 0: only the part (M - 1) v of M v counts
+        lever = s * (1 - eps) * v[2]
+        fn = -(_det3(v, w, jt) + lever * _cross3(jt, v)[2]) / det
+        ft = -(_det3(v, jn, w) + lever * _cross3(v, jn)[2]) / det
         candidates.append(ModeCandidate(
             name(**{str(j): "stick"}),
             (fn, mus[j] * fn - ft, mus[j] * fn + ft, *one_freedom([_dot(g, v) for g in others((j,))], s, 1)),
@@ -159,25 +198,81 @@ def mode_candidates(normals, arms, mus, wrench):
         for s, label in ((1, "slide+"), (-1, "slide-")):
             jn, jt = rows[i]
             E = sliding_edge(i, s)
-            d = _dot(jn, E)
-            force = -_dot(jn, w)                       # the normal force times d
-            a = _add(tuple(d * c for c in w), (force, E))   # the acceleration times d
+            d = _dot(jn, weighted(E))                  # Jn M^-1 E, times eps
+            force = -_dot(jn, weighted(w))             # the normal force times d
+            # the acceleration times d: the force rows give its linear part; its rotation (d w_tau + force E_tau)
+            # / eps equals w_tau (n . E) - E_tau (n . w), written so that it is exact at eps = 1 and finite at 0
+            turn = (1 - eps) * (w[2] * (jn[0] * E[0] + jn[1] * E[1]) - E[2] * (jn[0] * w[0] + jn[1] * w[1]))
+            a = _add(tuple(d * c for c in w), (force, E), (turn, (0, 0, 1)))
             scale = d / (1 + d * d)
-            conditions = (force, s * _dot(jt, a), *[_dot(g, a) for g in others((i,))])
+            conditions = (force + _next_order(eps, w, -(jn[0] * w[0] + jn[1] * w[1])), s * _dot(jt, a),
+                          *[_dot(g, a) for g in others((i,))])
             candidates.append(ModeCandidate(name(**{str(i): label}), tuple(scale * c for c in conditions),
                                             _quotient(a, d), d))
     for i, l in itertools.combinations(range(k), 2):
         for (si, li), (sl, ll) in itertools.product(((1, "slide+"), (-1, "slide-")), repeat=2):
             Ei, El = sliding_edge(i, si), sliding_edge(l, sl)
             v = _cross3(rows[i][0], rows[l][0])
-            det = _det3(v, Ei, El)                     # = det G (Binet-Cauchy)
-            amplitude, fi, fl = _det3(w, Ei, El), -_det3(v, w, El), -_det3(v, Ei, w)   # s, f_i, f_l times det G
+            Mv = inertial(v)
+            det = _det3(Mv, Ei, El)                    # = det G (Binet-Cauchy) at eps = 1
+            amplitude, fi, fl = _det3(w, Ei, El), -_det3(Mv, w, El), -_det3(Mv, Ei, w)   # s, f_i, f_l times det
             factors = [si * _dot(rows[i][1], v), sl * _dot(rows[l][1], v), *[_dot(g, v) for g in others((i, l))]]
             scale = det / (1 + det * det)
             candidates.append(ModeCandidate(
                 name(**{str(i): li, str(l): ll}), (scale * fi, scale * fl, *one_freedom(factors, amplitude, scale)),
                 _quotient([amplitude * c for c in v], det), det))
     return candidates
+
+
+def _free_fall(rows, w, eps, mode):
+    """Free fall from rest on the contacts of normal rows ``rows``: ``M a = w``, consistent when every ``Jn_m a >= 0``.
+
+    With inertia its conditions are ``Jn_m (eps M^-1 w)`` (``eps`` times ``Jn_m a``). A point mass (eps = 0)
+    spins under a torque: the conditions are the signs ``sign(w_tau) cross(r_m, n_m)`` of the spin's normal
+    accelerations (module docstring); without a torque it falls without turning, ``n_m . w``.
+    """
+    if not _is_zero(eps):
+        weighted = (eps * w[0], eps * w[1], w[2])
+        return ModeCandidate(mode, tuple(_dot(jn, weighted) for jn in rows), (w[0], w[1], w[2] / eps), None)
+    spin = _sign(w[2])
+    return ModeCandidate(mode, tuple(spin * jn[2] + _next_order(eps, w, jn[0] * w[0] + jn[1] * w[1]) for jn in rows),
+                         (w[0], w[1], _spin_rate(w[2])), None)
+
+
+def _next_order(eps, w, term):
+    """``term`` where a point mass (eps = 0) meets a box vertex without a torque, else 0.
+
+    There the torque terms of free fall and of a slide's normal force vanish, and the next order of the
+    limit eps -> 0 decides their sign: free fall ``n . w`` (no turning), a slide's force ``-(n . w) / d``
+    times eps (``eps nw + rn w_tau`` over ``d``), whose scaled condition has the sign of ``-(n . w)``.
+    """
+    if not _is_zero(eps):
+        return 0
+    spin = _sign(w[2])
+    return (1 - spin * spin) * term
+
+
+def _is_zero(eps):
+    """Whether the (plain number) inertia ``eps`` is 0: a point mass."""
+    return eps == 0
+
+
+def _sign(x):
+    """sign(x) in {-1, 0, 1}, of a float, a numpy array, a CasADi symbol or an `Interval` (NaN: unknown)."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return ca.sign(x)
+    if isinstance(x, Interval):
+        return x.sign()
+    return np.sign(x) if isinstance(x, np.ndarray) else float((x > 0) - (x < 0))
+
+
+def _spin_rate(torque):
+    """The scaled angular acceleration of a spinning point mass: +-inf with the torque's sign, 0 without one."""
+    if isinstance(torque, np.ndarray):
+        return np.where(torque == 0, 0.0, np.copysign(math.inf, torque))
+    if isinstance(torque, (int, float)):
+        return 0.0 if torque == 0 else math.copysign(math.inf, torque)
+    return torque * math.inf          # symbols and intervals: only the conditions are read
 
 
 def _quotient(values, d):
@@ -240,28 +335,30 @@ class StrongMargin:
 
 
 def _scaled_body(contacts, com, radius_of_gyration):
-    """(contacts, normals, arms, mus, rho) of a body at rest: arms ``(contact - com) / rho``, inputs checked."""
+    """(contacts, normals, arms, mus, L, eps) of a body at rest, inputs checked: arms ``(contact - com) / L`` in the
+    length unit and inertia of `models.strong_equilibrium.body_units` (rho and 1, or a point mass's)."""
     contacts = check_contacts(contacts)
     if not 1 <= len(contacts) <= 3:
         raise ModelInputError(f"contacts must hold 1..3 Contact, got {len(contacts)}")
     cx, cy = finite_vector(com, "com")
     rho = finite_scalar(radius_of_gyration, "radius_of_gyration")
-    if not rho > 0.0:
-        raise ModelInputError(f"radius_of_gyration must be > 0 m, got {radius_of_gyration!r}")
-    arms = [((c.point[0] - cx) / rho, (c.point[1] - cy) / rho) for c in contacts]
-    return contacts, [c.normal for c in contacts], arms, [c.mu for c in contacts], rho
+    if not rho >= 0.0:
+        raise ModelInputError(f"radius_of_gyration must be >= 0 m (0: a point mass), got {radius_of_gyration!r}")
+    length, eps = body_units(contacts, (cx, cy), rho)
+    arms = [((c.point[0] - cx) / length, (c.point[1] - cy) / length) for c in contacts]
+    return contacts, [c.normal for c in contacts], arms, [c.mu for c in contacts], length, eps
 
 
-def _scaled_wrench(wrench, rho):
-    """The wrench in the units of `mode_candidates`: ``(w_x, w_y, w_tau / rho)``."""
+def _scaled_wrench(wrench, length):
+    """The wrench in the units of `mode_candidates`: ``(w_x, w_y, w_tau / L)``."""
     if not isinstance(wrench, Wrench):
         raise ModelInputError(f"wrench must be a Wrench, got {type(wrench).__name__}: {wrench!r}")
-    return (wrench.force[0], wrench.force[1], wrench.torque / rho)
+    return (wrench.force[0], wrench.force[1], wrench.torque / length)
 
 
 def _scaled(contacts, com, wrench, radius_of_gyration):
-    contacts, normals, arms, mus, rho = _scaled_body(contacts, com, radius_of_gyration)
-    return contacts, normals, arms, mus, _scaled_wrench(wrench, rho), rho
+    contacts, normals, arms, mus, length, eps = _scaled_body(contacts, com, radius_of_gyration)
+    return contacts, normals, arms, mus, _scaled_wrench(wrench, length), length, eps
 
 
 def _exclusion(candidate):
@@ -274,8 +371,8 @@ def mode_exclusions(contacts, com, wrench, radius_of_gyration):
 
     Same arguments as `strong_margin`, whose margin is the smallest of these.
     """
-    _, normals, arms, mus, w, _ = _scaled(contacts, com, wrench, radius_of_gyration)
-    return [float(_exclusion(c)) for c in mode_candidates(normals, arms, mus, w)]
+    _, normals, arms, mus, w, _, eps = _scaled(contacts, com, wrench, radius_of_gyration)
+    return [float(_exclusion(c)) for c in mode_candidates(normals, arms, mus, w, eps)]
 
 
 def strong_margin(contacts, com, wrench, radius_of_gyration, gravity=9.81):
@@ -286,39 +383,39 @@ def strong_margin(contacts, com, wrench, radius_of_gyration, gravity=9.81):
     contacts : sequence of 1..3 Contact
     com : (float, float)         # [m]
     wrench : Wrench              # weight-relative, at the COM (``Wrench.from_box_point(p, q)``)
-    radius_of_gyration : float   # [m] rho, I = M rho^2
-    gravity : float              # [m/s^2] scales the reported acceleration only
+    radius_of_gyration : float   # [m] rho >= 0, I = M rho^2; 0 is a point mass (module docstring)
+    gravity : float              # [m/s^2] scales the reported acceleration only (a point mass's spin: +-inf)
 
     Returns
     -------
     StrongMargin. It does not check weak equilibrium (`models.equilibrium`).
     """
-    contacts, normals, arms, mus, w, rho = _scaled(contacts, com, wrench, radius_of_gyration)
-    candidates = mode_candidates(normals, arms, mus, w)
+    contacts, normals, arms, mus, w, length, eps = _scaled(contacts, com, wrench, radius_of_gyration)
+    candidates = mode_candidates(normals, arms, mus, w, eps)
     worst = min(candidates, key=_exclusion)
     sizes = [abs(d) for d in _degenerate_determinants(normals, arms)]
     sizes += [abs(c.denominator) for c in candidates if c.denominator is not None]
     a = worst.acceleration
     return StrongMargin(margin=float(_exclusion(worst)), mode=worst.mode,
-                        acceleration=(gravity * a[0], gravity * a[1], gravity * a[2] / rho),
+                        acceleration=(gravity * a[0], gravity * a[1], gravity * a[2] / length),
                         degenerate=float(min(sizes, default=math.inf)))
 
 
 # --- many stances at once: the same arithmetic on numpy arrays ---------------------------------------------
 
 def _batches(stances, wrenches):
-    """`mode_candidates` of every stance x wrench, one numpy evaluation per contact count k.
+    """`mode_candidates` of every stance x wrench, one numpy evaluation per contact count k and inertia.
 
-    Yields ``(positions, rho, normals, arms, candidates)``: the indices into ``stances`` of the group, its
-    radii of gyration (group, 1), and the scaled normals, arms and candidates, whose numbers are arrays
+    Yields ``(positions, length, normals, arms, candidates)``: the indices into ``stances`` of the group, its
+    length units L (group, 1), and the scaled normals, arms and candidates, whose numbers are arrays
     broadcasting to (group, len(wrenches)), bit for bit those of one `mode_candidates` call per pair.
     """
     groups = {}
     for position, (contacts, com, radius) in enumerate(stances):
-        contacts, normals, arms, mus, rho = _scaled_body(contacts, com, radius)
-        w = [_scaled_wrench(wrench, rho) for wrench in wrenches]
-        groups.setdefault(len(contacts), []).append((position, normals, arms, mus, w, rho))
-    for k, group in groups.items():
+        contacts, normals, arms, mus, length, eps = _scaled_body(contacts, com, radius)
+        w = [_scaled_wrench(wrench, length) for wrench in wrenches]
+        groups.setdefault((len(contacts), eps), []).append((position, normals, arms, mus, w, length))
+    for (k, eps), group in groups.items():
         def column(values):
             return np.array(values, dtype=float)[:, None]
 
@@ -327,7 +424,7 @@ def _batches(stances, wrenches):
         mus = [column([g[3][i] for g in group]) for i in range(k)]
         w = tuple(np.array([[v[j] for v in g[4]] for g in group], dtype=float) for j in range(3))
         yield ([g[0] for g in group], column([g[5] for g in group]), normals, arms,
-               mode_candidates(normals, arms, mus, w))
+               mode_candidates(normals, arms, mus, w, eps))
 
 
 def _first_smallest(values):
@@ -361,7 +458,7 @@ def strong_margins(stances, wrenches, gravity=9.81):
     evaluation of `mode_candidates` per contact count, the same numbers as one call per pair.
     """
     out = [None] * len(stances)
-    for positions, rho, normals, arms, candidates in _batches(stances, wrenches):
+    for positions, length, normals, arms, candidates in _batches(stances, wrenches):
         shape = (len(positions), len(wrenches))
         exclusions = [np.broadcast_to(_exclusion(c), shape) for c in candidates]
         worst = _first_smallest(exclusions)
@@ -372,7 +469,7 @@ def strong_margins(stances, wrenches, gravity=9.81):
         sizes += [abs(c.denominator) for c in candidates if c.denominator is not None]
         degenerate = np.broadcast_to(_minimum(sizes) if sizes else math.inf, shape)
         columns = zip(margin.tolist(), worst.tolist(), (gravity * a[0]).tolist(), (gravity * a[1]).tolist(),
-                      (gravity * a[2] / rho).tolist(), degenerate.tolist())
+                      (gravity * a[2] / length).tolist(), degenerate.tolist())
         for position, rows in zip(positions, columns):
             out[position] = [StrongMargin(margin=m, mode=candidates[i].mode, acceleration=(ax, ay, alpha),
                                           degenerate=d) for m, i, ax, ay, alpha, d in zip(*rows)]
@@ -431,24 +528,28 @@ def _decide(result, contacts, com, wrench, radius_of_gyration, tol, strips=None)
 
 
 @lru_cache(maxsize=None)
-def strong_mode_function(k, mode):
-    """CasADi SX Function "strong_mode_k_m": the NLP twin of one mode of `mode_candidates`.
+def strong_mode_function(k, mode, point_mass=False):
+    """CasADi SX Function "strong_mode_k_m" ("point_mass_mode_k_m"): the NLP twin of one mode of `mode_candidates`.
 
     Inputs: points (2 x k) [m], normals (2 x k, unit), mu (1 x k), com (2 x 1) [m],
     rho2 (1 x 1) [m^2] squared radius of gyration, wrench (3 x 1) = (p, -1, q) weight-relative.
     Output: bound (1 x 1), the soft-min weighted mean of mode ``mode``'s conditions, an upper
     bound of their minimum (weights exp(-beta c) / sum, beta = SOFTMIN_SHARPNESS):
-    ``bound <= -margin`` implies the mode is excluded by ``margin``.
+    ``bound <= -margin`` implies the mode is excluded by ``margin``. With ``point_mass`` the
+    body has no inertia (rho2 is not read): the conditions of the point mass, in units of the
+    RMS arm (module docstring).
     """
     points, normals, mu = ca.SX.sym("points", 2, k), ca.SX.sym("normals", 2, k), ca.SX.sym("mu", 1, k)
     com, rho2, wrench = ca.SX.sym("com", 2), ca.SX.sym("rho2"), ca.SX.sym("wrench", 3)
-    rho = ca.sqrt(rho2)
-    arms = [((points[0, i] - com[0]) / rho, (points[1, i] - com[1]) / rho) for i in range(k)]
+    pads = [(points[0, i], points[1, i]) for i in range(k)]
+    length, eps = (rms_arm(pads, com), 0) if point_mass else (ca.sqrt(rho2), 1)
+    arms = [((x - com[0]) / length, (y - com[1]) / length) for x, y in pads]
     candidate = mode_candidates([(normals[0, i], normals[1, i]) for i in range(k)], arms,
-                                [mu[0, i] for i in range(k)], (wrench[0], wrench[1], wrench[2] / rho))[mode]
+                                [mu[0, i] for i in range(k)], (wrench[0], wrench[1], wrench[2] / length), eps)[mode]
     conditions = ca.vertcat(*candidate.conditions)
     # shifted by the minimum, which the weights' ratio does not depend on, so exp cannot overflow
     weights = ca.exp(-SOFTMIN_SHARPNESS * (conditions - ca.mmin(conditions)))
-    return ca.Function(f"strong_mode_{k}_{mode}", [points, normals, mu, com, rho2, wrench],
+    prefix = "point_mass_mode" if point_mass else "strong_mode"
+    return ca.Function(f"{prefix}_{k}_{mode}", [points, normals, mu, com, rho2, wrench],
                        [ca.dot(weights, conditions) / ca.sum1(weights)],
                        ["points", "normals", "mu", "com", "rho2", "wrench"], ["bound"])

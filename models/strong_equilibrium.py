@@ -72,6 +72,17 @@ The LPs are scaled: accelerations in units of g (``alpha`` times the radius of
 gyration ``rho``), forces in units of M g, moment arms divided by ``rho``; so
 ``motion_tol`` is a fraction of g. Only the ratio I / M matters to which modes
 are consistent; M and g only scale the example accelerations and forces.
+
+A point mass (I = 0: the lumped body without pad masses and base inertia) has no
+``rho`` to scale by: lengths are then in units of ``L``, the RMS distance of the
+contacts from the COM (`body_units`). Its strong equilibrium is the limit of a
+body whose inertia tends to 0 (`models.contact_modes` takes that limit in closed
+form). The massless equations themselves are not that limit: without a torque they
+let the body turn freely, which no body with inertia does, and with one they have
+no free-fall solution, where the limit spins. So the LPs of a point mass are those
+of a body of inertia `POINT_MASS_INERTIA` M L^2: the limit to within the LP
+tolerances, except where a mode's limit is itself within about that much of its
+boundary.
 """
 
 import itertools
@@ -86,10 +97,12 @@ from .contact import Wrench, check_contacts
 from .equilibrium import equilibrium_multipliers
 from .errors import ClimbError, ModelInputError
 from .geometry import finite_scalar, finite_vector
+from .interval import sqrt as interval_sqrt
 
-__all__ = ["MODES", "ModeMotion", "StrongEquilibrium", "strong_equilibrium"]
+__all__ = ["MODES", "POINT_MASS_INERTIA", "ModeMotion", "StrongEquilibrium", "body_units", "rms_arm", "strong_equilibrium"]
 
 MODES = ("stick", "slide+", "slide-", "separate")
+POINT_MASS_INERTIA = 1e-6   # [M L^2] the inertia the LPs give a point mass (module docstring)
 
 # HiGHS as in models/equilibrium.py (quiet, tight tolerances, plain simplex without
 # presolve: fastest on these tiny dense LPs). Nearly coincident contacts make some
@@ -146,6 +159,28 @@ class StrongEquilibrium:
         return tuple(m.mode for m in self.modes)
 
 
+def rms_arm(points, com):
+    """[m] the RMS distance of ``points`` ((x, y) each) from ``com``: plain arithmetic, floats, CasADi SX or
+    `models.interval.Interval`."""
+    mean = sum((x - com[0]) ** 2 + (y - com[1]) ** 2 for x, y in points) / len(points)
+    return casadi.sqrt(mean) if isinstance(mean, casadi.SX) else interval_sqrt(mean)
+
+
+def body_units(contacts, com, radius_of_gyration):
+    """``(L, eps)``: the length unit [m] of the scaled problem and the inertia ``I / (M L^2)`` in it.
+
+    ``(rho, 1)`` for a body with inertia; for a point mass (``radius_of_gyration`` 0), the RMS distance of the
+    contacts from the COM (`rms_arm`) and 0. A point mass on a contact at its own COM has no defined pivot
+    (it would turn about the contact with no lever): refused.
+    """
+    if radius_of_gyration > 0.0:
+        return radius_of_gyration, 1
+    length = rms_arm([c.point for c in contacts], com)
+    if not all(math.hypot(c.point[0] - com[0], c.point[1] - com[1]) > 1e-9 * max(length, 1.0) for c in contacts):
+        raise ModelInputError(f"a point mass (radius of gyration 0) cannot rest on a contact at its COM {tuple(com)!r}")
+    return length, 0
+
+
 @lru_cache(maxsize=None)
 def _solver(rows, columns, variant):
     return casadi.conic(f"strong_equilibrium_lp_{rows}x{columns}_{variant}", "highs",
@@ -174,10 +209,11 @@ def _lp(A, lba, uba, lbx, ubx, g):
     raise ClimbError(f"HiGHS could not decide a strong-equilibrium LP: statuses {statuses!r}")
 
 
-def _mode_problem(data, wrench, mode):
-    """Scaled LP data of one mode: variables z = (ax, ay, alpha*rho, fn_1, ft_1, ...) / (g, g, g, Mg, Mg).
+def _mode_problem(data, wrench, mode, eps):
+    """Scaled LP data of one mode: variables z = (ax, ay, alpha*L, fn_1, ft_1, ...) / (g, g, g, Mg, Mg).
 
-    Rows: 3 Newton-Euler equalities, then per contact [c_n, c_t, f_t - mu f_n, f_t + mu f_n].
+    Rows: 3 Newton-Euler equalities (mass matrix diag(1, 1, eps)), then per contact [c_n, c_t, f_t - mu f_n,
+    f_t + mu f_n].
     """
     k = len(data)
     n = 3 + 2 * k
@@ -186,11 +222,11 @@ def _mode_problem(data, wrench, mode):
     uba = np.full(3 + 4 * k, math.inf)
     lbx = np.full(n, -math.inf)
     ubx = np.full(n, math.inf)
-    A[0:3, 0:3] = np.eye(3)
+    A[0:3, 0:3] = np.diag([1.0, 1.0, eps])
     lba[0:3] = uba[0:3] = wrench
     for i, ((nx, ny), (tx, ty), (rx, ry), mu) in enumerate(data):
         col = 3 + 2 * i
-        # Newton-Euler: a - sum(force) = w (force rows), alpha*rho - sum cross(r/rho, f) = q/rho.
+        # Newton-Euler: a - sum(force) = w (force rows), eps alpha*L - sum cross(r/L, f) = q/L.
         A[0, col], A[0, col + 1] = -nx, -tx
         A[1, col], A[1, col + 1] = -ny, -ty
         A[2, col], A[2, col + 1] = -(rx * ny - ry * nx), -(rx * ty - ry * tx)
@@ -220,9 +256,9 @@ def _mode_problem(data, wrench, mode):
     return A, lba, uba, lbx, ubx
 
 
-def _mode_motion(data, wrench, mode, motion_tol):
+def _mode_motion(data, wrench, mode, motion_tol, eps):
     """A scaled solution z of the mode with |a|_inf > motion_tol, or None (see the module docstring)."""
-    A, lba, uba, lbx, ubx = _mode_problem(data, wrench, mode)
+    A, lba, uba, lbx, ubx = _mode_problem(data, wrench, mode, eps)
     n = A.shape[1]
     z = _lp(A, lba, uba, lbx, ubx, np.zeros(n))
     if z is None:
@@ -255,8 +291,8 @@ def strong_equilibrium(contacts, com, wrench=Wrench(), mass=1.0, inertia=None, r
     wrench : Wrench               # weight-relative external wrench at the COM (times M g): the default is
                                   # gravity, ``Wrench.from_box_point(p, q)`` gravity plus a box vertex
     mass : float                  # [kg] M > 0 (the plan's lumped body: base plus pads)
-    inertia : float or None       # [kg m^2] I about the COM, > 0
-    radius_of_gyration : float or None   # [m] rho > 0, I = M rho^2 (give at most one of inertia, rho);
+    inertia : float or None       # [kg m^2] I about the COM, >= 0 (0: a point mass, module docstring)
+    radius_of_gyration : float or None   # [m] rho >= 0, I = M rho^2 (give at most one of inertia, rho);
                                   # neither: rho = RMS distance of the contacts from the COM (the pads
                                   # of the lumped body sit there)
     gravity : float               # [m/s^2] g > 0; scales the example accelerations only
@@ -283,24 +319,27 @@ def strong_equilibrium(contacts, com, wrench=Wrench(), mass=1.0, inertia=None, r
                               f"({radius_of_gyration!r})")
     if inertia is not None:
         inertia = finite_scalar(inertia, "inertia")
-        if not inertia > 0.0:
-            raise ModelInputError(f"inertia must be > 0 kg m^2, got {inertia!r}")
+        if not inertia >= 0.0:
+            raise ModelInputError(f"inertia must be >= 0 kg m^2 (0: a point mass), got {inertia!r}")
         rho = math.sqrt(inertia / mass)
     else:
         if radius_of_gyration is not None:
             rho = finite_scalar(radius_of_gyration, "radius_of_gyration")
-            if not rho > 0.0:
-                raise ModelInputError(f"radius_of_gyration must be > 0 m, got {radius_of_gyration!r}")
+            if not rho >= 0.0:
+                raise ModelInputError(f"radius_of_gyration must be >= 0 m (0: a point mass), got "
+                                      f"{radius_of_gyration!r}")
         else:
-            rho = math.sqrt(sum((c.point[0] - cx) ** 2 + (c.point[1] - cy) ** 2 for c in contacts) / len(contacts))
+            rho = rms_arm([c.point for c in contacts], (cx, cy))
             if not rho > 1e-9:
                 raise ModelInputError("the contacts sit at the COM, so no default radius of gyration exists: "
                                       "pass inertia or radius_of_gyration")
         inertia = mass * rho * rho
+    length, eps = body_units(contacts, (cx, cy), rho)
+    eps = eps or POINT_MASS_INERTIA
 
-    data = tuple((c.normal, c.tangent, ((c.point[0] - cx) / rho, (c.point[1] - cy) / rho), c.mu)
+    data = tuple((c.normal, c.tangent, ((c.point[0] - cx) / length, (c.point[1] - cy) / length), c.mu)
                  for c in contacts)
-    w = np.array([wrench.force[0], wrench.force[1], wrench.torque / rho])
+    w = np.array([wrench.force[0], wrench.force[1], wrench.torque / length])
     weight = mass * gravity
 
     multipliers = equilibrium_multipliers(contacts, (cx, cy), wrench)
@@ -318,10 +357,10 @@ def strong_equilibrium(contacts, com, wrench=Wrench(), mass=1.0, inertia=None, r
 
     modes = []
     for mode in itertools.product(MODES, repeat=len(contacts)):
-        z = _mode_motion(data, w, mode, motion_tol)
+        z = _mode_motion(data, w, mode, motion_tol, eps)
         if z is None:
             continue
-        acceleration = (gravity * z[0], gravity * z[1], gravity * z[2] / rho)
+        acceleration = (gravity * z[0], gravity * z[1], gravity * z[2] / length)
         forces = tuple((weight * z[3 + 2 * i], weight * z[4 + 2 * i]) for i in range(len(contacts)))
         modes.append(ModeMotion(mode, tuple(float(v) for v in acceleration),
                                 tuple((float(a), float(b)) for a, b in forces)))

@@ -135,6 +135,12 @@ class Robot:
         return self.base_mass + self.legs * self.pad_mass
 
     @property
+    def point_mass(self):
+        """Whether the locked body is a point mass: no pad mass and no base inertia, so its radius of gyration is
+        0 at every configuration (strong equilibrium is then that of vanishing inertia, `models.contact_modes`)."""
+        return self.pad_mass == 0 and self.base_inertia == 0
+
+    @property
     def pad_curvature(self):
         """[1/m] kappa_B of every pad; math.inf for a point pad."""
         return math.inf if self.pad_radius == 0 else 1.0 / self.pad_radius
@@ -326,6 +332,12 @@ class Scenario:
             _require(box_lo <= lo and hi <= box_hi, f"disturbance.external_{name}",
                      f"must lie within disturbance.{name} = [{box_lo:g}, {box_hi:g}] (the external part of the "
                      f"box; the rest is the inertial budget), got [{lo:g}, {hi:g}]")
+        robot = self.robot
+        _require(not (robot.point_mass and self.stability.equilibrium == "strong" and robot.base_clearance == 0
+                      and robot.reach[0] == 0), "robot.base_clearance",
+                 "must be > 0 (or robot.reach[0] > 0) for a point mass (robot.pad_mass = 0, robot.base_inertia = 0) "
+                 "in strong equilibrium: a pad could then stand at the base, a contact at the body's COM, about "
+                 "which a body without inertia has no defined pivot; got 0 with robot.reach[0] = 0")
         _require(len(self.start) == self.robot.legs, "start.footholds",
                  f"needs one foothold per leg ({self.robot.legs}), got {len(self.start)}")
         for leg, foothold in enumerate(self.start):

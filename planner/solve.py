@@ -241,7 +241,8 @@ def structure_of(scenario, schedule, base, air, points, strong_threshold=SELECT)
     return Structure(schedule=schedule, base_planes=tuple(base_planes), pad_planes=tuple(pad_planes),
                      base_discs=base_discs, pad_discs=pad_discs, leg_sides=sides, leg_ends=ends,
                      leg_middles=middles,
-                     strong_modes=_strong_modes(scenario, schedule, base, air, points, strong_threshold))
+                     strong_modes=_strong_modes(scenario, schedule, base, air, points, strong_threshold),
+                     point_mass=scenario.robot.point_mass)
 
 
 def _strong_modes(scenario, schedule, base, air, points, threshold):
@@ -570,7 +571,7 @@ def _refine(scenario, schedule, structure, configuration, unsafe):
         leg_sides=_merge_sided(structure.leg_sides, [e for e in fresh.leg_sides if e[0] in knots]),
         leg_ends=_merge_sided(structure.leg_ends, [e for e in fresh.leg_ends if e[0] in knots]),
         leg_middles=_merge_sided(structure.leg_middles, [e for e in fresh.leg_middles if e[0] in unsafe]),
-        strong_modes=modes)
+        strong_modes=modes, point_mass=structure.point_mass)
 
 
 def _configuration(solution):

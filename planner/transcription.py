@@ -61,6 +61,8 @@ class Structure:
                               # (sign 0: the product form, `constraints.legs`)
     leg_middles: tuple = ()   # the same between knot and knot + 1 (Bernstein middle rows)
     strong_modes: tuple = ()  # (knot, instant, box vertex, mode): strong-equilibrium rows (`planner.strong_selection`)
+    point_mass: bool = False  # the locked body has no inertia (`planner.scenario.Robot.point_mass`): the strong
+                              # rows take the point mass's conditions (`models.contact_modes`)
 
 
 class Indices:

@@ -232,7 +232,7 @@ def test_single_pad_balanced_pivot_is_strong():
 # --------------------------------------------------------- (5) bad inputs
 
 @pytest.mark.parametrize("contacts, rho, wrench", [([], 0.5, Wrench()), (FLOOR * 2, 0.5, Wrench()),
-                                                   (FLOOR, 0.0, Wrench()), (FLOOR, -1.0, Wrench()),
+                                                   (FLOOR, -1.0, Wrench()),     # rho = 0 is a point mass
                                                    (FLOOR, math.nan, Wrench()), (FLOOR, 0.5, (0.0, -1.0, 0.0))])
 def test_bad_inputs(contacts, rho, wrench):
     with pytest.raises(ModelInputError):

@@ -68,7 +68,8 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from models import Contact, Wrench                              # noqa: E402
-from models.contact_modes import strong_margin                  # noqa: E402
+from models.contact_modes import strong_margin, strongly_balanced   # noqa: E402
+from models.equilibrium import in_equilibrium                   # noqa: E402
 from models.strong_equilibrium import strong_equilibrium        # noqa: E402
 from planner.stance import load_stance                          # noqa: E402
 
@@ -349,6 +350,39 @@ def test_many_random_stances_agree_with_mujoco():
     assert len(table["weak"]) >= 3
     moved, weak = _check_agreement(table, creep_ok=True)
     assert moved >= 0.5 * weak
+
+
+# ------------------------------------------------------------ a point mass
+
+def _point_mass_verdict(contacts, com, wrench):
+    """The point mass's verdict from the closed form (`tests/test_point_mass.py` checks it against the LPs)."""
+    if strongly_balanced(contacts, com, wrench, 0.0):
+        return "strong"
+    return "weak" if in_equilibrium(contacts, com, wrench) else "not"
+
+
+def test_point_mass_stances_agree_with_mujoco_at_a_small_inertia():
+    """The point mass (radius of gyration 0: its strong equilibrium is the limit of vanishing inertia) against
+    MuJoCo bodies of radius of gyration 1 % of the contacts' RMS distance (MuJoCo needs some inertia):
+    strong does not move, not-weak moves (free fall, slides and the point mass's spin), on seeded stances
+    whose point-mass verdict a 2 cm move of the COM does not change."""
+    rng = np.random.default_rng(5)
+    seen = {"strong": 0, "weak": 0, "not": 0}
+    while sum(seen.values()) < 20:
+        contacts, com, wrench = _random_stance(rng)
+        if rng.random() < 0.3:
+            wrench = Wrench.from_box_point(wrench.force[0], 0.0)
+        verdict = _point_mass_verdict(contacts, com, wrench)
+        if any(_point_mass_verdict(contacts, (com[0] + dx, com[1] + dy), wrench) != verdict
+               for dx, dy in ((0.02, 0), (-0.02, 0), (0, 0.02), (0, -0.02))):
+            continue
+        seen[verdict] += 1
+        rho = 0.01 * math.sqrt(sum((c.point[0] - com[0]) ** 2 + (c.point[1] - com[1]) ** 2 for c in contacts)
+                               / len(contacts))
+        run = simulate(contacts, com, wrench, radius_of_gyration=rho)
+        if verdict != "weak":      # a wedged three-contact stance may creep (`_check_agreement`), not move
+            assert _agrees(verdict, run, creep_ok=True), (verdict, contacts, com, wrench, run)
+    assert seen["strong"] >= 5 and seen["not"] >= 5, seen
 
 
 # ------------------------------------------------------------ shipped plans

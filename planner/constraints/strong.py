@@ -12,7 +12,8 @@ unique solution fails by that margin, so the mode cannot happen. The scaled
 conditions stay smooth where a sliding mode loses its unique solution
 (Painleve-type configurations, where rigid-body dynamics is itself ambiguous):
 they tend to 0 there, so the margin keeps the plan away. The body is the plan's
-locked body (`planner.body`).
+locked body (`planner.body`); a point mass (no pad mass, no base inertia) has the
+conditions of the limit of vanishing inertia (`models.contact_modes`).
 
 Rows exist for the (knot, instant, vertex, mode) of ``Structure.strong_modes``,
 the modes that are not comfortably excluded (`planner.strong_selection`); only in
@@ -46,8 +47,8 @@ def _rows(problem, contacts, mode, calls):
     support = view.contacts([problem.loaded_footholds(k) if instant == LOADED else problem.carried_footholds(k)
                              for k, instant, _ in calls])
     box = view.template.field("box_vertex", problem.indices.p("box")[:, [vertex for _, _, vertex in calls]])
-    bound = strong_mode_function(contacts, mode)(support.points, support.normals, support.mu, view.com, view.rho2,
-                                                 box)
+    bound = strong_mode_function(contacts, mode, problem.structure.point_mass)(
+        support.points, support.normals, support.mu, view.com, view.rho2, box)
     name = ", ".join(_mode_names(contacts)[mode])
     return Rows(FAMILY, f"the contact mode ({name}) of {contacts} contacts in leg order cannot start from rest",
                 view.template, bound + view.param("strong_margin"), [k for k, _, _ in calls], -np.inf, 0.0,
