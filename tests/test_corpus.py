@@ -20,16 +20,17 @@ from random_scenarios import (CERTIFIED, KINDS, MAX_SWINGS, ORACLE_MAX_ITER, ORA
                               UNKNOWN, corpus, kind_of, load_text, plan_case, random_scenario, scenario_name)
 
 SEEDS = range(50)
-# A fixed subset for the slow test, about 20 s in all: planned, certified and unknown cases of every kind.
-# Planned: 5 of the 8 PLANNED_SEEDS (was all 8, ~41 s), chosen to keep every kind, both equilibria and 1, 2,
-# 3, 5 and 6 swings: 1 (irregular, weak, 1 swing), 7 (irregular, strong, 2), 9 (zigzag, strong, 3), 11 (stairs,
-# weak, 5), 12 (zigzag, weak, 6). Left out: 0, 3 (zigzags, strong, 4 and 5 swings) and 5 (stairs, strong, 6
-# swings; 12 s alone). No certificate may refuse any of the 8: tests/test_certificates.py checks the first and
-# the later liftoffs of all of them without solving.
-PLANNED_SUBSET = (1, 7, 9, 11, 12)
-assert set(PLANNED_SUBSET) <= set(PLANNED_SEEDS)
-CERTIFIED_SUBSET = (2, 8)     # before solving; tests/test_certificates.py certifies a later liftoff (seed 130)
-UNKNOWN_SUBSET = (28,)
+# A fixed subset for the slow test (about 20 s CPU), each seed held at its outcome measured when main 6ee0aab
+# was merged (issue 31) or a better one: planned stays planned (and verifies), certified stays certified, unknown
+# may become either. Planned: 1 (irregular, weak, 1 swing), 7 (irregular, strong, 2), 11 (stairs, weak, 5), 144
+# (zigzag, strong; once planned only by the low COM guess, now by the default). Certified before solving: 2, 8.
+# Unknown: 28 (irregular), and 9 (zigzag, strong, 3 swings), planned when PLANNED_SEEDS was chosen and unknown
+# on main at 6ee0aab too (its first attempt ends on bounded_sliding; 10 s CPU over every attempt). Left out: 12
+# (zigzag, weak, 6 swings), likewise planned when chosen and unknown at 6ee0aab, 50 s CPU to give up; 0, 3 and 5
+# (4 to 6 swings, up to 12 s each). No certificate may refuse any of PLANNED_SEEDS: tests/test_certificates.py
+# checks their first and later liftoffs.
+EXPECTED = {1: PLANNED, 7: PLANNED, 11: PLANNED, 144: PLANNED, 2: CERTIFIED, 8: CERTIFIED, 9: UNKNOWN, 28: UNKNOWN}
+CERTIFIED_SUBSET = tuple(seed for seed, outcome in EXPECTED.items() if outcome == CERTIFIED)
 
 
 def test_the_generator_is_deterministic_in_the_seed():
@@ -83,15 +84,15 @@ def test_the_swing_cap_changes_nothing_else():
 
 @pytest.mark.slow
 def test_a_fixed_subset_ends_planned_certified_or_unknown():
-    """Every case is planned (and verifies again), certified with a message, or unknown with the first
-    attempt's failure; an unexpected exception fails the test. The planner planned the seeds of
-    PLANNED_SUBSET when they were chosen, so a certificate on one of them would be wrong."""
-    seeds = sorted(PLANNED_SUBSET + CERTIFIED_SUBSET + UNKNOWN_SUBSET)
-    cases = [plan_case(scenario_name(seed), random_scenario(seed)) for seed in seeds]
-    counts = {outcome: sum(c.outcome == outcome for c in cases) for outcome in (PLANNED, CERTIFIED, UNKNOWN)}
-    summary = f"{counts}; " + ", ".join(f"{c.name}: {c.outcome}" for c in cases)
+    """Every seed of `EXPECTED` ends at its outcome or a better one: a planned seed is planned again (and
+    verifies), a certified one is certified again with a message (a plan there would prove the certificate of
+    the time false), an unknown one is planned, certified or still unknown with every attempt tried and the
+    first attempt's failure; an unexpected exception fails the test."""
+    cases = [plan_case(scenario_name(seed), random_scenario(seed)) for seed in sorted(EXPECTED)]
+    summary = ", ".join(f"{c.name}: {c.outcome} (expected {EXPECTED[c.seed]})" for c in cases)
     for case in cases:
-        assert case.outcome in (PLANNED, CERTIFIED, UNKNOWN), summary
+        expected = EXPECTED[case.seed]
+        assert case.outcome == expected or expected == UNKNOWN, summary
         if case.outcome == PLANNED:
             assert case.plan is not None and verify_plan(case.plan).ok, f"{case.name}; {summary}"
             assert case.attempt == case.attempts[-1] and case.iterations > 0, f"{case.name}; {summary}"
@@ -102,7 +103,6 @@ def test_a_fixed_subset_ends_planned_certified_or_unknown():
         else:
             assert case.message and case.plan is None and len(case.attempts) == MAX_ATTEMPTS, \
                 f"{case.name}; {summary}"
-    assert counts[PLANNED] >= 1 and counts[CERTIFIED] >= 1, summary
 
 
 @pytest.mark.slow

@@ -322,11 +322,14 @@ def _check_agreement(table, creep_ok=False):
 
 
 def test_random_stances_agree_with_mujoco():
-    """Seeded stances away from region boundaries: strong holds, not-weak moves, weak-only mostly moves."""
-    table, _ = _random_agreement(seed=20240611, count=30)
+    """Seeded stances away from region boundaries: strong holds, not-weak moves, weak-only mostly moves.
+
+    Uniform stances are rarely weak-only away from a boundary (the seed was 20240611, which drew none, so the
+    share that moves was asserted of nothing): seed 8 draws two among its 30."""
+    table, _ = _random_agreement(seed=8, count=30)
     assert len(table["strong"]) >= 5 and len(table["not"]) >= 5
     moved, weak = _check_agreement(table)
-    assert moved >= 0.5 * weak        # a weak-only stance may hold (the engine picks the static solution)
+    assert weak >= 2 and moved >= 0.5 * weak   # a weak-only stance may hold (the engine picks the static solution)
 
 
 def test_stairs_like_stances_agree_with_mujoco():
@@ -341,7 +344,7 @@ def test_stairs_like_stances_agree_with_mujoco():
 def test_many_stairs_like_stances_agree_with_mujoco():
     table, _ = _random_agreement(seed=11, count=150, draw=_stairs_like_stance)
     moved, weak = _check_agreement(table)
-    assert moved >= 0.5 * weak
+    assert weak >= 3 and moved >= 0.5 * weak
 
 
 @pytest.mark.slow
