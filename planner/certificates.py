@@ -16,8 +16,10 @@ its COM lies on the two-leg equilibrium line ``x = p_x`` of the two legs that st
 * from above, the COM must be at most ``y_max - kappa_margin`` (eq. 20, ``kappa_G =
   com_y - y_max``), inside the robust strip of every box vertex (Or & Rimon Thm. 2,
   an exact interval on the line), and, in strong plans, strongly balanced at every
-  box vertex (the highest such COM, from a scan in `SCAN_STEP` steps with the exact
-  test `models.contact_modes.strongly_balanced`).
+  box vertex at some height between the lowest COM and those tops: decided over the
+  whole interval of heights by interval arithmetic (`models.strong_segment`), which
+  proves that no height is strongly balanced, or finds one that is, or (a height
+  exactly on a mode's boundary) claims nothing.
 
 The lowest COM the base allows is compared with each upper bound (`liftoff_violation`).
 
@@ -39,18 +41,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.contact_modes import strongly_balanced
 from models.equilibrium import feasible_region
+from models.interval import sqrt as interval_sqrt
 from models.stability import kappa_G_function, normal_intersection
+from models.strong_segment import strong_heights
 
-from .body import radius_of_gyration
+from .body import squared_radius_of_gyration
 from .errors import InfeasibleError
 from .initial_guess import contacts_of, foothold_points, new_footholds
 from .schedule import LIFTOFF
 
 FAMILY = "certificate"
 SCAN_POINTS = {1: 201, 2: 41, 3: 13}   # grid points per free foothold of a later liftoff, by their number
-SCAN_STEP = 0.001    # [m] along the equilibrium line, for the strong-equilibrium top
 LEG_END = 1e-6       # [m] a vertex this close (in x) to a pad is its own foothold's
 SLACK = 1e-6         # [m] the verifier's tolerance: bounds are loosened by it
 
@@ -174,21 +176,31 @@ def liftoff_violation(scenario, schedule, knot, points, strong, placed):
                                                   f"there, but {because}")
     if strong and scenario.stability.equilibrium == "strong":
         upper = min(top for top, _ in tops)
-        heights = np.arange(lowest, upper + SCAN_STEP / 2, SCAN_STEP)
-
-        def balanced(y):
-            base_y = (robot.total_mass * y - robot.pad_mass * pads[:, 1].sum()) / robot.base_mass
-            rho = radius_of_gyration((p[0], y), (base_x, base_y), [tuple(q) for q in pads], robot)
-            return all(strongly_balanced(staying, (p[0], y), w, rho) for w in scenario.disturbance.vertices())
-
-        if len(heights) and not any(balanced(y) for y in heights):
+        verdict = strong_heights(staying, p[0], lowest, upper, _liftoff_radius(robot, p[0], base_x, pads),
+                                 scenario.disturbance.vertices()) if lowest <= upper else None
+        if verdict is not None and verdict.none:
             return LiftoffViolation(math.inf, (
                 f"{where}; strong equilibrium at every box vertex (stability.equilibrium = \"strong\") holds at no "
                 f"COM height there between y = {lowest:.4g} m, the lowest the base allows ({base_bound}), and "
-                f"y = {upper:.4g} m, above which robust_equilibrium or liftoff_curvature fails (scanned in "
-                f"{SCAN_STEP * 1000:g} mm steps): no plan exists; change the footholds, the robot or the "
-                f"margins, or plan with stability.equilibrium = \"weak\""))
+                f"y = {upper:.4g} m, above which robust_equilibrium or liftoff_curvature fails (proved by interval "
+                f"arithmetic on {verdict.cells} sub-intervals: at every height some box vertex lets a contact "
+                f"mode start): no plan exists; change the footholds, the robot or the margins, or plan with "
+                f"stability.equilibrium = \"weak\""))
     return None
+
+
+def _liftoff_radius(robot, x, base_x, pads):
+    """The locked body's radius of gyration as a function of the COM height on the vertical ``x`` (floats or
+    `models.interval.Interval` heights), the pads on ``pads``; None for a point mass (`Robot.point_mass`)."""
+    if robot.point_mass:
+        return None
+
+    def radius(y):
+        base_y = (robot.total_mass * y - robot.pad_mass * pads[:, 1].sum()) / robot.base_mass
+        return interval_sqrt(squared_radius_of_gyration((x, y), (base_x, base_y), [tuple(q) for q in pads],
+                                                        robot.base_mass, robot.pad_mass, robot.base_inertia))
+
+    return radius
 
 
 def _lowest_base(terrain, robot, base_x, pads):

@@ -2,6 +2,7 @@
 scans of the later liftoffs over their chosen footholds."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +35,7 @@ def test_strong_stairs_is_certified_with_the_numbers_of_the_hand_analysis(tmp_pa
     message = capsys.readouterr().err
     assert "swing 0 liftoff" in message and "x = 1.099 m" in message and "strong equilibrium" in message
     assert "y = 1.418 m" in message and "leg 1 above the terrain vertex (0.784, 0.241)" in message
+    assert re.search(r"proved by interval arithmetic on \d+ sub-intervals", message) and "scan" not in message
     assert "iteration" not in message and not out.exists()      # refused before any Ipopt iteration
 
 
