@@ -96,8 +96,19 @@ class Iterate:
         return self._positions[2]
 
 
+STALL = 10     # Ipopt iterates in a row at exactly the same point: the solve is stopped (`IterationHook`)
+STALLED = "Iterate_Stalled"   # the return status of a solve so stopped
+
+
 class IterationHook(ca.Callback):
-    """Ipopt's ``iteration_callback``: converts each iterate and passes it to ``listener``."""
+    """Ipopt's ``iteration_callback``: converts each iterate and passes it to ``listener``.
+
+    It also stops a solve whose iterate has not moved for `STALL` iterations. Ipopt's restoration phase can
+    get stuck in its "emergency mode" (no step at any regularisation, up to 1e20), where every iteration
+    costs dozens of factorisations, 50 to 100 times a normal one, and the point never moves again (random
+    corpus seed 73: 270 such iterations, 140 s of CPU). The test is exact equality of the iterate, so it is
+    deterministic and never stops a solve that still moves.
+    """
 
     def __init__(self, transcription):
         ca.Callback.__init__(self)
@@ -106,7 +117,18 @@ class IterationHook(ca.Callback):
         self.bounds = None         # (lbx, ubx, lbg, ubg) of the running solve
         self.position_map = None   # `PositionMap` of the running solve
         self.count = 0
+        self.restart()
         self.construct("climb_iteration_hook", {})
+
+    def restart(self):
+        """Forget the iterates of an earlier solve (call before each solve)."""
+        self._last, self._still, self.stalled = None, 0, False
+
+    def note(self, x):
+        """Count the iterates in a row at exactly ``x``; True (the solve is to stop) once `STALL` of them."""
+        self._still = self._still + 1 if self._last is not None and np.array_equal(x, self._last) else 0
+        self._last, self.stalled = x, self._still >= STALL
+        return self.stalled
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -137,10 +159,10 @@ class IterationHook(ca.Callback):
         """Read the iterate from CasADi's buffers without copies through DM (tens of microseconds each)."""
         iteration = self.count
         self.count += 1
-        np.frombuffer(res[0], dtype=float)[:] = 0.0
+        x = np.frombuffer(arg[0], dtype=float).copy()
+        np.frombuffer(res[0], dtype=float)[:] = float(self.note(x))     # non-zero: Ipopt stops
         if self.listener is None:
             return 0
-        x = np.frombuffer(arg[0], dtype=float).copy()
         g = np.frombuffer(arg[2], dtype=float)
         lbx, ubx, lbg, ubg = self.bounds
         violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
@@ -483,10 +505,12 @@ SELECTION_ROUNDS = 4   # solves at most: the first, then re-selections of planes
 UNSAFE = 1e-6          # [m] an interval whose exact clearance or leg check fails by more is re-selected
 
 
-def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None, foothold_fraction=0.5):
+def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None, foothold_fraction=0.5, start=None):
     """Plan ``scenario`` with Ipopt and return the `Solution` (successful or not); the guess puts the COM
     ``guess_height`` above the mean foothold and the new footholds ``foothold_fraction`` along their segments
-    (`planner.initial_guess`).
+    (`planner.initial_guess`). ``start``, a `Solution` of another problem on the same schedule (the weak
+    problem of a strong scenario, `planner.strategy`), replaces the guess: Ipopt starts from its decision
+    vector (the decision variables do not depend on the rows), and the rows are chosen at its configuration.
 
     The clearance planes, leg-terrain pairs and strong-equilibrium modes are chosen at the initial guess
     (`structure_of`). When the exact checks of the motion between knots (`models.sweep`, what `climb
@@ -503,13 +527,16 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
     check_normals(scenario, schedule, points)
     check_first_liftoff(scenario, schedule, points)
     mu_strategy = scenario.solver.mu_strategy if mu_strategy is None else mu_strategy
-    guess = initial_guess(scenario, schedule, guess_height, foothold_fraction)
-    configuration = (guess.base, guess.air, foothold_points(scenario, schedule, guess.foothold_s))
+    if start is None:
+        guess = initial_guess(scenario, schedule, guess_height, foothold_fraction)
+        configuration, x0 = (guess.base, guess.air, foothold_points(scenario, schedule, guess.foothold_s)), None
+    else:
+        guess, configuration, x0 = start.guess, _configuration(start), start.x
     report_stage(listener, f"choosing the clearance planes, leg pairs and contact modes of {len(schedule.knots)} knots")
     structure = structure_of(scenario, schedule, *configuration)
-    start, totals, history = None, {"iterations": 0, "solve": 0.0, "build": 0.0}, {}
+    totals, history = {"iterations": 0, "solve": 0.0, "build": 0.0}, {}
     for round_ in range(SELECTION_ROUNDS):
-        solution = _solve_structure(scenario, structure, guess, start, listener, mu_strategy,
+        solution = _solve_structure(scenario, structure, guess, x0, listener, mu_strategy,
                                     iterates=len(history.get("obj", ())))
         totals["iterations"] += solution.iterations
         totals["solve"] += solution.solve_time_s
@@ -524,7 +551,7 @@ def solve(scenario, listener=None, guess_height=NOMINAL_HEIGHT, mu_strategy=None
         refined = _refine(scenario, schedule, structure, configuration, unsafe)
         if refined == structure:
             break
-        structure, start = refined, solution.x
+        structure, x0 = refined, solution.x
     solution.iterations, solution.solve_time_s, solution.build_time_s = (
         totals["iterations"], totals["solve"], totals["build"])
     solution.ipopt_history, solution.selection_rounds = history, round_ + 1
@@ -596,6 +623,7 @@ def _solve_structure(scenario, structure, guess, start, listener, mu_strategy, i
     x0 = np.clip(guess_vector(transcription, guess) if start is None else start, lbx, ubx)
     hook.listener, hook.bounds = listener, (lbx, ubx, transcription.lbg, transcription.ubg)
     hook.count = iterates
+    hook.restart()
     hook.position_map = None if listener is None else PositionMap(transcription, p)
     started = time.perf_counter()
     try:
@@ -607,7 +635,8 @@ def _solve_structure(scenario, structure, guess, start, listener, mu_strategy, i
     return Solution(
         scenario=scenario, transcription=transcription, guess=guess,
         x=np.array(result["x"]).ravel(), p=p, lbx=lbx, ubx=ubx, objective=float(result["f"]),
-        g=np.array(result["g"]).ravel(), return_status=stats["return_status"], success=bool(stats["success"]),
+        g=np.array(result["g"]).ravel(), return_status=STALLED if hook.stalled else stats["return_status"],
+        success=bool(stats["success"]),
         iterations=int(stats["iter_count"]), solve_time_s=solve_time, build_time_s=build_time,
         ipopt_history={name: [float(v) for v in values] for name, values in stats.get("iterations", {}).items()
                        if isinstance(values, (list, tuple)) and all(isinstance(v, (int, float)) for v in values)})

@@ -32,17 +32,26 @@ class Attempt:
     guess_height: float       # [m] COM above the mean foothold in the initial guess
     other_barrier: bool       # Ipopt's mu_strategy: the scenario's (False) or the other one
     foothold_fraction: float = 0.5   # [-] where along their segments the guess puts the new footholds
+    weak_first: bool = False  # strong scenarios only: solve the weak problem from the guess, then the strong one
+                              # from its solution (`weak_problem`); a weak scenario has no such attempt
+
+    def applies(self, scenario):
+        """Whether the attempt is tried on ``scenario`` (a weak-first attempt only on strong scenarios)."""
+        return not self.weak_first or scenario.stability.equilibrium == "strong"
 
 
 # Chosen on the random corpus (tests/random_scenarios.py, bench/bench_corpus.py): the high guess at 1.2 m
 # (not 0.9 m) plans zigzag_0006, which the multi-start oracle proved feasible; the early footholds plan the
 # two scenarios of seeds 150-249 that only the oracle's starts at 30 % planned. The other barrier update
 # planned none of the 250 (the default is the adaptive one): it is last, for scenarios that choose monotone.
+# Weak first (issue 31): on 40 never-seen terrains it reached two of the three feasible strong scenarios the
+# other attempts missed; it costs two solves, so it comes after the single-solve guesses.
 ATTEMPTS = (
     Attempt("default", NOMINAL_HEIGHT, False),
     Attempt("low COM guess", 0.35, False),
     Attempt("high COM guess", 1.2, False),
     Attempt("early footholds", 0.9, False, foothold_fraction=0.3),
+    Attempt("weak first", NOMINAL_HEIGHT, False, weak_first=True),
     Attempt("other barrier update", NOMINAL_HEIGHT, True),
 )
 assert len(ATTEMPTS) == MAX_ATTEMPTS
@@ -87,12 +96,11 @@ def plan_scenario(scenario, listener=None):
 
         return plan_to_goal(scenario, listener)
     attempts, first = [], None
-    for attempt in ATTEMPTS[:scenario.solver.attempts]:
+    for attempt in applicable_attempts(scenario):
         barrier = scenario.solver.mu_strategy
         if attempt.other_barrier:
             barrier = next(m for m in MU_STRATEGIES if m != barrier)
-        solution = solve(scenario, listener, guess_height=attempt.guess_height, mu_strategy=barrier,
-                         foothold_fraction=attempt.foothold_fraction)
+        solution = _solve_attempt(scenario, attempt, listener, barrier)
         plan = plan_from_solution(solution, status="optimal" if solution.success else "feasible")
         report = verify_plan(plan)
         attempts.append({"name": attempt.name, "mu_strategy": barrier, "guess_height": attempt.guess_height,
@@ -104,9 +112,35 @@ def plan_scenario(scenario, listener=None):
         if first is None:
             first = (solution, report)
     try:
-        check_later_liftoffs(scenario, solution.transcription.schedule)
+        check_later_liftoffs(scenario, first[0].transcription.schedule)
     except InfeasibleError as error:
         error.args = (f"{error.args[0]} (certified once {len(attempts)} solve attempt(s) had found no plan)",)
         error.attempts = attempts
         raise
     return Outcome(None, first[0], first[1], attempts)
+
+
+def applicable_attempts(scenario):
+    """The attempts `plan_scenario` tries on ``scenario``: the first ``solver.attempts`` of `ATTEMPTS` that apply."""
+    return [attempt for attempt in ATTEMPTS if attempt.applies(scenario)][:scenario.solver.attempts]
+
+
+def weak_problem(scenario):
+    """``scenario`` in weak equilibrium: the same NLP without its strong-equilibrium rows, and the same checks
+    without strong equilibrium."""
+    return replace(scenario, stability=replace(scenario.stability, equilibrium="weak"))
+
+
+def _solve_attempt(scenario, attempt, listener, barrier):
+    """The `Solution` of one attempt: Ipopt from the attempt's guess, or (weak first) the strong problem from
+    the solution of the weak one, which is easier to reach from a guess and often near a strong plan (the
+    Ipopt iterations and times of both solves are counted)."""
+    guess = {"guess_height": attempt.guess_height, "foothold_fraction": attempt.foothold_fraction}
+    if not attempt.weak_first:
+        return solve(scenario, listener, mu_strategy=barrier, **guess)
+    weak = solve(weak_problem(scenario), listener, mu_strategy=barrier, **guess)
+    strong = solve(scenario, listener, mu_strategy=barrier, start=weak)
+    strong.iterations += weak.iterations
+    strong.solve_time_s += weak.solve_time_s
+    strong.build_time_s += weak.build_time_s
+    return strong

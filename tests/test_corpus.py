@@ -11,9 +11,9 @@ import pytest
 import planner.solve
 from planner import strategy
 from planner.plan_reader import plan_from_dict
-from planner.scenario import MAX_ATTEMPTS, load_scenario
+from planner.scenario import load_scenario
 from planner.scenario import MAX_SWINGS as SCENARIO_MAX_SWINGS
-from planner.strategy import plan_scenario
+from planner.strategy import applicable_attempts, plan_scenario
 from planner.verify import verify_plan
 from planning import scenario_path
 from random_scenarios import (CERTIFIED, KINDS, MAX_SWINGS, ORACLE_MAX_ITER, ORACLE_STARTS, PLANNED, PLANNED_SEEDS,
@@ -101,7 +101,8 @@ def test_a_fixed_subset_ends_planned_certified_or_unknown():
             assert (case.iterations == 0) == (not case.attempts), f"{case.name}; {summary}"   # before or after solving
             assert case.seed not in PLANNED_SEEDS, f"{case.name} was planned, its certificate is wrong; {summary}"
         else:
-            assert case.message and case.plan is None and len(case.attempts) == MAX_ATTEMPTS, \
+            tried = applicable_attempts(load_text(random_scenario(case.seed)))
+            assert case.message and case.plan is None and case.attempts == tuple(a.name for a in tried), \
                 f"{case.name}; {summary}"
 
 

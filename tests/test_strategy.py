@@ -2,10 +2,14 @@
 
 import dataclasses
 import json
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from planner import cli, strategy
+from planner.scenario import MAX_ATTEMPTS
+from planner.solve import STALL, IterationHook
 from planner.plan_reader import read_plan
 from planner.scenario import load_scenario
 from planner.verify import verify_plan
@@ -23,7 +27,7 @@ def test_a_later_attempt_plans_what_the_default_cannot_in_its_iterations(tmp_pat
     path = _with_solver(tmp_path, "stairs", max_iter=30)     # stairs' attempts take 36, 59 and 29 iterations
     out = tmp_path / "plan.json"
     assert cli.main(["plan", str(path), "-o", str(out)]) == 0
-    assert "attempt 3 of 5 (high COM guess) verified" in capsys.readouterr().out
+    assert "attempt 3 of 6 (high COM guess) verified" in capsys.readouterr().out
     attempts = json.loads(out.read_text())["solver"]["attempts"]
     assert [(a["name"], a["return_status"], a["verified"]) for a in attempts] == [
         ("default", "Maximum_Iterations_Exceeded", False), ("low COM guess", "Maximum_Iterations_Exceeded", False),
@@ -61,10 +65,48 @@ def test_an_iterate_ipopt_calls_infeasible_is_a_plan_when_it_verifies(tmp_path, 
     assert "zigzag_30: feasible" in capsys.readouterr().out
 
 
+def test_weak_first_solves_the_weak_problem_then_the_strong_one_from_its_solution(monkeypatch):
+    calls, real = [], strategy.solve
+
+    def recorded(scenario, listener=None, **options):
+        calls.append((scenario.stability.equilibrium, options.get("start")))
+        solution = real(scenario, listener, **options)
+        calls[-1] += (solution,)
+        return solution
+
+    monkeypatch.setattr(strategy, "solve", recorded)
+    scenario = load_scenario(scenario_path("zigzag_30"))
+    assert scenario.stability.equilibrium == "strong"
+    attempt = next(a for a in strategy.ATTEMPTS if a.weak_first)
+    solution = strategy._solve_attempt(scenario, attempt, None, scenario.solver.mu_strategy)
+    (first, no_start, weak), (second, start, strong) = calls
+    assert (first, no_start, second, start) == ("weak", None, "strong", weak) and solution is strong
+    assert weak.success and solution.success and solution.iterations > weak.iterations
+    assert verify_plan(strategy.plan_from_solution(solution, status="optimal")).ok
+
+
+def test_a_weak_scenario_skips_the_weak_first_attempt():
+    weak, strong = load_scenario(scenario_path("stairs")), load_scenario(scenario_path("zigzag_30"))
+    assert weak.stability.equilibrium == "weak" and strong.stability.equilibrium == "strong"
+    assert [a.name for a in strategy.applicable_attempts(strong)] == [a.name for a in strategy.ATTEMPTS]
+    assert [a.name for a in strategy.applicable_attempts(weak)] == [a.name for a in strategy.ATTEMPTS
+                                                                    if not a.weak_first]
+    assert len(strategy.ATTEMPTS) == MAX_ATTEMPTS
+
+
+def test_an_iterate_that_stops_moving_stops_the_solve_after_stall_repeats():
+    hook = IterationHook(SimpleNamespace(x_layout=SimpleNamespace(size=2), lbg=np.zeros(1)))
+    moving = [hook.note(np.array([float(i), 0.0])) for i in range(3 * STALL)]
+    still = [hook.note(np.array([1.0, 2.0])) for _ in range(STALL + 1)]
+    assert not any(moving) and still == [False] * STALL + [True]
+    hook.restart()
+    assert not hook.stalled and not hook.note(np.array([1.0, 2.0]))
+
+
 @pytest.mark.parametrize("options, key, allowed", [
     ({"mu_strategy": '"fast"'}, "solver.mu_strategy", "one of 'adaptive', 'monotone'"),
-    ({"attempts": 0}, "solver.attempts", "integer in [1, 5], got 0"),
-    ({"attempts": 9}, "solver.attempts", "integer in [1, 5], got 9"),
+    ({"attempts": 0}, "solver.attempts", "integer in [1, 6], got 0"),
+    ({"attempts": 9}, "solver.attempts", "integer in [1, 6], got 9"),
 ])
 def test_bad_solver_options_exit_2_naming_the_key(tmp_path, capsys, options, key, allowed):
     path = _with_solver(tmp_path, "zigzag_30", **options)
