@@ -47,19 +47,20 @@ COUNT = 150          # scenarios: seeds 0 .. COUNT - 1, the kinds in turn
 MAX_SWINGS = 6       # gait.swings is drawn in 1 .. MAX_SWINGS
 CRASHED = "crashed"
 TARGET = 98.0        # [%] planned share of the scenarios not certified infeasible (issue 10)
+GIVE_UP_P90 = 30.0   # [s CPU] 90th percentile of the time to give up (issue 31)
 
 
 def run_corpus(count=COUNT, seed=0, max_swings=MAX_SWINGS):
     """The `Case` of every corpus scenario; an unexpected exception becomes a CRASHED case naming it."""
     cases = []
     for name, text in random_scenarios.corpus(count, seed=seed, max_swings=max_swings):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             cases.append(plan_case(name, text))
         except Exception as error:   # a bug in the planner: record it, the other scenarios still run
             case_seed = int(name.rsplit("_", 1)[1])
-            cases.append(Case(name, kind_of(case_seed), case_seed, CRASHED, 0, time.perf_counter() - start, None,
-                              (), f"{type(error).__name__}: {error}"))
+            cases.append(Case(name, kind_of(case_seed), case_seed, CRASHED, 0, time.perf_counter() - start,
+                              time.process_time() - cpu, None, (), f"{type(error).__name__}: {error}"))
     return cases
 
 
@@ -90,13 +91,15 @@ def _share(cases):
 def _distribution_rows(label, cases):
     """Median and 90th percentile of Ipopt iterations and wall time of the planned ``cases``."""
     planned = [c for c in cases if c.outcome == PLANNED]
-    iterations, times = [c.iterations for c in planned], [c.wall_s for c in planned]
+    iterations, times, cpu = [c.iterations for c in planned], [c.wall_s for c in planned], [c.cpu_s for c in planned]
     note = f"{len(planned)} planned scenarios, every attempt counted"
     return [
         Result(f"{label}: Ipopt iterations to a plan, median", _median(iterations), "iterations", note=note),
         Result(f"{label}: Ipopt iterations to a plan, 90th percentile", _p90(iterations), "iterations", note=note),
         Result(f"{label}: time to a plan, median", _median(times), "s", note=f"{note}; builds included"),
         Result(f"{label}: time to a plan, 90th percentile", _p90(times), "s", note=f"{note}; builds included"),
+        Result(f"{label}: CPU time to a plan, median", _median(cpu), "s CPU", note=note),
+        Result(f"{label}: CPU time to a plan, 90th percentile", _p90(cpu), "s CPU", note=note),
     ]
 
 
@@ -184,9 +187,14 @@ def run() -> list[Result]:
                note=f"{share_note}; a lower bound of the share of feasible ones"),
     ]
     rows += _distribution_rows("all kinds", cases)
-    unknown = [c.wall_s for c in cases if c.outcome == UNKNOWN]
-    rows.append(Result("all kinds: time to give up (unknown), median", _median(unknown), "s",
-                       note=f"{len(unknown)} unknown scenarios, every attempt tried"))
+    unknown = [c for c in cases if c.outcome == UNKNOWN]
+    note = f"{len(unknown)} unknown scenarios, every attempt tried"
+    rows += [Result("all kinds: time to give up (unknown), median", _median([c.wall_s for c in unknown]), "s",
+                    note=note),
+             Result("all kinds: CPU time to give up (unknown), median", _median([c.cpu_s for c in unknown]), "s CPU",
+                    note=note),
+             at_most("all kinds: CPU time to give up (unknown), 90th percentile", _p90([c.cpu_s for c in unknown]),
+                     "s CPU", GIVE_UP_P90, note)]
     for kind in KINDS:
         mine = [c for c in cases if c.kind == kind]
         kind_share, kind_note = _share(mine)

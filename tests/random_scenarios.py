@@ -252,6 +252,7 @@ class Case:
     outcome: str              # PLANNED, CERTIFIED (an `InfeasibleError` before or after the attempts) or UNKNOWN
     iterations: int           # Ipopt iterations over every attempt tried (0 when certified before solving)
     wall_s: float             # [s] the whole plan_scenario call (builds included)
+    cpu_s: float              # [s] its CPU time (the process's: a loaded machine stretches wall_s, not this)
     attempt: str | None       # name of the attempt that verified (PLANNED only)
     attempts: tuple           # names of the attempts tried
     message: str              # CERTIFIED: the certificate; UNKNOWN: the first attempt's failure; else ""
@@ -262,21 +263,22 @@ def plan_case(name, text):
     """Plan one corpus scenario and classify the outcome (`Case`); anything but `InfeasibleError` propagates."""
     scenario = load_text(text, name)
     seed = int(name.rsplit("_", 1)[1])
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     try:
         outcome = plan_scenario(scenario)
     except InfeasibleError as error:        # before solving, or after every attempt failed (error.attempts)
         tried = getattr(error, "attempts", ())
         return Case(name, kind_of(seed), seed, CERTIFIED, sum(a["iterations"] for a in tried),
-                    time.perf_counter() - start, None, tuple(a["name"] for a in tried), str(error))
-    wall = time.perf_counter() - start
+                    time.perf_counter() - start, time.process_time() - cpu, None, tuple(a["name"] for a in tried),
+                    str(error))
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     iterations = sum(a["iterations"] for a in outcome.attempts)
     names = tuple(a["name"] for a in outcome.attempts)
     if outcome.plan is not None:
-        return Case(name, kind_of(seed), seed, PLANNED, iterations, wall, names[-1], names, "", outcome.plan)
+        return Case(name, kind_of(seed), seed, PLANNED, iterations, wall, cpu, names[-1], names, "", outcome.plan)
     solution = outcome.solution                   # the first attempt's
     first = diagnose(solution).message() if not solution.success else outcome.report.error().args[0]
-    return Case(name, kind_of(seed), seed, UNKNOWN, iterations, wall, None, names,
+    return Case(name, kind_of(seed), seed, UNKNOWN, iterations, wall, cpu, None, names,
                 f"{outcome.attempts[0]['return_status']}: {first}")
 
 
