@@ -39,6 +39,7 @@ from viz.options import add_viewer_arguments, wants_viewer
 from ..errors import UsageError
 from ..footholds.explain import explain, search_line
 from ..scenario import load_scenario
+from ..shipped import scenario_argument
 from ..terrain_profile import profile_summary
 from ..strategy import plan_scenario
 from ..timing.summary import motion_text
@@ -60,8 +61,9 @@ written or an error); 130 interrupted."""
 def register(subparsers):
     parser = subparsers.add_parser("plan", help="plan a climb from one or more scenario files", description=__doc__,
                                    epilog=EXIT_STATUS, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("scenario", nargs="+", metavar="SCENARIO",
-                        help="scenario file (.toml), e.g. scenarios/zigzag_30.toml; several: batch mode")
+    parser.add_argument("scenario", nargs="+", metavar="SCENARIO", type=scenario_argument,
+                        help="scenario file (.toml), e.g. scenarios/zigzag_30.toml, or the name of a shipped one "
+                             "(climb scenarios lists them), e.g. zigzag_30; several: batch mode")
     parser.add_argument("-o", "--output", metavar="FILE|DIR",
                         help=f"plan file to write (.json, in an existing directory; default: {DEFAULT_OUTPUT}); in "
                              f"batch mode the directory of the plan files DIR/<stem>.plan.json (required; created "
@@ -159,7 +161,8 @@ def summary(plan):
         f"{plan.scenario['name']}: {plan.status}, cost {plan.cost:.10g} = {terms}",
         f"  attempt {len(solver['attempts'])} of {plan.scenario['solver']['attempts']} "
         f"({solver['attempts'][-1]['name']}) verified" if solver["attempts"] else "  not verified",
-        f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
+        f"  {solver['iterations']} Ipopt iterations ({_status_words(plan.status, solver['return_status'])}), Ipopt "
+        f"{solver['solve_time_s']:.3f} s, "
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",
         f"  smallest margins (a margin >= 0 means its condition holds; \"0 at its bound\" means within {TOL:g} of 0, "
@@ -167,6 +170,14 @@ def summary(plan):
         timing_line(plan),
         *([] if plan.search is None else [search_line(plan.search)]),
     ])
+
+
+def _status_words(status, return_status):
+    """Ipopt's return status as the plan's user reads it: a "feasible" plan is one whose solve did not converge but
+    whose last iterate passed the verification, whatever Ipopt said of it."""
+    if status == "feasible":
+        return f"did not converge: Ipopt stopped with {return_status}; its last iterate verifies"
+    return return_status
 
 
 def _phase_name(phase):
