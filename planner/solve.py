@@ -102,11 +102,8 @@ STALLED = "Iterate_Stalled"   # the return status of a solve so stopped
 
 
 class IterationHook(ca.Callback):
-<<<<<<< HEAD
     """Ipopt's ``iteration_callback``: converts each iterate and passes it to ``listener``, and stops Ipopt when an
-    interrupt arrived (`planner.interrupts`: CasADi would swallow the KeyboardInterrupt and go on)."""
-=======
-    """Ipopt's ``iteration_callback``: converts each iterate and passes it to ``listener``.
+    interrupt arrived (`planner.interrupts`: CasADi would swallow the KeyboardInterrupt and go on).
 
     It also stops a solve whose iterate has not moved for `STALL` iterations. Ipopt's restoration phase can
     get stuck in its "emergency mode" (no step at any regularisation, up to 1e20), where every iteration
@@ -114,7 +111,6 @@ class IterationHook(ca.Callback):
     corpus seed 73: 270 such iterations, 140 s of CPU). The test is exact equality of the iterate, so it is
     deterministic and never stops a solve that still moves.
     """
->>>>>>> unseen
 
     def __init__(self, transcription):
         ca.Callback.__init__(self)
@@ -163,15 +159,15 @@ class IterationHook(ca.Callback):
 
     def eval_buffer(self, arg, res):
         """Read the iterate from CasADi's buffers without copies through DM (tens of microseconds each). The output
-        ``ret`` is 1 to make Ipopt stop (a User_Requested_Stop) once an interrupt is noted, 0 otherwise."""
+        ``ret`` is 1 to make Ipopt stop (a User_Requested_Stop) once an interrupt is noted or the iterate stalled,
+        0 otherwise."""
         iteration = self.count
         self.count += 1
-<<<<<<< HEAD
         stop = np.frombuffer(res[0], dtype=float)
-        stop[:] = 0.0
+        x = np.frombuffer(arg[0], dtype=float).copy()
+        stop[:] = float(self.note(x))          # non-zero: Ipopt stops (the iterate stalled)
         if self.listener is not None and not interrupts.requested():
             try:
-                x = np.frombuffer(arg[0], dtype=float).copy()
                 g = np.frombuffer(arg[2], dtype=float)
                 lbx, ubx, lbg, ubg = self.bounds
                 violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
@@ -183,18 +179,6 @@ class IterationHook(ca.Callback):
                     raise
         if interrupts.requested():
             stop[:] = 1.0
-=======
-        x = np.frombuffer(arg[0], dtype=float).copy()
-        np.frombuffer(res[0], dtype=float)[:] = float(self.note(x))     # non-zero: Ipopt stops
-        if self.listener is None:
-            return 0
-        g = np.frombuffer(arg[2], dtype=float)
-        lbx, ubx, lbg, ubg = self.bounds
-        violation = max(0.0, float(np.max(lbg - g, initial=0.0)), float(np.max(g - ubg, initial=0.0)),
-                        float(np.max(lbx - x, initial=0.0)), float(np.max(x - ubx, initial=0.0)))
-        self.listener(Iterate(iteration, float(np.frombuffer(arg[1], dtype=float)[0]), violation, x,
-                              self.position_map))
->>>>>>> unseen
         return 0
 
 
