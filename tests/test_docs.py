@@ -13,7 +13,7 @@ import pytest
 from planner.cli import build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
-PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PAGES = [ROOT / "README.md", ROOT / "scenarios" / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 TOP = ("models", "planner", "viz", "tests", "bench", "scenarios", "docs")
 
 
@@ -24,7 +24,8 @@ def _texts():
 def _named_paths():
     out = set()
     for name, text in _texts().items():
-        for path in re.findall(rf"(?<![\w/.])(?:{'|'.join(TOP)})/[\w./*-]*[\w*]", text):
+        prose = "\n".join(line for line in text.splitlines() if not line.startswith("    "))  # not example output
+        for path in re.findall(rf"(?<![\w/.])(?:{'|'.join(TOP)})/[\w./*-]*[\w*]", prose):
             out.add((name, path))
     return sorted(out)
 
