@@ -89,22 +89,15 @@ def polygon_enters_terrain(terrain, polygon, inside=INSIDE):
     normals = np.column_stack([edges[:, 1], -edges[:, 0]])                      # outward for ccw
     normals /= np.hypot(normals[:, 0], normals[:, 1])[:, None]
     limits = np.einsum("kj,kj->k", normals, polygon) - inside                   # inside: n . x <= limit
-    vertices = terrain.vertices
-    for p0, p1 in zip(vertices[:-1], vertices[1:]):
-        rate, at0 = normals @ (p1 - p0), normals @ p0
-        lo, hi = 0.0, 1.0
-        for r, start, limit in zip(rate, at0, limits):
-            if r == 0.0:
-                if start > limit:
-                    lo, hi = 1.0, 0.0
-                    break
-            elif r > 0.0:
-                hi = min(hi, (limit - start) / r)
-            else:
-                lo = max(lo, (limit - start) / r)
-        if lo < hi:
-            return True
-    return False
+    vertices = np.asarray(terrain.vertices, dtype=float)
+    p0, p1 = vertices[:-1], vertices[1:]
+    rate, at0 = (p1 - p0) @ normals.T, p0 @ normals.T                         # (segments, edges)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (limits - at0) / rate
+    hi = np.min(np.where(rate > 0.0, t, 1.0), axis=1, initial=1.0)
+    lo = np.max(np.where(rate < 0.0, t, 0.0), axis=1, initial=0.0)
+    outside = np.any((rate == 0.0) & (at0 > limits), axis=1)                  # parallel to an edge, beyond it
+    return bool(np.any((lo < hi) & ~outside))
 
 
 def triangle_distance(triangle):
