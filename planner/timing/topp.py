@@ -68,6 +68,15 @@ def speed_limits(rows):
                            np.concatenate([rows.beta[:, 0], np.zeros((1,) + rows.beta.shape[2:])])], axis=1)
     gamma = np.concatenate([np.concatenate([np.full((1,) + rows.gamma.shape[2:], np.inf), rows.gamma[:, 1]]),
                             np.concatenate([rows.gamma[:, 0], np.full((1,) + rows.gamma.shape[2:], np.inf)])], axis=1)
+    return np.concatenate([_largest_speeds(alpha[i:i + CHUNK], beta[i:i + CHUNK], gamma[i:i + CHUNK])
+                           for i in range(0, n + 1, CHUNK)])
+
+
+CHUNK = 256   # grid points per batch of `speed_limits`: its (points, R, R) pair arrays stay in the cache
+
+
+def _largest_speeds(alpha, beta, gamma):
+    """`speed_limits` of the grid points whose rows (both cells') are ``alpha, beta, gamma`` (points, R)."""
     finite = np.isfinite(gamma)
     gamma = np.where(finite, gamma, 0.0)
     down = (alpha < 0) & finite
