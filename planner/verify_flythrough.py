@@ -30,7 +30,7 @@ import numpy as np
 from .motion import intervals
 from .timing.blends import BLEND, corner_failures
 from .timing.durations import masses_of, moves
-from .timing.path import runs
+from .timing.path import moving_index, moving_parameter, runs
 
 ON_PATH = 1e-6       # [m] a sample this far from the path at its s is off it
 LAW_TOL = 1e-7       # [-] relative: s and s_dot from one sample to the next against a constant path acceleration
@@ -48,7 +48,7 @@ def check_flythrough(plan, scenario, samples, check):
     blended = _check_blends(plan, scenario, motions, check)
     if blended is None:
         return None
-    index = _moving_index(motions)
+    index = moving_index(motions)
     if not _law(samples, index, check):
         return None
     return _on_path(plan, samples, blended, index, motions, check)
@@ -84,17 +84,6 @@ def _check_blends(plan, scenario, motions, check):
     return out
 
 
-def _moving_index(motions):
-    """(intervals + 1,) the path parameter of every plan knot counted over the moving intervals only (an interval
-    that does not move takes no time: s crosses it at once)."""
-    return np.concatenate([[0.0], np.cumsum([1.0 if moves(m) else 0.0 for m in motions])])
-
-
-def _compressed(index, s):
-    k = np.minimum(np.floor(s).astype(int), len(index) - 2)
-    return index[k] + (s - k) * (index[k + 1] - index[k])
-
-
 def sample_times_increase(t, check):
     """Whether the sample times ``t`` start at 0 and increase (else a ``timing_samples`` violation naming the first
     that does not)."""
@@ -116,7 +105,7 @@ def _law(samples, index, check):
         check.fail("timing_samples", None, f"the path parameter must run from 0 to {len(index) - 1} (the last knot) "
                                            f"without going back; it runs from {s[0]:.6g} to {s[-1]:.6g}")
         return False
-    c = _compressed(index, s)
+    c = moving_parameter(index, s)
     v, a = samples.s_dot, samples.s_ddot
     steps = np.diff(t)
     predicted = c[:-1] + v[:-1] * steps + 0.5 * a[:-1] * steps ** 2

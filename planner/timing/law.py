@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import PlanFileError
 from ..motion import intervals
 from .durations import moves
-from .path import runs
+from .path import moving_index, moving_parameter, runs
 
 
 @dataclass(frozen=True)
@@ -106,9 +106,7 @@ def timed_motion(plan):
     timed = [type(run)(intervals=run.intervals, starts=run.starts, knots=run.knots, blends=blends[run.plan_knots()])
              for run in runs(motions)]
     flags = np.array([moves(m) for m in motions], dtype=bool)
-    squeezed = np.concatenate([[0.0], np.cumsum(flags)])       # the moving parameter of every plan knot
-    k = np.minimum(np.floor(samples.s).astype(int), len(motions) - 1)
-    c = squeezed[k] + (samples.s - k) * (squeezed[k + 1] - squeezed[k])
+    c = moving_parameter(moving_index(motions), samples.s)
     return TimedMotion(runs=tuple(timed), offsets=np.concatenate([[0], np.cumsum([run.length for run in timed])]),
                        moving=np.flatnonzero(flags), t=np.asarray(samples.t, dtype=float), c=c,
                        c_dot=np.asarray(samples.s_dot, dtype=float))

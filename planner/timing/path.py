@@ -96,6 +96,19 @@ class Run:
         return np.stack([here + b * (self.knots[k - 1] - here), here, here + b * (self.knots[k + 1] - here)])
 
 
+def moving_index(motions):
+    """(intervals + 1,) the path parameter of every plan knot counted over the moving intervals only (an interval
+    that does not move takes no time: s crosses it at once)."""
+    return np.concatenate([[0.0], np.cumsum([1.0 if moves(m) else 0.0 for m in motions])])
+
+
+def moving_parameter(index, s):
+    """The plan's path parameters ``s`` (knot index, fractional between knots) on the moving intervals' parameter
+    (`moving_index` ``index``): what the runs' parameters are laid end to end on."""
+    k = np.minimum(np.floor(s).astype(int), len(index) - 2)
+    return index[k] + (s - k) * (index[k + 1] - index[k])
+
+
 def runs(motions):
     """The `Run` of every stretch of moving intervals of ``motions`` (`planner.motion.intervals`) between knots
     where the robot rests (``Interval.rests``, and the plan's ends). Intervals that do not move are left out (they
