@@ -29,7 +29,7 @@ import numpy as np
 
 from .motion import intervals
 from .timing.blends import BLEND, corner_failures
-from .timing.durations import masses_of, moves
+from .timing.durations import masses_of
 from .timing.path import moving_index, moving_parameter, runs
 
 ON_PATH = 1e-6       # [m] a sample this far from the path at its s is off it
