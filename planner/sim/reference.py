@@ -134,20 +134,16 @@ def nominal_forces(plan, legs):
     plan's internal squeeze). At a touchdown knot, the touchdown instant's (the arriving pad still carries
     nothing: it takes its load over the next interval); an unloaded pad's force is 0."""
     out = np.zeros((len(plan.knots), legs, 2))
-    for g, (_, _, knot) in enumerate(plan.knots):
+    for g, (p, _, knot) in enumerate(plan.knots):
         contacts = [c.leg for c in knot.contacts]
         forces = knot.forces
         if knot.touchdown and knot.touchdown_forces is not None:
-            swung = next(leg for leg in contacts if leg not in _carrying(plan, g))
+            swung = plan.phases[p - 1].swing_leg
             contacts, forces = [leg for leg in contacts if leg != swung], knot.touchdown_forces
         mean = np.mean(np.asarray(forces, dtype=float), axis=0)      # (contacts, 2)
         out[g, contacts] = mean
     return out
 
-
-def _carrying(plan, g):
-    """The legs loaded at the knot before plan knot ``g`` (at a touchdown: the two that carried the swing)."""
-    return {c.leg for c in plan.knots[g - 1][2].contacts}
 
 
 def _runs(flags):
