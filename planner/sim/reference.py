@@ -145,7 +145,6 @@ def nominal_forces(plan, legs):
     return out
 
 
-
 def _runs(flags):
     """[(first, last)] of every run of True in ``flags`` (indices included)."""
     edges = np.flatnonzero(np.diff(np.concatenate([[0], flags.astype(int), [0]])))
