@@ -159,7 +159,7 @@ def dynamic_sliding(plan, scenario, samples, rows, inertial):
     stances = _swing_stances(plan, scenario)
     rows = np.asarray(rows)
     phases = samples.phase[rows]
-    swinging = np.array([plan.phases[ph].kind == "swing" for ph in phases], dtype=bool)
+    swinging = np.array([phase.kind == "swing" for phase in plan.phases], dtype=bool)[phases]
     two = samples.loaded[rows].sum(axis=1) == 2
     owner = np.where(swinging, phases, phases - 1)        # a touchdown's stance sample belongs to the swing before
     for phase, (_, contacts, com0, theta_max) in stances.items():
