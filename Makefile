@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml requirements.lock
 
 # The suite on two pytest-xdist workers (the machines have 2 cores; TEST_WORKERS=0 runs it in one process).
 # --dist loadfile keeps each test file on one worker, so its module fixtures and the per-process caches
-# (tests/planning.py's solved plans, the solver cache of planner.transcription) are built once per worker.
+# (tests/planning.py's solved plans, the solver cache of planner.nlp.transcription) are built once per worker.
 TEST_WORKERS ?= 2
 
 test: $(STAMP)

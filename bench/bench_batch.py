@@ -8,7 +8,7 @@ of the separate processes (start-up and imports included). The costs of both way
 only saves time.
 
 A second batch of twenty varies the friction (0.50 to 0.69) and the masses too. These change the
-strong-equilibrium rows, so many scenarios have a structure of their own, and `planner.solve` keeps every
+strong-equilibrium rows, so many scenarios have a structure of their own, and `planner.nlp.solve` keeps every
 solver it built: its peak RSS shows what the cache costs.
 """
 
@@ -93,6 +93,6 @@ def run() -> list[Result]:
                         f"{batch.peak_mb - single_peak:.0f} MB"),
             Result(f"peak RSS of a batch of {COUNT} with other structures", mixed.peak_mb, "MB",
                    note=f"friction and masses varied: solvers built for {_builds(mixed_plans)} of {COUNT} "
-                        f"scenarios, every one kept by planner.solve; {mixed.seconds:.1f} s, median "
+                        f"scenarios, every one kept by planner.nlp.solve; {mixed.seconds:.1f} s, median "
                         f"{statistics.median(_table_times(mixed.stdout)):.2f} s per scenario"),
         ]

@@ -1,11 +1,11 @@
 """The planner on a corpus of seeded random scenarios (issue 10, "converge on terrains nobody tuned for").
 
 `tests/random_scenarios.py` draws zigzags, irregular polylines and stairs with random masses, pads,
-reach, box, swings and equilibrium mode; every scenario goes through `planner.strategy.plan_scenario`,
+reach, box, swings and equilibrium mode; every scenario goes through `planner.strategy.attempts.plan_scenario`,
 what `climb plan` runs. Each ends in one of:
 
-- *planned*: an attempt gave a plan that `planner.verify` accepts;
-- *certified infeasible*: an `InfeasibleError` before any solve (`planner.certificates`, Prop. 5.1);
+- *planned*: an attempt gave a plan that `planner.verify.knots` accepts;
+- *certified infeasible*: an `InfeasibleError` before any solve (`planner.nlp.certificates`, Prop. 5.1);
 - *unknown*: no attempt verified, and no certificate says there is no plan;
 - *crashed*: anything else raised (a bug; the row says what).
 
@@ -33,13 +33,13 @@ import numpy as np
 from bench.harness import Result, at_least, at_most
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))      # tests/random_scenarios.py, shared with tests/test_corpus.py
+sys.path.insert(0, str(ROOT / "tests"))      # tests/random_scenarios.py, shared with tests/strategy/test_corpus.py
 
 import random_scenarios  # noqa: E402
 from random_scenarios import (CERTIFIED, KINDS, ORACLE_MAX_ITER, ORACLE_STARTS, PLANNED, UNKNOWN, Case,  # noqa: E402
                               kind_of, load_text, oracle_start, plan_case, random_scenario, solves_from)
 
-from planner.atomic import write_atomically  # noqa: E402
+from planner.base.atomic import write_atomically  # noqa: E402
 
 ORACLE = ROOT / "tests" / "corpus_oracle.json"
 
@@ -205,7 +205,7 @@ def run() -> list[Result]:
 
 
 def _certificate(case):
-    """The condition a certificate names (`planner.certificates`, `planner.solve.check_normals`)."""
+    """The condition a certificate names (`planner.nlp.certificates`, `planner.nlp.solve.check_normals`)."""
     message = case.message
     if "positively span" in message:
         return "contact normals"

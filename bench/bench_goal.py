@@ -16,8 +16,8 @@ from pathlib import Path
 
 from bench.harness import Result
 from models.errors import ClimbError
-from planner.scenario import load_scenario
-from planner.strategy import plan_scenario
+from planner.inputs.scenario import load_scenario
+from planner.strategy.attempts import plan_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "rocky_climb.toml"

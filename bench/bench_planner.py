@@ -1,4 +1,4 @@
-"""The planner (planner/solve.py): Ipopt time of the default scenario and of 2-16 swings, the whole
+"""The planner (planner/nlp/solve.py): Ipopt time of the default scenario and of 2-16 swings, the whole
 `climb plan` process, peak memory, and the extra cost of strong equilibrium over weak.
 
 Solve times are Ipopt alone (the solver is built once per structure and cached,
@@ -6,7 +6,7 @@ as in a re-solve); the process time includes Python start-up, imports, the
 build and writing the plan file. Strong and weak equilibrium (``stability.equilibrium``)
 are solved alternately in one run, so their ratio does not see the machine's drift;
 the whole ``solve()`` time beside Ipopt's includes the strong-mode selection
-(`planner.strong_selection`) and the exact checks between knots.
+(`planner.nlp.strong_selection`) and the exact checks between knots.
 """
 
 import statistics
@@ -16,8 +16,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from bench.harness import Result, at_most, climb_process, peak_memory_bytes
-from planner.scenario import load_scenario
-from planner.solve import solve
+from planner.inputs.scenario import load_scenario
+from planner.nlp.solve import solve
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = ROOT / "scenarios" / "zigzag_30.toml"

@@ -1,8 +1,8 @@
 """The work around the NLP on long climbs: building the plan from a solution and verifying it independently.
 
 The climb is scenarios/long_zigzag.toml with ``[terrain] repeat = 140`` (280 segments: the climb the batching
-of the post-processing was measured on), solved once per length; then `planner.plan.plan_from_solution` (the
-plan's margins, strong margins, internal forces and timing) and `planner.verify.verify_plan` (every check of
+of the post-processing was measured on), solved once per length; then `planner.plan.document.plan_from_solution` (the
+plan's margins, strong margins, internal forces and timing) and `planner.verify.knots.verify_plan` (every check of
 `climb verify`) run on that solution, each the median of 3 runs, and the row is their sum.
 
 Targets: a fifth of what the same two steps took before they were batched, measured on the development machine
@@ -14,12 +14,12 @@ import re
 import tempfile
 from pathlib import Path
 
-import planner.scenario
+import planner.inputs.scenario
 from bench.harness import at_most, median_seconds
-from planner.plan import plan_from_solution
-from planner.scenario import load_scenario
-from planner.solve import solve
-from planner.verify import verify_plan
+from planner.inputs.scenario import load_scenario
+from planner.nlp.solve import solve
+from planner.plan.document import plan_from_solution
+from planner.verify.knots import verify_plan
 
 ROOT = Path(__file__).resolve().parent.parent
 LONG = ROOT / "scenarios" / "long_zigzag.toml"
@@ -47,7 +47,7 @@ def _postprocess_row(swings, folder):
 
 
 def run():
-    assert planner.scenario.MAX_SWINGS >= max(BEFORE)
+    assert planner.inputs.scenario.MAX_SWINGS >= max(BEFORE)
     with tempfile.TemporaryDirectory() as folder:
         return [_postprocess_row(swings, folder) for swings in sorted(BEFORE)]
 

@@ -13,14 +13,14 @@ import time
 from pathlib import Path
 
 from bench.harness import Result, at_least
-from planner.plan import plan_from_solution
-from planner.scenario import load_scenario
+from planner.inputs.scenario import load_scenario
+from planner.nlp.solve import solve
+from planner.plan.document import plan_from_solution
 from planner.sim import simulate_plan
 from planner.sim.engine import RECORD_EVERY
 from planner.sim.measure import measure
 from planner.sim.mjcf import TIMESTEP
 from planner.sim.verdict import verdict
-from planner.solve import solve
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = ROOT / "scenarios" / "zigzag_30.toml"
@@ -42,7 +42,7 @@ def run():
     for _ in range(3):
         verdict(measure(sim.record, sim.reference, sim.scenario, sim.robot, sim.speed), sim.scenario)
     judged = (time.perf_counter() - start) / 3
-    from viz.simulation import write_simulation_rrd
+    from planner.sim.recording import write_simulation_rrd
 
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()

@@ -6,8 +6,9 @@ import numpy as np
 
 from bench.harness import Result, median_seconds
 from models import Contact
-from models.stability import (contact_arrays, delta_theta_function, frictionless_multipliers, kappa_G_function,
-                              multipliers_function, sliding_margin_function, stable_region)
+from models.sliding import delta_theta_function, sliding_margin_function
+from models.stability import (contact_arrays, frictionless_multipliers, kappa_G_function, multipliers_function,
+                              stable_region)
 
 
 def _stances():

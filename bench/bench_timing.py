@@ -1,21 +1,21 @@
-"""Timed plans (planner/timing): fly-through against stop-and-go, our minimum-jerk durations against the
+"""Timed plans (planner/plan/timing): fly-through against stop-and-go, our minimum-jerk durations against the
 time-optimal ones, and toppra's cost.
 
 The default plan (zigzag_30, with its reserve and limits) timed both ways in one run: the fly-through profile
-(`planner.timing.optimal`, at rest at liftoff and touchdown only) against the stop-and-go profile of the same path
+(`planner.plan.timing.optimal`, at rest at liftoff and touchdown only) against the stop-and-go profile of the same path
 and budget, both its minimum-jerk intervals (``profile = "stop-and-go"``) and the time-optimal rest-to-rest
 motion at every knot (`optimal_timing` without blends); issue 26's goal is fly-through <= 0.6 x stop-and-go.
 
 Per moving knot interval of the default plan timed stop-and-go by its box alone (no external part, no limits:
 `test_timing_toppra.box_only`), the time-optimal rest-to-rest duration under the
 same inertial-wrench box comes two ways: toppra (TOPP-RA) on the straight path of the stacked mass positions,
-the box written from the physics as a ``SecondOrderConstraint`` (the model of tests/test_timing_toppra.py,
+the box written from the physics as a ``SecondOrderConstraint`` (the model of tests/plan/test_timing_toppra.py,
 shared with this module), and the bang-bang closed form ``sqrt(2 (a + d) / (a d))`` on
 `models.inertial.acceleration_interval`'s [-d, a]. The quintic is slower by design: its ratio to the optimum
 is ``sqrt(P max(a, d) / (2 (a + d)))``, sqrt(10 / sqrt(3)) / 2 = 1.2014 for a = d.
 
-What timing adds to ``climb plan`` on the default scenario: timing the plan (`planner.timing.time_plan`),
-checking its trajectory in the verification (`planner.verify_timing`: a verification with and without the
+What timing adds to ``climb plan`` on the default scenario: timing the plan (`planner.plan.timing.time_plan`),
+checking its trajectory in the verification (`planner.verify.timing`: a verification with and without the
 trajectory) and writing the samples
 into the plan file, each a median of several runs, against the median wall time of the whole process
 (`bench.bench_planner`); the issue's budget is 20 %.
@@ -32,18 +32,18 @@ import numpy as np
 
 from bench.bench_planner import _process
 from bench.harness import Result, at_least, at_most, median_seconds
-from planner.motion import intervals
-from planner.plan import plan_from_solution
-from planner.scenario import load_scenario
-from planner.solve import solve
-from planner.timing import STOP_AND_GO, optimal_timing, time_plan
-from planner.timing.durations import moves
-from planner.verify import verify_plan
-from planner.timing.profile import PEAK_ACCELERATION
+from planner.inputs.scenario import load_scenario
+from planner.nlp.solve import solve
+from planner.plan.document import plan_from_solution
+from planner.plan.motion import intervals
+from planner.plan.timing import STOP_AND_GO, optimal_timing, time_plan
+from planner.plan.timing.durations import moves
+from planner.plan.timing.profile import PEAK_ACCELERATION
+from planner.verify.knots import verify_plan
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = ROOT / "scenarios" / "zigzag_30.toml"
-sys.path.insert(0, str(ROOT / "tests"))      # tests/test_timing_toppra.py: the toppra model, shared with the test
+sys.path.insert(0, str(ROOT / "tests"))      # tests/plan/test_timing_toppra.py: the toppra model, shared with the test
 
 from test_timing_toppra import (GRIDPOINTS, box_constraint, box_only, compare, straight_path,  # noqa: E402
                                 time_optimal)

@@ -3,9 +3,9 @@
 The generator and its seeds were committed before any change of the planner's attempts was tried, and the
 attempts were chosen on `tests/random_scenarios.py` only: this module is the one look at the unseen
 scenarios, and its numbers are what the planner does on terrain it was not fitted to. Every scenario goes
-through `planner.strategy.plan_scenario`, what `climb plan` runs, and ends in one of:
+through `planner.strategy.attempts.plan_scenario`, what `climb plan` runs, and ends in one of:
 
-- *refused*: `planner.scenario` refused the file (exit 2) before any solve, naming the key;
+- *refused*: `planner.inputs.scenario` refused the file (exit 2) before any solve, naming the key;
 - *planned*: an attempt verified; the plan file is written and `climb verify PLAN --scenario FILE` (a
   separate process) must accept it;
 - *certified infeasible*: an `InfeasibleError` (exit 3, "no plan exists");
@@ -17,7 +17,7 @@ does not run, `ORACLE_STARTS` (new footholds at 30, 50 and 70 % of their segment
 m, 1000 iterations), each from the guess and, in strong scenarios, weak first; its plan counts only when
 `climb verify --scenario` accepts it. A certificate is *false* when a plan exists: every certified scenario
 is solved again by the oracle (whose starts include the planner's first ones) with the first-liftoff
-certificate switched off (`planner.solve.check_first_liftoff`); a plan that `climb verify` accepts there would
+certificate switched off (`planner.nlp.solve.check_first_liftoff`); a plan that `climb verify` accepts there would
 prove the certificate false (normals that cannot hold the robot, Prop. 5.1, stay refused). Times are CPU
 seconds of this process (a loaded machine stretches the wall time, not the CPU time).
 """
@@ -30,15 +30,15 @@ from pathlib import Path
 
 import numpy as np
 
-import planner.solve
+import planner.nlp.solve
 from bench.harness import Result, at_least, at_most, climb_process
 from bench.unseen_corpus import SEEDS, corpus
-from planner.errors import InfeasibleError, ScenarioError
-from planner.plan import plan_from_solution
-from planner.scenario import load_scenario
-from planner.solve import solve
-from planner.strategy import plan_scenario, weak_problem
-from planner.verify import verify_plan
+from planner.base.errors import InfeasibleError, ScenarioError
+from planner.inputs.scenario import load_scenario
+from planner.nlp.solve import solve
+from planner.plan.document import plan_from_solution
+from planner.strategy.attempts import plan_scenario, weak_problem
+from planner.verify.knots import verify_plan
 
 ROOT = Path(__file__).resolve().parent.parent
 REFUSED, PLANNED, CERTIFIED, UNKNOWN, CRASHED = "refused", "planned", "certified infeasible", "unknown", "crashed"
@@ -104,14 +104,14 @@ def _oracle(scenario):
 def _plan_despite_certificate(case, folder):
     """Whether the oracle, with the first-liftoff certificate switched off, plans a certified ``case`` and
     `climb verify --scenario` accepts the plan (module docstring)."""
-    saved = planner.solve.check_first_liftoff
-    planner.solve.check_first_liftoff = lambda *args: None
+    saved = planner.nlp.solve.check_first_liftoff
+    planner.nlp.solve.check_first_liftoff = lambda *args: None
     try:
         solution = _oracle(load_scenario(case["path"]))
     except InfeasibleError:          # the contact normals (Prop. 5.1): not a certificate this check can doubt
         return False
     finally:
-        planner.solve.check_first_liftoff = saved
+        planner.nlp.solve.check_first_liftoff = saved
     return solution is not None and _climb_verify(plan_from_solution(solution, status="feasible"), case["path"],
                                                   folder)
 

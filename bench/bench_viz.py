@@ -25,9 +25,9 @@ def _timed(fn):
 
 
 def run():
-    from planner.plan import plan_from_solution
-    from planner.scenario import load_scenario
-    from planner.solve import solve
+    from planner.plan.document import plan_from_solution
+    from planner.inputs.scenario import load_scenario
+    from planner.nlp.solve import solve
     from viz.live import LiveRecorder
     from viz.plan_figure import write_plan_figure
     from viz.recording import write_rrd

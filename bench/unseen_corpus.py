@@ -21,7 +21,7 @@ about one draw in ten is a point mass; pads of radius 0.25-4 m (a point pad in o
 reach ``[0.15-0.45, 1.5-2.5]`` m; base clearance 0.15-0.4 m; pad clearance 0.05-0.15 m. The box has
 ``|p| <= 0.1`` and ``|q| <= 0.04`` m (sometimes no torque at all); 1-6 swings; equilibrium strong
 (the default, key left out) in four draws of five, weak in the rest. Knots: 3-5 per stance, 4-6 per
-swing. Nothing is redrawn: a draw that `planner.scenario` refuses is a bad input the planner must
+swing. Nothing is redrawn: a draw that `planner.inputs.scenario` refuses is a bad input the planner must
 refuse before solving, and counts as such.
 """
 

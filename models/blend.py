@@ -8,7 +8,7 @@ base's and its pad's triangles. So a blend is safe when those polygons are (no s
 
 `triangle_clearance`
     the slack of a point's triangle against the terrain at a clearance c > 0: the least exact clearance of its
-    three edges (`models.sweep.path_clearance`). The terrain is a connected polyline running past the
+    three edges (`models.motion_geometry.path_clearance`). The terrain is a connected polyline running past the
     triangle, so a triangle whose edges all keep c > 0 from it has no terrain inside either.
 `polygon_enters_terrain`
     whether any terrain segment enters the open interior of a convex polygon (the hull of a leg's triangles);
@@ -23,7 +23,7 @@ This module owns no physics and never imports ``planner`` or ``viz``.
 
 import numpy as np
 
-from .sweep import path_clearance
+from .motion_geometry import path_clearance
 
 __all__ = ["bezier", "convex_hull", "polygon_enters_terrain", "triangle_clearance", "triangle_distance"]
 

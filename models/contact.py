@@ -116,8 +116,20 @@ class WrenchBox:
         return [Wrench.from_box_point(p, q) for p in self.p for q in self.q]
 
 
+class Contacts(tuple):
+    """A non-empty tuple of `Contact` that `check_contacts` has validated: validated once where it enters, it is
+    passed down trusted (`check_contacts` returns it as it is)."""
+
+    __slots__ = ()
+
+
 def check_contacts(contacts, name="contacts", count=None):
-    """Return ``contacts`` as a non-empty tuple of `Contact` (of exactly ``count`` if given), or raise naming ``name``."""
+    """Return ``contacts`` as `Contacts`, a non-empty tuple of `Contact` (of exactly ``count`` if given), or raise
+    naming ``name``. `Contacts` it made before pass at once (only their count is checked)."""
+    if type(contacts) is Contacts:
+        if count is not None and len(contacts) != count:
+            raise ModelInputError(f"{name} must hold exactly {count} contacts here, got {len(contacts)}")
+        return contacts
     if isinstance(contacts, Contact):
         raise ModelInputError(f"{name} must be a sequence of Contact, got a single Contact (wrap it in a list)")
     try:
@@ -131,4 +143,4 @@ def check_contacts(contacts, name="contacts", count=None):
             raise ModelInputError(f"{name}[{i}] must be a Contact, got {type(contact).__name__}: {contact!r}")
     if count is not None and len(items) != count:
         raise ModelInputError(f"{name} must hold exactly {count} contacts here, got {len(items)}")
-    return items
+    return Contacts(items)

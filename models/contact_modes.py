@@ -60,7 +60,7 @@ in the COM and the wrench) and the stance stability test of Rimon, Mason, Burdic
 so a point mass keeps the same feasible and stable COM regions, and its strong
 equilibrium is their subset where no mode of the limit above is consistent. Checked
 against the 4^k-mode LPs at a small inertia, a brute-force enumeration and MuJoCo
-(tests/test_point_mass.py, tests/test_mujoco_strong_equilibrium.py).
+(tests/models/test_point_mass.py, tests/models/test_mujoco_strong_equilibrium.py).
 
 The same arithmetic builds floats, CasADi SX (`strong_mode_function`) and numpy
 arrays (`strong_margins`, `mode_exclusions_of`: many stances and wrenches in one

@@ -22,7 +22,7 @@ torque ``q`` [m]; slopes and angles in radians; body on the left of the walk, so
    ``-alpha, +alpha``) need ``mu >= tan(atan(P) - alpha)`` with ``P = max(p_hi, -p_lo)``: nothing
    at all once ``alpha >= atan(P)``. Pads on one face need ``mu >= tan(alpha + atan(P))``.
 
-   Which pair does the planner use? The 3-2-3 gait (planner.schedule) keeps the three pads on
+   Which pair does the planner use? The 3-2-3 gait (planner.plan.schedule) keeps the three pads on
    three consecutive segments and swings the rear one onto the segment after the front one
    (gait.order = [0, 1, 2], no gait.targets, as in scenarios/zigzag_30.toml), so the two pads
    that stay are on consecutive segments: always opposite faces. The necessary condition for the
@@ -52,7 +52,7 @@ torque ``q`` [m]; slopes and angles in radians; body on the left of the walk, so
 
 Both are necessary only: the planner also needs strong equilibrium (Pang & Trinkle), bounded
 sliding, the three-leg multipliers, the liftoff curvature kappa_G, reach and clearances, with the
-COM on the two-leg equilibrium line at liftoff (planner.certificates checks that line).
+COM on the two-leg equilibrium line at liftoff (planner.nlp.certificates checks that line).
 This module never imports ``planner`` or ``viz``.
 """
 

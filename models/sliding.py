@@ -5,7 +5,7 @@ A body on two contacts with non-parallel normals, in stable equilibrium with its
 COM shifted by ``shift`` (world axes = body axes at the nominal stance). Body frame:
 origin at ``p``, axes aligned with the world at the nominal stance (Appendix II).
 
-Derivation (checked against exact rolling geometry in tests/test_sliding.py). On the
+Derivation (checked against exact rolling geometry in tests/models/test_sliding.py). On the
 double-contact stratum the body turns about ``p`` to first order, so the origin moves
 only to second order: ``n_i . d + kappa_i theta^2 / 2 = 0`` with ``kappa_i`` of eq. (14) at
 ``rho_i`` (``rho_i - rB_i`` on a straight segment). Then
@@ -172,6 +172,7 @@ def theta_max_from_tolerance(contacts, com0, tolerance_m, tol=COM_LINE_TOL):
     tolerance_m = finite_scalar(tolerance_m, "tolerance_m")
     if tolerance_m <= 0.0:
         raise ModelInputError(f"tolerance_m must be > 0 [m], got {tolerance_m}")
+    contacts = check_contacts(contacts, count=2)
     _stance(contacts, com0, tol, stable=True)
     worst = max(sliding_lever_arms(contacts))
     return math.inf if worst <= 1e-15 else tolerance_m / worst
@@ -491,6 +492,7 @@ def robust_sliding_margin(contacts, com0, com, tolerance, budget):
     the corners decide the box; `tilted_excursion`, the shift measured from the liftoff COM ``com0``), and the
     corner that sets it; ``theta_max`` from ``tolerance`` [m] (`theta_max_from_tolerance`). ``(None, ...)`` when
     no contact has a lever arm (nothing can slide)."""
+    contacts = check_contacts(contacts, count=2)
     theta_max = theta_max_from_tolerance(contacts, com0, tolerance)
     if math.isinf(theta_max):
         return None, (theta_max, 0.0, 0.0)

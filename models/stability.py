@@ -4,7 +4,7 @@ Rimon, Mason, Burdick & Or, *A general stance stability test based on stratified
 Morse theory* (papers/002): Theorem 1 (Sec. IV-C), the curvature forms of
 Sec. IV-D (eqs. 12-16) and the equilibrium / stable regions of the center of mass
 of Sec. V (Prop. 5.1, eqs. 17-24, Table I). Bounded sliding (Sec. VI-A) lives in
-`models.sliding` and is re-exported here.
+`models.sliding`, which builds on this module (this one never imports it).
 
 Conventions (DESIGN.md): world frame x right, y up, ``e = (0, 1)``, ``m g = 1``;
 a contact normal ``n_i`` points from the terrain into the body; curvatures are
@@ -652,22 +652,8 @@ def contact_arrays(contacts):
     return points, normals, pads, terrain
 
 
-_SLIDING = ("SlidingCone", "equilibrium_shift", "sliding_cone", "sliding_lever_arms",
-            "theta_max_from_tolerance", "sliding_margin_function", "delta_theta_function")
-
-
-def __getattr__(name):
-    """Re-export the bounded-sliding API of `models.sliding` (lazily: sliding imports this module)."""
-    if name in _SLIDING:
-        from . import sliding
-        return getattr(sliding, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 __all__ = [
     "Region", "KINDS", "rotation_curvature", "translation_curvature", "normal_intersection",
     "relative_curvature", "stability_points_z", "frictionless_multipliers", "is_stable_normal_cone",
     "equilibrium_region", "stable_region", "multipliers_function", "kappa_G_function", "contact_arrays",
-    "SlidingCone", "equilibrium_shift", "sliding_cone", "sliding_lever_arms", "theta_max_from_tolerance",
-    "sliding_margin_function", "delta_theta_function",
 ]

@@ -1,11 +1,11 @@
 """Plan many scenarios in one process: `plan_many` (`climb plan A.toml B.toml ... -o DIR`).
 
-Each scenario is planned exactly as `climb plan` plans it alone (`planner.strategy.plan_scenario`), one
+Each scenario is planned exactly as `climb plan` plans it alone (`planner.strategy.attempts.plan_scenario`), one
 after the other. Scenarios with the same problem structure reuse the transcription and the Ipopt solver
-that `planner.solve` built and cached for the first one. That saves the build time and nothing else:
+that `planner.nlp.solve` built and cached for the first one. That saves the build time and nothing else:
 a solve starts from the scenario's own guess and parameters, never from a previous solve, so each plan
 is the one a fresh process would make (only ``solver.solve_time_s`` and ``build_time_s`` differ;
-tests/test_batch.py). Each plan goes to ``DIR/<stem>.plan.json``, written atomically, ``<stem>`` being
+tests/cli/test_batch.py). Each plan goes to ``DIR/<stem>.plan.json``, written atomically, ``<stem>`` being
 the scenario file's name without its suffix; two scenarios with one stem are refused before any work.
 
 A scenario that cannot be planned never stops the others. Bad input, a certified infeasibility, no
@@ -21,13 +21,13 @@ from pathlib import Path
 
 from models.errors import ClimbError, ModelInputError
 
-from . import interrupts
-from .errors import EXIT_BAD_INPUT, InfeasibleError, OutputError, ScenarioError, UsageError
-from .scenario import FieldError, Scenario, load_scenario
-from .strategy import plan_scenario
+from planner.base import interrupts
+from planner.base.errors import EXIT_BAD_INPUT, InfeasibleError, OutputError, ScenarioError, UsageError
+from planner.inputs.scenario import FieldError, Scenario, load_scenario
+from planner.strategy.attempts import plan_scenario
 
 PLANNED = "planned"            # a verified plan (written when there is an output directory)
-INFEASIBLE = "infeasible"      # certified: no plan exists (planner.certificates)
+INFEASIBLE = "infeasible"      # certified: no plan exists (planner.nlp.certificates)
 NOT_SOLVED = "not solved"      # no attempt found a plan; that proves nothing
 BAD_INPUT = "bad input"        # the scenario file is missing, unreadable or invalid
 NOT_WRITTEN = "not written"    # planned, but its plan file could not be written

@@ -1,7 +1,7 @@
 """The climb command line: one subcommand per module in planner/commands.
 
 Errors the user can fix end with one line on stderr and the exit code of
-planner.errors (2: bad input file, 3: no plan); never a traceback.
+planner.base.errors (2: bad input file, 3: no plan); never a traceback.
 """
 
 import argparse
@@ -11,9 +11,9 @@ import sys
 
 from models.errors import ClimbError, ModelInputError
 
-from .commands import export, figures, plan, region, replay, scenarios, simulate, sweep, verify
-from .errors import EXIT_BAD_INPUT
-from .interrupts import Terminated, exit_status, watched
+from planner.base.errors import EXIT_BAD_INPUT
+from planner.base.interrupts import Terminated, exit_status, watched
+from planner.commands import export, figures, plan, region, replay, scenarios, simulate, sweep, verify
 
 COMMANDS = (plan, replay, verify, export, simulate, region, figures, sweep, scenarios)
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE   # the shell's status of a tool ended by SIGPIPE
@@ -65,7 +65,7 @@ def main(argv=None):
     except ClimbError as error:
         print(f"climb: {error}", file=sys.stderr)
         return getattr(error, "exit_code", EXIT_BAD_INPUT)
-    except KeyboardInterrupt as interrupt:    # Ctrl-C, or SIGTERM (planner.interrupts), in any phase
+    except KeyboardInterrupt as interrupt:    # Ctrl-C, or SIGTERM (planner.base.interrupts), in any phase
         print("climb: interrupted (SIGTERM)" if isinstance(interrupt, Terminated) else "climb: interrupted",
               file=sys.stderr)
         return exit_status(interrupt)

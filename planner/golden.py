@@ -3,7 +3,7 @@
     python -m planner.golden            # re-solve every scenario and compare with the file
     python -m planner.golden --update   # re-solve and rewrite tests/golden_costs.json
 
-tests/test_golden.py re-solves each scenario and compares the cost with rtol 1e-6
+tests/cli/test_golden.py re-solves each scenario and compares the cost with rtol 1e-6
 and the status exactly. Update the file (and say why in the commit) whenever a
 change to the model, the cost or a scenario moves an optimum on purpose.
 """
@@ -14,10 +14,10 @@ import math
 import sys
 from pathlib import Path
 
-from .atomic import write_atomically
-from .errors import InfeasibleError
-from .scenario import load_scenario
-from .strategy import plan_scenario
+from planner.base.atomic import write_atomically
+from planner.base.errors import InfeasibleError
+from planner.inputs.scenario import load_scenario
+from planner.strategy.attempts import plan_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"

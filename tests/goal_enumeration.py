@@ -1,13 +1,13 @@
-"""Exhaustive enumeration of the contact sequences of a goal scenario, for tests/test_goal_search.py.
+"""Exhaustive enumeration of the contact sequences of a goal scenario, for tests/strategy/test_goal_search.py.
 
-Independent of `planner.footholds.graph`: no necessary condition prunes anything. A sequence follows the
+Independent of `planner.strategy.graph`: no necessary condition prunes anything. A sequence follows the
 search's gait rule (the swinging leg `gait.leg(j)` goes onto a segment at or beyond the front-most foothold
 and beyond its own) and ends at the first stance where every pad can be at x >= goal.x; every one is
 planned like `climb plan` plans a fixed sequence.
 """
 
-from planner.errors import InfeasibleError
-from planner.strategy import plan_scenario
+from planner.base.errors import InfeasibleError
+from planner.strategy.attempts import plan_scenario
 
 
 def _can_reach_goal(scenario, segments, fixed):

@@ -1,5 +1,5 @@
-"""A real `climb` child process, signalled at an instant read from its stderr (tests/test_interrupts.py,
-tests/test_sweeps_faults.py).
+"""A real `climb` child process, signalled at an instant read from its stderr (tests/base/test_interrupts.py,
+tests/sweeps/test_sweeps_faults.py).
 
 The child gets SIGINT's default action, as a shell gives a foreground job: this process may ignore SIGINT
 (pytest-xdist's workers do), an ignored SIGINT is inherited, and Python then keeps it ignored. It runs in a

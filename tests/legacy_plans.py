@@ -4,10 +4,10 @@ import copy
 import dataclasses
 import math
 
-from planner.plan_reader import NO_TILT
-from planner.timing import PROFILE, time_plan
-from sample_columns import sample_objects
-from stored_margins import with_sliding_margins
+from planner.plan.reader import NO_TILT
+from planner.plan.timing import PROFILE, time_plan
+from tests.sample_columns import sample_objects
+from tests.stored_margins import with_sliding_margins
 
 OLD_NAMES = {"robust_equilibrium": "force", "strong_equilibrium": "strong", "three_leg_lambda": "lambda",
              "liftoff_curvature": "kappa_G", "bounded_sliding": "sliding", "footprint_on_segment": "footprint",

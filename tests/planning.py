@@ -3,9 +3,9 @@
 import functools
 from pathlib import Path
 
-from planner.plan import plan_from_solution
-from planner.scenario import load_scenario
-from planner.solve import solve
+from planner.inputs.scenario import load_scenario
+from planner.nlp.solve import solve
+from planner.plan.document import plan_from_solution
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 FEASIBLE = ("zigzag_30", "rough_slope", "stairs", "ledge", "long_zigzag")
@@ -30,7 +30,7 @@ def played_faster(data, factor):
     divided by ``factor``, path accelerations by its square; the stored inertial values are then the old ones)."""
     import json
 
-    from sample_columns import sample_columns, set_sample_columns
+    from tests.sample_columns import sample_columns, set_sample_columns
 
     fast = json.loads(json.dumps(data))
     columns = sample_columns(fast)
@@ -79,10 +79,10 @@ def assert_drawn_robust_region(polygon, knot, disturbance, bounds, grid=(24, 12)
 
 def guess_transcription(name):
     """(scenario, Transcription, guess vector) of a shipped scenario, freshly built at its initial guess."""
-    from planner.initial_guess import foothold_points, initial_guess
-    from planner.schedule import build_schedule
-    from planner.solve import guess_vector, structure_of
-    from planner.transcription import Transcription
+    from planner.nlp.initial_guess import foothold_points, initial_guess
+    from planner.plan.schedule import build_schedule
+    from planner.nlp.solve import guess_vector, structure_of
+    from planner.nlp.transcription import Transcription
 
     scenario = load_scenario(scenario_path(name))
     schedule = build_schedule(scenario)

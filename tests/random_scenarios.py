@@ -21,7 +21,7 @@ need the COM below the intersection of the normals (eq. 20), so they are nearly 
 infeasible. Equilibrium is weak in 30 % of the zigzags and irregular ones and in half the stairs (the
 shipped stairs are weak: strong stairs are mostly certified infeasible), strong in the rest.
 
-The start footholds lie on segments 0-2. A draw that `planner.scenario.load_scenario` refuses (start
+The start footholds lie on segments 0-2. A draw that `planner.inputs.scenario.load_scenario` refuses (start
 normals, enclosing circle larger than the reach, a segment too short for the foothold margin) is
 replaced by the draw of ``seed * 1000 + k`` for k = 1, 2, ..., so every text returned loads.
 """
@@ -35,13 +35,13 @@ from pathlib import Path
 
 from dataclasses import replace
 
-from planner.diagnosis import diagnose
-from planner.errors import InfeasibleError, ScenarioError
-from planner.plan import plan_from_solution
-from planner.scenario import load_scenario
-from planner.solve import solve
-from planner.strategy import plan_scenario
-from planner.verify import verify_plan
+from planner.base.errors import InfeasibleError, ScenarioError
+from planner.inputs.scenario import load_scenario
+from planner.nlp.diagnosis import diagnose
+from planner.nlp.solve import solve
+from planner.plan.document import plan_from_solution
+from planner.strategy.attempts import plan_scenario
+from planner.verify.knots import verify_plan
 
 KINDS = ("zigzag", "irregular", "stairs")
 MAX_SWINGS = 6
@@ -244,7 +244,7 @@ PLANNED_SEEDS = (0, 1, 3, 5, 7, 9, 11, 12)   # planned when chosen: a certificat
 
 @dataclass(frozen=True)
 class Case:
-    """How `planner.strategy.plan_scenario` ended on one corpus scenario."""
+    """How `planner.strategy.attempts.plan_scenario` ended on one corpus scenario."""
 
     name: str
     kind: str
@@ -284,7 +284,7 @@ def plan_case(name, text):
 
 # --- the multi-start oracle: feasibility by other means -----------------------------------------------
 
-# A grid of starts around the strategy's (planner.strategy.ATTEMPTS): new footholds at 30 % and 70 % of their
+# A grid of starts around the strategy's (planner.strategy.attempts.ATTEMPTS): new footholds at 30 % and 70 % of their
 # segments as well as the middle, COM guesses from 0.35 to 1.2 m, twice the default iteration limit (the
 # middle footholds at 0.35, 0.6 and 0.9 m are left out: the strategy tried them when the grid was set).
 ORACLE_STARTS = tuple((fraction, height) for fraction in (0.3, 0.5, 0.7) for height in (0.35, 0.6, 0.9, 1.2)
@@ -293,7 +293,7 @@ ORACLE_MAX_ITER = 1000
 
 
 def oracle_start(scenario, starts=ORACLE_STARTS):
-    """The first start of ``starts`` from which Ipopt reaches an iterate `planner.verify` accepts, as
+    """The first start of ``starts`` from which Ipopt reaches an iterate `planner.verify.knots` accepts, as
     ``{"foothold_fraction", "guess_height", "max_iter"}``, or None: a plan found this way proves the
     scenario feasible (the planner's own attempts may still miss it)."""
     for fraction, height in starts:

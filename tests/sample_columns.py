@@ -4,7 +4,7 @@ import base64
 
 import numpy as np
 
-from planner.timing.trajectory import COLUMNS
+from planner.plan.timing.trajectory import COLUMNS
 
 
 def sample_columns(data):

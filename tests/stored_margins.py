@@ -4,8 +4,8 @@ import dataclasses
 
 import numpy as np
 
-from planner.plan_reader import plan_from_dict, scenario_from_dict
-from planner.verify_stored import _bounded_sliding_margin, stored_knots
+from planner.plan.reader import plan_from_dict, scenario_from_dict
+from planner.verify.stored import _bounded_sliding_margin, stored_knots
 
 
 def with_sliding_margins(plan, scenario, budget=None):

@@ -11,9 +11,9 @@ import pytest
 
 import models
 import planner
+from planner.plan.reader import read_plan
 import viz
-from planner.plan_reader import read_plan
-from tests.test_recording import read_chunks, timeline_values
+from tests.viz.test_recording import read_chunks, timeline_values
 from viz import entities as E
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -58,7 +58,7 @@ def test_every_public_name_resolves_and_is_listed(package):
 
 @pytest.mark.parametrize("package", PACKAGES, ids=lambda p: p.__name__)
 def test_no_public_name_is_also_a_submodule(package):
-    # `import planner.solve` would replace a function planner.solve by the module
+    # `import planner.nlp.solve` would replace a function planner.nlp.solve by the module
     submodules = {path.stem for path in Path(package.__file__).parent.iterdir()
                   if path.suffix == ".py" or (path / "__init__.py").is_file()}
     assert set(package.__all__) & submodules == set()

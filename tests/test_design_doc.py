@@ -25,7 +25,7 @@ def test_named_path_exists(path):
 @pytest.mark.parametrize("name", DOTTED)
 def test_named_code_exists(name):
     module_name, _, attribute = name.rpartition(".")
-    try:   # a module (planner.solve) or a name in one (planner.solve.check_normals)
+    try:   # a module (planner.nlp.solve) or a name in one (planner.nlp.solve.check_normals)
         importlib.import_module(name)
     except ModuleNotFoundError:
         assert hasattr(importlib.import_module(module_name), attribute), name

@@ -20,13 +20,13 @@ from pathlib import Path
 
 import pytest
 
-from planner.plan import SCHEMA
+from planner.plan.document import SCHEMA
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("models", "planner", "viz")
 SCENARIO = ROOT / "scenarios" / "zigzag_30.toml"
-# A data file the build must carry into the wheel: the package-data rule for planner/schemas/*.json.
-PROBE = Path("planner") / "schemas" / "install_probe.json"
+# A data file the build must carry into the wheel: the package-data rule for planner/plan/schemas/*.json.
+PROBE = Path("planner") / "plan" / "schemas" / "install_probe.json"
 
 pytestmark = pytest.mark.slow
 
@@ -82,7 +82,7 @@ def test_the_wheel_installs_every_package_and_data_file(installed):
     _, site, _ = installed
     expected = [*_data_files(ROOT), PROBE]
     assert [path for path in expected if not (site / path).is_file()] == []
-    for package in PACKAGES:   # every module and sub-package (planner.commands, planner.constraints, ...)
+    for package in PACKAGES:   # every module and sub-package (planner.commands, planner.nlp.constraints, ...)
         modules = sorted(p.relative_to(ROOT) for p in (ROOT / package).rglob("*.py") if "__pycache__" not in p.parts)
         assert [m for m in modules if not (site / m).is_file()] == []
 

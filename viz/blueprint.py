@@ -45,7 +45,7 @@ def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None,
     timeline is active and the view follows the newest iterate. ``timed`` (a plan with a trajectory) puts
     the inertial p(t) and q(t) plots first and makes the `time` timeline active, so pressing play runs the
     climb at real speed; `knot` stays one click away in the timeline menu. ``first``: views put before every
-    other tab, the first of them shown (a simulation's verdict and plots, `viz.simulation`).
+    other tab, the first of them shown (a simulation's verdict and plots, `planner.sim.recording`).
     """
     x_range, y_range = view_ranges(frame)
     world = rrb.Spatial2DView(name="climb (gravity down)", origin="/", contents=[f"{E.WORLD}/**"],

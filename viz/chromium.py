@@ -16,7 +16,7 @@ import tempfile
 import time
 import urllib.request
 
-from planner.errors import MissingExtraError
+from planner.base.errors import MissingExtraError
 
 from .viewer import HOST, ViewerError, free_port
 

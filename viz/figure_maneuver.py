@@ -29,15 +29,12 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 import numpy as np  # noqa: E402
 
-from planner.shipped import shipped_scenarios  # noqa: E402
-
 from . import regions as R  # noqa: E402
 from .palette import REDDISH_PURPLE, VERMILLION, leg_hex, to_hex  # noqa: E402
 from .plan_figure import HALO, draw_pose, draw_terrain  # noqa: E402
 from .png import save_png  # noqa: E402
 
 DPI = 160
-DEFAULT_SCENARIO = shipped_scenarios().get("zigzag_30")   # None when climb was installed without its scenarios
 NAME = "rimon_fig10"
 PANEL_WIDTH = 6.0         # [in]
 CONE_LENGTH = 0.22        # [m] drawn length of a friction-cone edge
@@ -209,25 +206,12 @@ def maneuver_figure(plan):
     return fig
 
 
-def plan_default(scenario=None):
-    """The verified plan of ``scenario`` (a loaded scenario; default: the shipped zigzag_30, the paper's
-    Sec. VI-C setting)."""
-    from planner.scenario import load_scenario   # planning only when this figure is drawn
-    from planner.strategy import plan_scenario
-
-    outcome = plan_scenario(scenario or load_scenario(DEFAULT_SCENARIO))
-    if outcome.plan is None:
-        raise outcome.failure()[1]
-    return outcome.plan
-
-
-def fig10(out_dir, scenario=None, plan=None):
+def fig10(out_dir, plan):
     """Rimon et al. Fig. 10: the full 3-2-3 maneuver of the default scenario, planned, as key postures.
 
-    ``plan`` (default: planned from ``scenario``, a loaded scenario, itself by default scenarios/zigzag_30.toml).
+    ``plan``: a verified plan (`climb figures` plans the shipped zigzag_30, or ``--scenario FILE``).
     """
-    fig = maneuver_figure(plan or plan_default(scenario))
-    return save_png(fig, Path(out_dir) / f"{NAME}.png", DPI)
+    return save_png(maneuver_figure(plan), Path(out_dir) / f"{NAME}.png", DPI)
 
 
 FIGURES = {NAME: fig10}

@@ -18,9 +18,9 @@ import matplotlib.patheffects as pe  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from models import Contact  # noqa: E402
+from models.sliding import sliding_cone, sliding_lever_arms  # noqa: E402
 from models.stability import (equilibrium_region, frictionless_multipliers, normal_intersection,  # noqa: E402
-                              sliding_cone, sliding_lever_arms, stability_points_z,
-                              stable_region)
+                              stability_points_z, stable_region)
 from .png import save_png  # noqa: E402
 
 TERRAIN = "#6b4f2a"

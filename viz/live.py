@@ -128,8 +128,8 @@ def scenario_bounds(scenario, margin=0.5):
 class LiveRecorder:
     """Streams a solve: pass `listener` (or the recorder itself) as the planner's iteration hook, then `finish`.
 
-    ``scenario`` is the validated `planner.scenario.Scenario`; the sink is one of ``rrd`` (path),
-    ``spawn`` or ``serve``. Iterates are plain arrays (`planner.solve.Iterate`); an optional
+    ``scenario`` is the validated `planner.inputs.scenario.Scenario`; the sink is one of ``rrd`` (path),
+    ``spawn`` or ``serve``. Iterates are plain arrays (`planner.nlp.solve.Iterate`); an optional
     ``dual_infeasibility`` attribute is logged when the planner provides it.
     """
 

@@ -8,7 +8,7 @@ and the motion between knots, so that one sees pads and legs stay above the terr
 - ghost legs (thin, translucent): the swinging leg at every air knot and at the midpoint of every
   interval of the swing, and the loaded legs at a third and two thirds of the swing.
 
-The motion is the plan's motion model (planner/motion.py): between consecutive knots, in plan order,
+The motion is the plan's motion model (planner/plan/motion.py): between consecutive knots, in plan order,
 the base and every pad move on straight lines at one common parameter, so a body's path is the
 polyline through its knot positions, and a leg at an instant between knots is the segment from the
 interpolated base to the interpolated pad. `viz` does not import `planner`; the few lines of

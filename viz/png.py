@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 
-from planner.atomic import write_atomically  # noqa: E402
+from planner.base.atomic import write_atomically  # noqa: E402
 
 
 def save_png(fig, path, dpi, tight=False):

@@ -9,7 +9,7 @@ path (liftoff foothold, air knots, touchdown foothold; cleared at the other knot
 contacts' friction cones and nominal forces, the regions of `viz.regions` clipped to
 `viz.regions.region_box`, the margins, lambdas, kappa_G and predicted sliding (a gap where one does
 not apply), and a text on the phase (0-based). Paths are polylines through the knots: the
-plan's motion model puts every body on a straight line between consecutive knots (planner/motion.py).
+plan's motion model puts every body on a straight line between consecutive knots (planner/plan/motion.py).
 
 A timed plan (``plan.trajectory`` not None) also gets the `time` timeline [s], so playback on it runs
 at real speed: the base, legs, pads and COM at every trajectory sample (sent as columns; a leg whose
@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
-from planner.atomic import temporary_beside
-from planner.plan import MARGINS
-from planner.timing.summary import motion_text
-from planner.verify import margin_text
+from planner.base.atomic import temporary_beside
+from planner.plan.document import MARGINS
+from planner.plan.document import margin_text
+from planner.plan.timing.summary import motion_text
 
 from . import entities as E
 from . import regions as R
@@ -114,7 +114,8 @@ def _hatch(vertices, spacing=0.08, depth=0.06):
 
 
 def log_plan(rec, plan, box=None):
-    """Log ``plan`` (a `planner.plan.Plan`): static summary, cost terms, colour key and series styles, then every
+    """Log ``plan`` (a `planner.plan.document.Plan`): static summary, cost terms, colour key and series styles, then
+    every
     knot (on `knot`, and on `time` at the knot's instant when timed), then a timed plan's trajectory. Regions are
     clipped to ``box`` (default `viz.regions.region_box`)."""
     box = box or R.region_box(plan)
@@ -185,7 +186,7 @@ def log_legend(rec, box):
 def knot_times(plan):
     """[s] of every knot of a timed plan, in plan order (as `plan.knots`), or None when untimed or when the
     timing's intervals are not the consecutive knot pairs. Summed as the trajectory's sample times are
-    (planner/timing/trajectory.py), so a knot's time is bit-equal to its sample's."""
+    (planner/plan/timing/trajectory.py), so a knot's time is bit-equal to its sample's."""
     if plan.trajectory is None or plan.timing is None:
         return None
     order = [[p, i] for p, i, _ in plan.knots]

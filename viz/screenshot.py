@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from models.errors import ClimbError
-from planner.atomic import write_atomically
-from planner.errors import MissingExtraError
+from planner.base.atomic import write_atomically
+from planner.base.errors import MissingExtraError
 
 from . import entities as E
 from .chromium import HeadlessChromium

@@ -26,13 +26,13 @@ import sys
 
 import numpy as np
 
-from ..atomic import write_atomically
-from ..errors import PlanFileError
-from ..plan_reader import read_plan
-from ..timing.law import timed_motion
-from ..verify import verify_plan
-from .outputs import CSV_SUFFIX, check_output_file, written
-from .verify import EXIT_VIOLATIONS, format_report
+from planner.base.atomic import write_atomically
+from planner.base.errors import PlanFileError
+from planner.commands.outputs import CSV_SUFFIX, check_output_file, written
+from planner.commands.verify import EXIT_VIOLATIONS, format_report
+from planner.plan.reader import read_plan
+from planner.plan.timing.law import timed_motion
+from planner.verify.knots import verify_plan
 
 
 EXIT_STATUS = """exit status: 0 written; 1 the plan fails the re-check (its report on stdout, nothing written); 2 the

@@ -9,8 +9,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..errors import UsageError
-from .outputs import check_batch_directory
+from planner.base.errors import UsageError
+from planner.commands.outputs import check_batch_directory
 
 ALL_FIGURES_HINT = "figures (all of them unless --only):"
 
@@ -70,14 +70,24 @@ def unknown_figure(name, names):
 
 def _maneuver_scenario(path):
     """The scenario rimon_fig10 plans, loaded before any figure is drawn (a bad one is bad input, exit 2)."""
-    from viz.figure_maneuver import DEFAULT_SCENARIO
+    from planner.inputs.scenario import load_scenario
+    from planner.inputs.shipped import shipped_scenarios
 
-    from ..scenario import load_scenario
-
-    if path is None and DEFAULT_SCENARIO is None:      # climb installed without its data files
+    default = shipped_scenarios().get("zigzag_30")
+    if path is None and default is None:      # climb installed without its data files
         raise UsageError("--scenario: rimon_fig10 plans the shipped zigzag_30, which this install does not have; "
                          "pass a scenario file with --scenario FILE")
-    return load_scenario(path or DEFAULT_SCENARIO)
+    return load_scenario(path or default)
+
+
+def _verified_plan(scenario):
+    """The plan rimon_fig10 draws: ``scenario`` planned and verified (`plan_scenario`), or its failure raised."""
+    from planner.strategy.attempts import plan_scenario
+
+    outcome = plan_scenario(scenario)
+    if outcome.plan is None:
+        raise outcome.failure()[1]
+    return outcome.plan
 
 
 def run(args):
@@ -90,9 +100,10 @@ def run(args):
             raise UsageError(unknown_figure(name, list(figures)))
     if args.scenario is not None and MANEUVER not in names:
         raise UsageError("--scenario: only rimon_fig10 plans a scenario; add it to --only (or drop --only)")
-    options = {MANEUVER: {"scenario": _maneuver_scenario(args.scenario)}} if MANEUVER in names else {}
+    scenario = _maneuver_scenario(args.scenario) if MANEUVER in names else None
     check_batch_directory(args.output, writes="DIR/NAME.png")
     args.output.mkdir(exist_ok=True)
     for name in names:
-        print(f"{name} written to {figures[name](args.output, **options.get(name, {}))}", file=sys.stderr)
+        plan = (_verified_plan(scenario),) if name == MANEUVER else ()
+        print(f"{name} written to {figures[name](args.output, *plan)}", file=sys.stderr)
     return 0

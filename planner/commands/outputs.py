@@ -13,7 +13,7 @@ from pathlib import Path
 
 from viz.viewer import HOST
 
-from ..errors import OutputError
+from planner.base.errors import OutputError
 
 RRD_SUFFIX, PNG_SUFFIX, JSON_SUFFIX, CSV_SUFFIX = ".rrd", ".png", ".json", ".csv"
 

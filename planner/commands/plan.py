@@ -36,18 +36,18 @@ import argparse
 
 from viz.options import add_viewer_arguments, wants_viewer
 
-from ..atomic import all_or_none
-from ..errors import UsageError
-from ..footholds.explain import explain, search_line
-from ..scenario import load_scenario
-from ..shipped import scenario_argument
-from ..terrain_profile import profile_summary
-from ..strategy import plan_scenario
-from ..timing.summary import motion_text
-from ..verify import TOL, margin_text
-from .outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
-from .plan_batch import is_batch, run_batch
-from .progress import ProgressLine
+from planner.base.atomic import all_or_none
+from planner.base.errors import UsageError
+from planner.commands.outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
+from planner.commands.plan_batch import is_batch, run_batch
+from planner.commands.progress import ProgressLine
+from planner.inputs.scenario import load_scenario
+from planner.inputs.shipped import scenario_argument
+from planner.inputs.terrain_profile import profile_summary
+from planner.plan.timing.summary import motion_text
+from planner.strategy.attempts import plan_scenario
+from planner.strategy.explain import explain, search_line
+from planner.verify.knots import TOL, margin_text
 
 DEFAULT_OUTPUT = "plan.json"   # the plan file of a single scenario without -o
 EXIT_STATUS = """exit status, one scenario: 0 planned; 2 bad input (the scenario file, the options, or an output path

@@ -14,10 +14,10 @@ import sys
 from collections import Counter
 from pathlib import Path
 
-from ..batch import BAD_INPUT, PLANNED, STATUSES, plan_many
-from ..errors import EXIT_BAD_INPUT, UsageError
-from .outputs import check_batch_directory
-from .progress import ProgressLine
+from planner.base.errors import EXIT_BAD_INPUT, UsageError
+from planner.batch import BAD_INPUT, PLANNED, STATUSES, plan_many
+from planner.commands.outputs import check_batch_directory
+from planner.commands.progress import ProgressLine
 
 EXIT_NOT_ALL_PLANNED = 1
 PER_PLAN = {"rrd": "--rrd", "spawn": "--spawn", "serve": "--serve", "figure": "--figure",

@@ -13,7 +13,7 @@ class ProgressLine:
         self._started = time.perf_counter()
 
     def stage(self, text):
-        """A step before Ipopt's iterates (`planner.solve.report_stage`): what runs now, and since when."""
+        """A step before Ipopt's iterates (`planner.nlp.solve.report_stage`): what runs now, and since when."""
         line = f"  {text} ({time.perf_counter() - self._started:.1f} s)"
         if self.tty:
             self.stream.write("\r\033[K" + line)

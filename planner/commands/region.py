@@ -20,7 +20,7 @@ import math
 from models import equilibrium, stability
 from models.strong_equilibrium import strong_equilibrium
 
-from ..stance import load_stance
+from planner.inputs.stance import load_stance
 
 EXIT_STATUS = "exit status: 0 done; 2 the stance file is not readable or invalid."
 ZERO = 1e-12   # [m] / [-] a printed number this close to 0 is 0: rounding noise, never a "-0"

@@ -18,9 +18,9 @@ import sys
 
 from viz.options import add_viewer_arguments, wants_viewer
 
-from ..atomic import all_or_none
-from ..plan_reader import read_plan
-from .outputs import PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
+from planner.base.atomic import all_or_none
+from planner.commands.outputs import PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
+from planner.plan.reader import read_plan
 
 EXIT_STATUS = """exit status: 0 shown or written; 2 bad input (the plan file, or an output path that is not a file in an
 existing directory you can write in), or the viewer could not be started; 130 interrupted."""

@@ -11,9 +11,9 @@ import shutil
 import tomllib
 from pathlib import Path
 
-from ..errors import UsageError
-from ..shipped import scenario_folder, shipped_scenarios
-from .outputs import written
+from planner.base.errors import UsageError
+from planner.commands.outputs import written
+from planner.inputs.shipped import scenario_folder, shipped_scenarios
 
 EXIT_STATUS = "exit status: 0 listed or copied; 2 an unknown NAME, or FILE exists or is not in an existing directory"
 

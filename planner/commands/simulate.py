@@ -31,11 +31,11 @@ import argparse
 import json
 import sys
 
-from ..atomic import write_atomically
-from ..errors import PlanFileError
-from ..plan_reader import read_plan
-from ..verify import verify_plan
-from .outputs import CSV_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
+from planner.base.atomic import write_atomically
+from planner.base.errors import PlanFileError
+from planner.commands.outputs import CSV_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
+from planner.plan.reader import read_plan
+from planner.verify.knots import verify_plan
 
 EXIT_FAILED = 1
 EXIT_STATUS = """exit status: 0 the plan executes; 1 the simulated robot fails a check (the summary names the first
@@ -62,11 +62,11 @@ def register(subparsers):
 
 
 def run(args):
-    from ..sim.simulation import check_factor, check_simulable
+    from planner.sim.simulation import check_factor, check_simulable
 
     check_factor(args.speed, "--speed", 0.0, strict=True)
     check_factor(args.mu_scale, "--mu-scale", 0.0, strict=False)
-    from ..sim import engine      # noqa: F401  MuJoCo, the optional extra: a missing one is said at once
+    from planner.sim import engine      # noqa: F401  MuJoCo, the optional extra: a missing one is said at once
     plan = read_plan(args.plan)
     if args.rrd:
         check_output_file(args.rrd, "--rrd", RRD_SUFFIX)
@@ -74,7 +74,7 @@ def run(args):
         check_output_file(args.csv, "--csv", CSV_SUFFIX)
     check_simulable(plan, args.plan)
     _check_verified(plan, args.plan)
-    from ..sim import report, simulate_plan
+    from planner.sim import report, simulate_plan
 
     print(f"simulating {plan.timing['total'] / args.speed:.4g} s of climb in MuJoCo ...", file=sys.stderr, flush=True)
     sim = simulate_plan(plan, speed=args.speed, mu_scale=args.mu_scale, feedforward=not args.servos_only)
@@ -86,7 +86,7 @@ def run(args):
         write_atomically(args.csv, report.csv_text(sim))
         written("simulated series", args.csv)
     if args.rrd:
-        from viz.simulation import write_simulation_rrd
+        from planner.sim.recording import write_simulation_rrd
 
         written("rerun recording", write_simulation_rrd(sim, args.rrd))
         open_hint(args.rrd)

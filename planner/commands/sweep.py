@@ -24,8 +24,8 @@ import sys
 import time
 from collections import Counter
 
-from ..errors import ClusterError, UsageError
-from .outputs import PNG_SUFFIX, check_batch_directory, check_output_file, written
+from planner.base.errors import ClusterError, UsageError
+from planner.commands.outputs import PNG_SUFFIX, check_batch_directory, check_output_file, written
 
 EXIT_STATUS = """exit status: 0 every point ran, whatever its status; 1 some point crashed or ended in an error, or
 the cluster had no worker for 2 minutes (the points not planned have no row); 2 bad input (the sweep file,
@@ -58,7 +58,7 @@ def register(subparsers):
 
 def run(args):
     """Check the options and outputs, run the sweep, print the summary; the exit code."""
-    from ..sweeps.spec import load_sweep
+    from planner.sweeps.spec import load_sweep
 
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
@@ -71,8 +71,8 @@ def run(args):
     for option, key in (("--x", args.x), ("--y", args.y)):
         if key is not None and key not in spec.axis_keys:
             raise UsageError(f"{option} {key}: is not an axis of {spec.path}; its axes: {', '.join(spec.axis_keys)}")
-    from ..sweeps.run import run_sweep      # imports dask: only when a sweep runs
-    from ..sweeps.store import RESULTS, result_rows
+    from planner.sweeps.run import run_sweep      # imports dask: only when a sweep runs
+    from planner.sweeps.store import RESULTS, result_rows
 
     progress = SweepProgress()
     try:
@@ -87,7 +87,7 @@ def run(args):
     written("results", results)
     print(summary(progress, rows=result_rows(store.directory)))
     if args.figure:
-        from viz.sweep_map import draw_sweep_map, sweep_necessary_condition
+        from planner.sweeps.sweep_map import draw_sweep_map, sweep_necessary_condition
 
         necessary = sweep_necessary_condition(spec.scenario, spec.axes, args.x, args.y)   # friction x angle only
         draw_sweep_map(results, args.figure, args.x, args.y, necessary=necessary)
@@ -139,7 +139,7 @@ def summary(progress, stopped=None, rows=None):
     """The summary on stdout: points per status planned in this run, the total and the rate; ``stopped``: how the
     run ended early ("interrupted", "stopped"), if it did; ``rows``: the rows of the whole table (more than this
     run's after --resume)."""
-    from ..sweeps.point import STATUSES
+    from planner.sweeps.point import STATUSES
 
     width = max(len(status) for status in STATUSES)
     lines = [f"{'status'.ljust(width)}  points"]

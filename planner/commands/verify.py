@@ -28,10 +28,10 @@ import argparse
 import dataclasses
 import json
 
-from ..plan_reader import read_plan
-from ..scenario import load_scenario
-from ..verify import TOL, verify_plan
-from .plan import _positive
+from planner.commands.plan import _positive
+from planner.inputs.scenario import load_scenario
+from planner.plan.reader import read_plan
+from planner.verify.knots import TOL, verify_plan
 
 EXIT_VIOLATIONS = 1
 EXIT_STATUS = """exit status: 0 every condition holds; 1 some condition fails (the report lists the violations);

@@ -9,7 +9,10 @@ what it does is measured and judged against stated thresholds. The modules, in t
 * `planner.sim.reference`: the plan's timed motion as servo references;
 * `planner.sim.engine`: the MuJoCo run, the only module importing MuJoCo (the optional extra climb[sim]);
 * `planner.sim.measure`: the measured quantities; `planner.sim.verdict`: the thresholds and the verdict;
-* `planner.sim.simulation`: `simulate_plan`, all of the above; `planner.sim.report`: summary, JSON, CSV.
+* `planner.sim.simulation`: `simulate_plan`, all of the above; `planner.sim.report`: summary, JSON, CSV;
+* `planner.sim.recording`: the run as a rerun recording, over the plan's (drawn by `viz`).
+
+It reads plans through `planner.plan` and draws with `viz`; it never imports the NLP or the verifier.
 
 Nothing else of climb imports this package but `climb simulate`, so `models`, the planner and its other
 commands never load MuJoCo.

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import MissingExtraError
+from planner.base.errors import MissingExtraError
 
 try:
     import mujoco
@@ -34,7 +34,7 @@ except ImportError as error:         # the optional extra is not installed
     raise MissingExtraError(f"climb simulate needs MuJoCo, the optional extra climb[sim] ({error}); install it "
                             f"with: pip install 'climb[sim]'") from None
 
-from .mjcf import JOINTS, SERVOED, TIMESTEP, model_xml
+from planner.sim.mjcf import JOINTS, SERVOED, TIMESTEP, model_xml
 
 SETTLE = 0.5          # [s] before the plan's clock
 LOST = 0.2            # [m] a base this far from its planned position stops the run

@@ -26,7 +26,7 @@ angle is counter-clockwise in the plane (x cross z = -y), as everywhere in climb
 
 import numpy as np
 
-from .robot import SOLE_THICKNESS
+from planner.sim.robot import SOLE_THICKNESS
 
 TIMESTEP = 2.5e-4          # [s]
 TIMECONST = 0.005          # [s] solref[0]: contact stiffness as a time constant, 20 timesteps

@@ -1,9 +1,10 @@
 """What the servos track: the plan's timed motion as joint references, and which pad rests where.
 
 The motion is the plan's own (docs/planning.md, "Between knots" and "Timing"): its path (every body on its straight line
-between knots, `planner.motion.intervals`, with the blended corners of a fly-through run, `planner.timing.path`)
+between knots, `planner.plan.motion.intervals`, with the blended corners of a fly-through run,
+`planner.plan.timing.path`)
 at the path parameter of its time law (the trajectory samples' ``t, s, s_dot``), both evaluated by
-`planner.timing.law` at every MuJoCo step, for the fly-through and the stop-and-go profile alike. Not the samples
+`planner.plan.timing.law` at every MuJoCo step, for the fly-through and the stop-and-go profile alike. Not the samples
 interpolated: a servo fed piecewise-linear references gets a velocity jump, and a kick of its damping, at every
 sample.
 
@@ -25,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..motion import intervals
-from ..timing.law import timed_motion
+from planner.plan.motion import intervals
+from planner.plan.timing.law import timed_motion
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ class Stay:
 class Reference:
     """The plan's timed motion (module docstring), over its k moving intervals; times in plan time [s]."""
 
-    motion: object            # the `planner.timing.law.TimedMotion` of the plan
+    motion: object            # the `planner.plan.timing.law.TimedMotion` of the plan
     starts: np.ndarray        # (k + 1,) [s] each moving interval's start, then the end of the plan
     hip: np.ndarray           # (k, legs) [rad] each leg's angle at each interval's start, unwrapped along the plan
     sole: np.ndarray          # (k, legs, 2) [rad] each sole's angle at the interval's start, and its turn over it
@@ -102,8 +103,8 @@ class Reference:
 
 
 def reference(plan, terrain):
-    """The `Reference` of a timed ``plan`` (a `planner.plan.Plan`) on its ``terrain`` (`models.Terrain`).
-    Raises `planner.errors.PlanFileError` when the plan's samples carry no time law (`planner.timing.law`)."""
+    """The `Reference` of a timed ``plan`` (a `planner.plan.document.Plan`) on its ``terrain`` (`models.Terrain`).
+    Raises `planner.base.errors.PlanFileError` when the plan's samples carry no time law (`planner.plan.timing.law`)."""
     motion, motions = timed_motion(plan), intervals(plan)
     durations = [interval["duration"] for interval in plan.timing["intervals"]]
     moving = [motions[k] for k in motion.moving]

@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from .mjcf import JOINT_UNITS, JOINTS, SERVOED
-from .verdict import ANGLE_TOLERANCE, BASE_TOLERANCE, LEG_DEPTH, SEPARATION_GAP, SLIP_TOLERANCE
+from planner.sim.mjcf import JOINT_UNITS, JOINTS, SERVOED
+from planner.sim.verdict import ANGLE_TOLERANCE, BASE_TOLERANCE, LEG_DEPTH, SEPARATION_GAP, SLIP_TOLERANCE
 
 FORCE_WINDOW = 0.01       # [s] normal forces are averaged over this: MuJoCo's soft contacts flicker for a step
 SIMULATION_SCHEMA = "climb.simulation/1"

@@ -1,7 +1,7 @@
 """The simulated robot: the plan's robot as a multibody, with the numbers the planner's model leaves out.
 
 The plan's robot (Rimon et al. Sec. VI-C) is a base and three pads as point masses on massless legs
-(`planner.body`). The simulated one keeps exactly that mass distribution and adds what a machine needs:
+(`planner.plan.body`). The simulated one keeps exactly that mass distribution and adds what a machine needs:
 
 * **Legs.** Each leg is a chain base -> hip hinge -> prismatic length -> ankle hinge -> pad. The hip and the
   length are servoed. The ankle is needed because the sole is curved: fixed to the leg, the sole would turn
@@ -59,7 +59,7 @@ class Servo:
 
 @dataclass(frozen=True)
 class SimRobot:
-    """Every number of the simulated robot (module docstring), from a `planner.scenario.Robot`."""
+    """Every number of the simulated robot (module docstring), from a `planner.inputs.scenario.Robot`."""
 
     base_mass: float          # [kg] the base body (the scenario's, less the hip links' share)
     base_inertia: float       # [kg m^2] the base body's own, about its centre

@@ -1,6 +1,6 @@
 """`simulate_plan`: a timed plan executed by the simulated robot, measured and judged.
 
-Reads nothing but the `planner.plan.Plan` (its embedded scenario, its timed motion); builds the robot
+Reads nothing but the `planner.plan.document.Plan` (its embedded scenario, its timed motion); builds the robot
 (`planner.sim.robot`) and its MuJoCo model (`planner.sim.mjcf`), runs it (`planner.sim.engine`), measures the
 run (`planner.sim.measure`) and judges it (`planner.sim.verdict`). The plan should have passed `climb verify`
 (the command checks it first); an untimed plan has no motion to run.
@@ -10,20 +10,20 @@ import math
 import time
 from dataclasses import dataclass
 
-from ..errors import PlanFileError, UsageError
-from ..plan_reader import scenario_from_dict
-from .measure import measure
-from .reference import reference
-from .robot import sim_robot
-from .verdict import verdict
+from planner.base.errors import PlanFileError, UsageError
+from planner.plan.reader import scenario_from_dict
+from planner.sim.measure import measure
+from planner.sim.reference import reference
+from planner.sim.robot import sim_robot
+from planner.sim.verdict import verdict
 
 
 @dataclass(frozen=True)
 class Simulation:
     """One run of a plan: what was simulated, what was measured, the verdict."""
 
-    plan: object              # the `planner.plan.Plan`
-    scenario: object          # its `planner.scenario.Scenario`
+    plan: object              # the `planner.plan.document.Plan`
+    scenario: object          # its `planner.inputs.scenario.Scenario`
     robot: object             # the `planner.sim.robot.SimRobot`
     speed: float              # the plan played this many times faster
     mu_scale: float           # every segment's friction times this
@@ -57,7 +57,7 @@ def check_factor(value, option, minimum, strict):
 
 def check_simulable(plan, source="the plan"):
     """Raise `PlanFileError` naming ``source`` unless the simulator can run ``plan``: it has a timed motion with its
-    time law (`planner.timing.law`) and pads with mass (MuJoCo wants a mass in every moving body)."""
+    time law (`planner.plan.timing.law`) and pads with mass (MuJoCo wants a mass in every moving body)."""
     if plan.untimed_reason is not None:
         raise PlanFileError(f"{source}: has no timed trajectory to simulate ({plan.untimed_reason}); plan the "
                             f"scenario again with climb plan")
@@ -76,12 +76,12 @@ def simulate_plan(plan, speed=1.0, mu_scale=1.0, feedforward=True):
     times ``mu_scale``, the servos pressing with the plan's contact forces unless ``feedforward`` is False
     (position servos only); returns a `Simulation`. Raises `PlanFileError` for a plan without a trajectory or whose
     robot the simulator cannot build, `UsageError` for a bad ``speed`` or ``mu_scale``, and
-    `planner.errors.MissingExtraError` (naming climb[sim]) when MuJoCo is not installed."""
+    `planner.base.errors.MissingExtraError` (naming climb[sim]) when MuJoCo is not installed."""
     speed = check_factor(speed, "--speed", 0.0, strict=True)
     mu_scale = check_factor(mu_scale, "--mu-scale", 0.0, strict=False)
     check_simulable(plan)
     scenario = scenario_from_dict(plan.scenario)
-    from . import engine      # MuJoCo, the optional extra, only now
+    from planner.sim import engine      # MuJoCo, the optional extra, only now
 
     robot = sim_robot(scenario.robot, scenario.gravity)
     ref = reference(plan, scenario.terrain_model)

@@ -5,7 +5,7 @@ Ctrl-C in a terminal reaches every process of the foreground process group. Work
 climb itself were in it: to spare them the KeyboardInterrupt, climb ignored SIGINT while it started them
 (a spawned Python keeps an ignored SIGINT), and a Ctrl-C in those seconds was lost. Here the cluster's
 processes run in a session of their own (``start_new_session``): no terminal signal reaches them, climb keeps
-Ctrl-C and SIGTERM as always (`planner.interrupts`) and closes the cluster itself. The cluster process prints
+Ctrl-C and SIGTERM as always (`planner.base.interrupts`) and closes the cluster itself. The cluster process prints
 its scheduler's address, then closes the cluster and exits when its stdin reaches end of file: when climb
 closes it, and also when climb dies any other way (even by SIGKILL), so no cluster outlives its sweep (its
 worker processes end with it, as Dask's do when their parent goes).
@@ -30,7 +30,7 @@ import dask
 from distributed import LocalCluster
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from ..errors import ClusterError
+from planner.base.errors import ClusterError
 
 ALLOWED_FAILURES = 1          # worker deaths a point may cause before it is "crashed": one retry elsewhere
 HOST = "127.0.0.1"
@@ -105,7 +105,7 @@ class WorkerSetup(WorkerPlugin):
     name = "climb-worker-setup"
 
     def setup(self, worker):
-        import planner.strategy  # noqa: F401
+        import planner.strategy.attempts  # noqa: F401
 
 
 def serve(workers):

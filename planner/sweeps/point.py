@@ -15,10 +15,10 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from .. import batch
-from ..batch import PLAN_SUFFIX, plan_one
-from ..cost import TERMS
-from ..plan import MARGINS
+from planner import batch
+from planner.batch import PLAN_SUFFIX, plan_one
+from planner.nlp.cost import TERMS
+from planner.plan.document import MARGINS
 
 OPTIMAL, FEASIBLE, INFEASIBLE, NOT_SOLVED = "optimal", "feasible", "infeasible", "not_solved"
 BAD_INPUT, CRASHED, TIMEOUT, ERROR = "bad_input", "crashed", "timeout", "error"

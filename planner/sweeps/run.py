@@ -44,11 +44,11 @@ from distributed import Client, get_worker
 from distributed.scheduler import KilledWorker
 from distributed.utils import sync
 
-from .. import interrupts
-from ..errors import ClusterError, UsageError
-from .cluster import ALLOWED_FAILURES, HOST, LocalSweepCluster, usable_cores
-from .point import CRASHED, ERROR, TIMEOUT, bad_input_row, empty_row, plan_point
-from .store import SweepStore
+from planner.base import interrupts
+from planner.base.errors import ClusterError, UsageError
+from planner.sweeps.cluster import ALLOWED_FAILURES, HOST, LocalSweepCluster, usable_cores
+from planner.sweeps.point import CRASHED, ERROR, TIMEOUT, bad_input_row, empty_row, plan_point
+from planner.sweeps.store import SweepStore
 
 HARD_GRACE_S = 30.0      # [s] past timeout_s, a point still running ends its worker process
 NO_WORKER_S = 120.0      # [s] with no worker alive this long, the sweep stops (restarts took over 15 s under load)

@@ -33,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ScenarioError
-from ..scenario import scenario_from_data
-from ..tomlio import Table, load_document, read_toml
+from planner.base.errors import ScenarioError
+from planner.base.tomlio import Table, load_document, read_toml
+from planner.inputs.scenario import scenario_from_data
 
 KEEP_PLANS = ("none", "planned", "all")
 DEFAULT_TIMEOUT_S = 600.0

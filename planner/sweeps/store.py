@@ -20,9 +20,9 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from ..atomic import temporary_beside, write_atomically
-from ..errors import OutputError
-from .point import COLUMNS
+from planner.base.atomic import temporary_beside, write_atomically
+from planner.base.errors import OutputError
+from planner.sweeps.point import COLUMNS
 
 SCHEMA = "climb.sweep/1"
 PARTS, RESULTS, META, SPEC_COPY = "parts", "results.parquet", "sweep.json", "sweep.toml"

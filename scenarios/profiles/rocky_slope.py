@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.atomic import write_atomically
+from planner.base.atomic import write_atomically
 
 SEED = 20261221
 STEP = 0.02            # [m] x step of the scan
