@@ -1,14 +1,15 @@
-"""Exhaustive enumeration of the contact sequences of a goal scenario, for tests/test_goal_search.py.
+"""Exhaustive enumeration of the contact sequences of a goal scenario, for tests/strategy/test_goal_search.py.
 
-The oracle of the search, written from the README's statement of the search space ("Planning to a goal")
-and independent of `planner.footholds`: no necessary condition and no bound prunes anything. Swing j moves
-leg ``gait.leg(j)`` onto any segment that holds a foothold (longer than twice the foothold margin) beyond the
-one it stands on, in front of the other pads or behind them; a sequence ends at its first stance where
-every pad can be at x >= goal.x, after at most goal.max_swings swings. Every sequence is turned into an
-explicit-target scenario (``gait.targets``), planned through the public API with every solve attempt
-(`planner.strategy.plan_scenario`), a plan on which Ipopt did not converge restarted once from its own
-iterate (the README's rule: the converged plan replaces it when it verifies), and re-checked by `climb
-verify`'s check against that scenario file.
+The oracle of the search, written from the statement of the search space (docs/cli.md, "Planning to a goal")
+and independent of `planner.strategy.graph` and `planner.strategy.goal_search`: no necessary condition and no
+bound prunes anything. Swing j moves leg ``gait.leg(j)`` onto any segment that holds a foothold (longer than
+twice the foothold margin) beyond the one it stands on, in front of the other pads or behind them; a sequence
+ends at its first stance where every pad can be at x >= goal.x, after at most goal.max_swings swings. Every
+sequence is turned into an explicit-target scenario (``gait.targets``), planned through the public API with
+every solve attempt (`planner.strategy.attempts.plan_scenario`, what ``climb plan`` runs), a plan on which
+Ipopt did not converge restarted once from its own iterate (the rule of docs/cli.md: the converged plan
+replaces it when it verifies), and re-checked by `climb verify --scenario`'s check against that scenario
+(`planner.verify.knots.verify_plan` with ``scenario=``).
 
 The enumerations take minutes, so their results are stored: ``python tests/goal_enumeration.py`` writes
 tests/goal_oracle.json (every sequence of every case with its cost, or null), which the tests read; a slow
@@ -20,11 +21,11 @@ import json
 import sys
 from pathlib import Path
 
-from planner.errors import InfeasibleError
-from planner.scenario import MAX_ATTEMPTS, load_scenario
-from planner.solve import solution_guess
-from planner.strategy import ATTEMPTS, plan_scenario, run_attempt
-from planner.verify import verify_plan
+from planner.base.errors import InfeasibleError
+from planner.inputs.scenario import MAX_ATTEMPTS, load_scenario
+from planner.strategy.attempt_order import started_attempt
+from planner.strategy.attempts import plan_scenario
+from planner.verify.knots import verify_plan
 
 DATA = Path(__file__).resolve().parent / "data"
 ORACLE = Path(__file__).resolve().parent / "goal_oracle.json"
@@ -71,10 +72,12 @@ def plan_sequence(scenario, targets):
         return None
     plan = outcome.plan
     if plan.status == "feasible":
-        _, restarted, report, _ = run_attempt(explicit, ATTEMPTS[0], start=solution_guess(outcome.solution))
-        if report.ok and restarted.status == "optimal":
+        restart = started_attempt("restart from the verified iterate", outcome.solution)
+        restarted = plan_scenario(explicit, attempts=[restart]).plan
+        if restarted is not None and restarted.status == "optimal":
             plan = restarted
-    assert verify_plan(plan, scenario=explicit).ok
+    if not verify_plan(plan, scenario=explicit).ok:
+        raise AssertionError(f"{scenario.name} {list(targets)}: the plan fails climb verify against its scenario")
     return plan.cost
 
 

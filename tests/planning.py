@@ -3,9 +3,9 @@
 import functools
 from pathlib import Path
 
-from planner.plan import plan_from_solution
-from planner.scenario import load_scenario
-from planner.solve import solve
+from planner.inputs.scenario import load_scenario
+from planner.nlp.solve import solve
+from planner.plan.document import plan_from_solution
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 FEASIBLE = ("zigzag_30", "rough_slope", "stairs", "ledge", "long_zigzag")
@@ -22,6 +22,28 @@ def solved(name):
     """(Solution, Plan) of a shipped scenario, solved once."""
     solution = solve(load_scenario(scenario_path(name)))
     return solution, plan_from_solution(solution)
+
+
+def played_faster(data, factor):
+    """A copy of plan-file JSON ``data`` whose every time (samples, intervals, phases, total) is times ``factor``:
+    the same path played 1 / ``factor`` times as fast, each point reached ``factor`` times as late (path speeds
+    divided by ``factor``, path accelerations by its square; the stored inertial values are then the old ones)."""
+    import json
+
+    from tests.sample_columns import sample_columns, set_sample_columns
+
+    fast = json.loads(json.dumps(data))
+    columns = sample_columns(fast)
+    columns["t"] *= factor
+    columns["s_dot"] /= factor
+    columns["s_ddot"] /= factor ** 2
+    set_sample_columns(fast, columns)
+    for interval in fast["timing"]["intervals"]:
+        interval["duration"] *= factor
+    for phase in fast["timing"]["phases"]:
+        phase["duration"] *= factor
+    fast["timing"]["total"] *= factor
+    return fast
 
 
 def assert_drawn_robust_region(polygon, knot, disturbance, bounds, grid=(24, 12), band=1e-3):
@@ -57,10 +79,10 @@ def assert_drawn_robust_region(polygon, knot, disturbance, bounds, grid=(24, 12)
 
 def guess_transcription(name):
     """(scenario, Transcription, guess vector) of a shipped scenario, freshly built at its initial guess."""
-    from planner.initial_guess import foothold_points, initial_guess
-    from planner.schedule import build_schedule
-    from planner.solve import guess_vector, structure_of
-    from planner.transcription import Transcription
+    from planner.nlp.initial_guess import foothold_points, initial_guess
+    from planner.plan.schedule import build_schedule
+    from planner.nlp.solve import guess_vector, structure_of
+    from planner.nlp.transcription import Transcription
 
     scenario = load_scenario(scenario_path(name))
     schedule = build_schedule(scenario)

@@ -9,7 +9,7 @@ path (liftoff foothold, air knots, touchdown foothold; cleared at the other knot
 contacts' friction cones and nominal forces, the regions of `viz.regions` clipped to
 `viz.regions.region_box`, the margins, lambdas, kappa_G and predicted sliding (a gap where one does
 not apply), and a text on the phase (0-based). Paths are polylines through the knots: the
-plan's motion model puts every body on a straight line between consecutive knots (planner/motion.py).
+plan's motion model puts every body on a straight line between consecutive knots (planner/plan/motion.py).
 
 A timed plan (``plan.trajectory`` not None) also gets the `time` timeline [s], so playback on it runs
 at real speed: the base, legs, pads and COM at every trajectory sample (sent as columns; a leg whose
@@ -30,9 +30,10 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
-from planner.atomic import temporary_beside
-from planner.plan import MARGINS
-from planner.verify import margin_text
+from planner.base.atomic import temporary_beside
+from planner.plan.document import MARGINS
+from planner.plan.document import margin_text
+from planner.plan.timing.summary import motion_text
 
 from . import entities as E
 from . import regions as R
@@ -113,7 +114,8 @@ def _hatch(vertices, spacing=0.08, depth=0.06):
 
 
 def log_plan(rec, plan, box=None):
-    """Log ``plan`` (a `planner.plan.Plan`): static summary, cost terms, colour key and series styles, then every
+    """Log ``plan`` (a `planner.plan.document.Plan`): static summary, cost terms, colour key and series styles, then
+    every
     knot (on `knot`, and on `time` at the knot's instant when timed), then a timed plan's trajectory. Regions are
     clipped to ``box`` (default `viz.regions.region_box`)."""
     box = box or R.region_box(plan)
@@ -140,9 +142,9 @@ def log_plan(rec, plan, box=None):
             rec.disable_timeline(E.TIME_TIMELINE)
         _log_body(rec, knot, lifted)
         if times is not None:
-            rec.set_time(E.TIME_TIMELINE, duration=_nanos([times[g]])[0])
+            rec.set_time(E.TIME_TIMELINE, duration=nanos([times[g]])[0])
         _log_paths(rec, com_path[:g + 1], base_path[:g + 1])
-        _log_swing_path(rec, knots, swing_of.get(g))
+        _log_swing_path(rec, plan, swing_of.get(g))
         _log_contacts(rec, knot, box_of, weight)
         _log_regions(rec, knot, box_of, box, liftoffs.get(g), tolerance)
         _log_series(rec, knot, liftoffs.get(g))
@@ -184,7 +186,7 @@ def log_legend(rec, box):
 def knot_times(plan):
     """[s] of every knot of a timed plan, in plan order (as `plan.knots`), or None when untimed or when the
     timing's intervals are not the consecutive knot pairs. Summed as the trajectory's sample times are
-    (planner/timing/trajectory.py), so a knot's time is bit-equal to its sample's."""
+    (planner/plan/timing/trajectory.py), so a knot's time is bit-equal to its sample's."""
     if plan.trajectory is None or plan.timing is None:
         return None
     order = [[p, i] for p, i, _ in plan.knots]
@@ -194,7 +196,7 @@ def knot_times(plan):
     return [0.0, *itertools.accumulate(iv["duration"] for iv in intervals)]
 
 
-def _nanos(seconds):
+def nanos(seconds):
     """int64 nanoseconds of ``seconds``, rounded: rerun stores durations in ns, and `rr.TimeColumn` would truncate
     float seconds, while `set_time` rounds (a knot and its sample must land on the same instant)."""
     return np.round(np.asarray(seconds, dtype=float) * 1e9).astype("int64").astype("timedelta64[ns]")
@@ -204,7 +206,7 @@ def log_trajectory(rec, plan):
     """On `time`, as columns (one row per sample, ~1900 for the default plan, so no `log` call per sample): the
     body at every trajectory sample, and the inertial p, q with their bounds."""
     samples = plan.trajectory["samples"]
-    index = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos(samples.t))]
+    index = [rr.TimeColumn(E.TIME_TIMELINE, duration=nanos(samples.t))]
     _log_sampled_body(rec, samples, index)
     _log_inertial(rec, plan, index)
 
@@ -246,7 +248,7 @@ def _log_inertial(rec, plan, index):
     whole climb (two rows each, which the plot joins)."""
     samples = plan.trajectory["samples"]
     external = plan.scenario.get("external") or {"p": [0.0, 0.0], "q": [0.0, 0.0]}   # absent before timing
-    span = [rr.TimeColumn(E.TIME_TIMELINE, duration=_nanos([samples.t[0], samples.t[-1]]))]
+    span = [rr.TimeColumn(E.TIME_TIMELINE, duration=nanos([samples.t[0], samples.t[-1]]))]
     for column, (axis, path, unit) in enumerate((("p", E.INERTIAL_P, "[-]"), ("q", E.INERTIAL_Q, "[m]"))):
         value = f"{path}/{E.INERTIAL_VALUE}"
         rec.log(value, rr.SeriesLines(colors=INERTIAL_COLOR, widths=1.5, names=f"{axis} inertial {unit}"),
@@ -263,12 +265,18 @@ def _log_inertial(rec, plan, index):
                 rec.send_columns(f"{path}/{child}", span, rr.Scalars.columns(scalars=[bound, bound]))
 
 
-def _log_swing_path(rec, knots, swing):
+def _log_swing_path(rec, plan, swing):
+    """The swinging pad's whole path: the trajectory samples' over the swing's knots (its corners blended where
+    the robot flies through), or the straight pieces between knots of an untimed plan."""
     if swing is None:
         rec.log(E.SWING_PATH, rr.Clear(recursive=False))
         return
     leg, along = swing
-    path = np.array([knots[g][2].pads[leg] for g in along], dtype=float)
+    path = np.array([plan.knots[g][2].pads[leg] for g in along], dtype=float)
+    samples = None if plan.trajectory is None else plan.trajectory["samples"]
+    if samples is not None and samples.s is not None:
+        during = (samples.s >= along[0]) & (samples.s <= along[-1])
+        path = np.vstack([path[:1], samples.pads[during, leg], path[-1:]])
     rec.log(E.SWING_PATH, rr.LineStrips2D([path], radii=0.006, colors=[LEG_COLORS[leg % 3]],
                                           labels=[f"swing path, leg {leg}"], show_labels=False, draw_order=32.0))
 
@@ -457,6 +465,11 @@ def summary_markdown(plan):
              "| cost term | weight | value | weighted |", "|---|---|---|---|"]
     lines += [f"| {name} | {t['weight']:g} | {t['value']:.4g} | {t['weighted']:.4g} |"
               for name, t in plan.cost_terms.items()]
+    timing = plan.timing
+    if timing is not None and timing.get("total") is not None:
+        lines += ["", f"climb time {timing['total']:.4g} s ({timing['profile']})"]
+        motion = motion_text(timing)
+        lines += [] if motion is None else ["", motion]
     worst = plan.worst_margin()
     lines += ["", f"smallest margin: {worst['name']} {margin_text(worst['value'])} "
                   f"(phase {worst['phase']}, knot {worst['knot']}; 0-based, as in the plan file)", "",

@@ -36,31 +36,35 @@ import argparse
 
 from viz.options import add_viewer_arguments, wants_viewer
 
-from ..errors import UsageError
-from ..footholds.explain import explain, search_line
-from ..scenario import load_scenario
-from ..terrain_profile import profile_summary
-from ..strategy import plan_scenario
-from ..verify import TOL, margin_text
-from .outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
-from .plan_batch import is_batch, run_batch
-from .progress import ProgressLine
+from planner.base.atomic import all_or_none
+from planner.base.errors import UsageError
+from planner.commands.outputs import JSON_SUFFIX, PNG_SUFFIX, RRD_SUFFIX, check_output_file, open_hint, written
+from planner.commands.plan_batch import is_batch, run_batch
+from planner.commands.progress import ProgressLine
+from planner.inputs.scenario import load_scenario
+from planner.inputs.shipped import scenario_argument
+from planner.inputs.terrain_profile import profile_summary
+from planner.plan.timing.summary import motion_text
+from planner.strategy.attempts import plan_scenario
+from planner.strategy.explain import explain, search_line
+from planner.verify.knots import TOL, margin_text
 
 DEFAULT_OUTPUT = "plan.json"   # the plan file of a single scenario without -o
 EXIT_STATUS = """exit status, one scenario: 0 planned; 2 bad input (the scenario file, the options, or an output path
 that is not a file in an existing directory you can write in); 3 no plan (certified infeasible, or no
-attempt found one); 130 interrupted.
+attempt found one); 130 interrupted (Ctrl-C, in any phase: no new file), 143 terminated (SIGTERM).
 exit status, batch mode: 0 every scenario planned; 2 some scenario file was bad input (or, before any
 planning: options refused in batch mode, two scenarios with one stem, DIR neither a writable directory
 nor a new one inside an existing directory); 1 otherwise (some scenario infeasible, not solved, not
-written or an error); 130 interrupted."""
+written or an error); 130 interrupted (the plans of the scenarios done are kept), 143 terminated."""
 
 
 def register(subparsers):
     parser = subparsers.add_parser("plan", help="plan a climb from one or more scenario files", description=__doc__,
                                    epilog=EXIT_STATUS, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("scenario", nargs="+", metavar="SCENARIO",
-                        help="scenario file (.toml), e.g. scenarios/zigzag_30.toml; several: batch mode")
+    parser.add_argument("scenario", nargs="+", metavar="SCENARIO", type=scenario_argument,
+                        help="scenario file (.toml), e.g. scenarios/zigzag_30.toml, or the name of a shipped one "
+                             "(climb scenarios lists them), e.g. zigzag_30; several: batch mode")
     parser.add_argument("-o", "--output", metavar="FILE|DIR",
                         help=f"plan file to write (.json, in an existing directory; default: {DEFAULT_OUTPUT}); in "
                              f"batch mode the directory of the plan files DIR/<stem>.plan.json (required; created "
@@ -107,17 +111,28 @@ def run(args):
         finally:
             progress.close()
         solution, plan = outcome.solution, outcome.plan
-        if plan is None:
-            diagnosis, error = outcome.failure()
-            if args.keep_failed:
-                outcome.failed_plan(diagnosis).write(output)
-                written("failed plan", output)
+        failure = outcome.failure() if plan is None else None
+        # the plan file, the figure and the recording: all of them or none (an error or Ctrl-C before the last
+        # leaves every file as it was)
+        with all_or_none() as outputs:
+            if plan is None and args.keep_failed:
+                outcome.failed_plan(failure[0]).write(outputs.protect(output))
+            elif plan is not None:
+                plan.write(outputs.protect(output))
+                if args.figure:
+                    from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
+
+                    write_plan_figure(plan, outputs.protect(args.figure))
             if recorder is not None:
-                # the iterates of a failed solve show why it failed; --serve keeps the viewer up until Ctrl-C
-                live, recorder = recorder, None
-                live.finish(None, ipopt_history=solution.ipopt_history)
-            raise error
-        plan.write(output)
+                # a failed solve's iterates show why it failed; --serve keeps the viewer up until Ctrl-C
+                live, recorder = recorder, None   # finish cleans up after itself if it fails
+                if args.rrd:
+                    outputs.protect(args.rrd)
+                live.finish(plan, ipopt_history=solution.ipopt_history)
+        if plan is None:
+            if args.keep_failed:
+                written("failed plan", output)
+            raise failure[1]
         print(summary(plan), flush=True)
         terrain_line = profile_summary(scenario.terrain)
         if terrain_line is not None:
@@ -126,12 +141,7 @@ def run(args):
             print(explain(plan.search, scenario.terrain_model), flush=True)
         written("plan", output)
         if args.figure:
-            from viz.plan_figure import write_plan_figure  # matplotlib only when a figure is asked for
-
-            written("figure", write_plan_figure(plan, args.figure))
-        if recorder is not None:
-            live, recorder = recorder, None   # finish cleans up after itself if it fails
-            live.finish(plan, ipopt_history=solution.ipopt_history)
+            written("figure", args.figure)
         if not (args.spawn or args.serve):    # a viewer was shown already
             open_hint(args.rrd, output)
     finally:
@@ -151,7 +161,7 @@ def check_plan_outputs(args, output):
 
 def _attempt_line(attempts, allowed):
     """Which attempt verified, of those the scenario allows; a goal plan's candidate may have needed the
-    search's retries beyond them (`planner.footholds.evaluate`)."""
+    search's retries beyond them (`planner.strategy.evaluate`)."""
     if not attempts:
         return "  not verified"
     count, name = len(attempts), attempts[-1]["name"]
@@ -168,7 +178,8 @@ def summary(plan):
     return "\n".join([
         f"{plan.scenario['name']}: {plan.status}, cost {plan.cost:.10g} = {terms}",
         _attempt_line(solver["attempts"], plan.scenario["solver"]["attempts"]),
-        f"  {solver['iterations']} Ipopt iterations ({solver['return_status']}), Ipopt {solver['solve_time_s']:.3f} s, "
+        f"  {solver['iterations']} Ipopt iterations ({_status_words(plan.status, solver['return_status'])}), Ipopt "
+        f"{solver['solve_time_s']:.3f} s, "
         f"build {solver['build_time_s']:.3f} s; {sum(len(p.knots) for p in plan.phases)} knots in "
         f"{len(plan.phases)} phases",
         f"  smallest margins (a margin >= 0 means its condition holds; \"0 at its bound\" means within {TOL:g} of 0, "
@@ -176,6 +187,14 @@ def summary(plan):
         timing_line(plan),
         *([] if plan.search is None else [search_line(plan.search)]),
     ])
+
+
+def _status_words(status, return_status):
+    """Ipopt's return status as the plan's user reads it: a "feasible" plan is one whose solve did not converge but
+    whose last iterate passed the verification, whatever Ipopt said of it."""
+    if status == "feasible":
+        return f"did not converge: Ipopt stopped with {return_status}; its last iterate verifies"
+    return return_status
 
 
 def _phase_name(phase):
@@ -186,7 +205,8 @@ SUMMARY_PHASES = 9   # phases listed by the timing line; the rest are in the pla
 
 
 def timing_line(plan):
-    """The summary line of the plan's timing: total and per-phase durations, or why it is untimed."""
+    """The summary lines of the plan's timing: total and per-phase durations, peaks and reserve, or why it is
+    untimed."""
     timing = plan.timing
     if timing is None:
         return "  untimed"
@@ -198,5 +218,12 @@ def timing_line(plan):
     phases = ", ".join(f"... ({len(timing['phases']) - SUMMARY_PHASES + 1} more phases)" if ph is None
                        else f"{_phase_name(ph)} {ph['duration']:.3g}" for ph in listed)
     samples = len(plan.trajectory["samples"])
-    return (f"  climb time {timing['total']:.4g} s (minimum for the inertial budget and limits, minimum-jerk "
-            f"intervals): {phases} s; {samples} trajectory samples at >= {plan.trajectory['rate']:g} Hz")
+    how = {"fly-through": "fly-through: at rest at liftoff and touchdown only, corners blended",
+           "stop-and-go": "stop-and-go: at rest at every knot, minimum-jerk intervals"}.get(timing["profile"],
+                                                                                           timing["profile"])
+    lines = [f"  climb time {timing['total']:.4g} s ({how}; the fastest the inertial budget and limits allow): "
+             f"{phases} s; {samples} trajectory samples at >= {plan.trajectory['rate']:g} Hz"]
+    motion = motion_text(timing)
+    if motion is not None:
+        lines.append(f"  {motion}")
+    return "\n".join(lines)

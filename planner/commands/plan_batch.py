@@ -1,4 +1,4 @@
-"""Batch mode of climb plan: ``climb plan A.toml B.toml ... -o DIR`` (README, "Batch planning").
+"""Batch mode of climb plan: ``climb plan A.toml B.toml ... -o DIR`` (docs/cli.md, "Batch planning").
 
 Runs when more than one scenario is given, or when ``-o`` names an existing directory or ends with "/".
 DIR is created when missing, but only inside an existing directory (checked before planning anything).
@@ -14,10 +14,10 @@ import sys
 from collections import Counter
 from pathlib import Path
 
-from ..batch import BAD_INPUT, PLANNED, STATUSES, plan_many
-from ..errors import EXIT_BAD_INPUT, UsageError
-from .outputs import check_batch_directory
-from .progress import ProgressLine
+from planner.base.errors import EXIT_BAD_INPUT, UsageError
+from planner.batch import BAD_INPUT, PLANNED, STATUSES, plan_many
+from planner.commands.outputs import check_batch_directory
+from planner.commands.progress import ProgressLine
 
 EXIT_NOT_ALL_PLANNED = 1
 PER_PLAN = {"rrd": "--rrd", "spawn": "--spawn", "serve": "--serve", "figure": "--figure",

@@ -24,12 +24,13 @@ import sys
 import time
 from collections import Counter
 
-from ..errors import UsageError
-from .outputs import PNG_SUFFIX, check_batch_directory, check_output_file, written
+from planner.base.errors import ClusterError, UsageError
+from planner.commands.outputs import PNG_SUFFIX, check_batch_directory, check_output_file, written
 
-EXIT_STATUS = """exit status: 0 every point ran, whatever its status; 1 some point crashed or ended in an error;
-2 bad input (the sweep file, its base scenario, an option, the output directory); 130 interrupted (the
-rows finished so far are kept: run again with --resume)."""
+EXIT_STATUS = """exit status: 0 every point ran, whatever its status; 1 some point crashed or ended in an error, or
+the cluster had no worker for 2 minutes (the points not planned have no row); 2 bad input (the sweep file,
+its base scenario, an option, the output directory, a --scheduler that does not answer within 10 s); 130
+interrupted, 143 terminated (the rows finished so far are kept: run again with --resume)."""
 EXIT_FAILED_POINTS = 1
 PROGRESS_LINES = 20        # without a terminal: about this many progress lines per sweep
 
@@ -57,7 +58,7 @@ def register(subparsers):
 
 def run(args):
     """Check the options and outputs, run the sweep, print the summary; the exit code."""
-    from ..sweeps.spec import load_sweep
+    from planner.sweeps.spec import load_sweep
 
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
@@ -70,23 +71,23 @@ def run(args):
     for option, key in (("--x", args.x), ("--y", args.y)):
         if key is not None and key not in spec.axis_keys:
             raise UsageError(f"{option} {key}: is not an axis of {spec.path}; its axes: {', '.join(spec.axis_keys)}")
-    from ..sweeps.run import run_sweep      # imports dask: only when a sweep runs
-    from ..sweeps.store import RESULTS, result_rows
+    from planner.sweeps.run import run_sweep      # imports dask: only when a sweep runs
+    from planner.sweeps.store import RESULTS, result_rows
 
     progress = SweepProgress()
     try:
         store = run_sweep(spec, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                          on_row=progress)
-    except KeyboardInterrupt:
+                          on_row=progress, on_stage=lambda text: print(text, file=sys.stderr, flush=True))
+    except (KeyboardInterrupt, ClusterError) as error:     # the rows so far are stored; the summary says how many
         progress.close()
-        print(summary(progress, interrupted=True), flush=True)
+        print(summary(progress, stopped="stopped" if isinstance(error, ClusterError) else "interrupted"), flush=True)
         raise
     progress.close()
     results = store.directory / RESULTS
     written("results", results)
     print(summary(progress, rows=result_rows(store.directory)))
     if args.figure:
-        from viz.sweep_map import draw_sweep_map, sweep_necessary_condition
+        from planner.sweeps.sweep_map import draw_sweep_map, sweep_necessary_condition
 
         necessary = sweep_necessary_condition(spec.scenario, spec.axes, args.x, args.y)   # friction x angle only
         draw_sweep_map(results, args.figure, args.x, args.y, necessary=necessary)
@@ -134,10 +135,11 @@ def _clock(seconds):
     return f"{hours}:{minutes:02d}:{seconds:02d}"
 
 
-def summary(progress, interrupted=False, rows=None):
-    """The summary on stdout: points per status planned in this run, the total and the rate; ``rows``: the
-    rows of the whole table (more than this run's after --resume)."""
-    from ..sweeps.point import STATUSES
+def summary(progress, stopped=None, rows=None):
+    """The summary on stdout: points per status planned in this run, the total and the rate; ``stopped``: how the
+    run ended early ("interrupted", "stopped"), if it did; ``rows``: the rows of the whole table (more than this
+    run's after --resume)."""
+    from planner.sweeps.point import STATUSES
 
     width = max(len(status) for status in STATUSES)
     lines = [f"{'status'.ljust(width)}  points"]
@@ -147,6 +149,6 @@ def summary(progress, interrupted=False, rows=None):
             f"over {elapsed:.1f} s"
     if rows is not None and rows != progress.done:
         total += f"; {rows} rows in the table with those of earlier runs"
-    if interrupted:
-        total += f"; interrupted after {progress.done} of {progress.total} points (run again with --resume)"
+    if stopped:
+        total += f"; {stopped} after {progress.done} of {progress.total} points (run again with --resume)"
     return "\n".join(lines + [total])
