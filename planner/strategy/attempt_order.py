@@ -54,7 +54,7 @@ def applicable_attempts(scenario):
 
 def remaining_attempts(scenario):
     """The attempts of `ATTEMPTS` that apply to ``scenario`` beyond its ``solver.attempts``: what the goal search
-    retries a failed candidate with when no warm start is at hand (`planner.strategy.evaluate`)."""
+    retries a failed candidate with, before a warm start (`planner.strategy.evaluate`)."""
     return [attempt for attempt in ATTEMPTS if attempt.applies(scenario)][scenario.solver.attempts:]
 
 

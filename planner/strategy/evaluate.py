@@ -3,11 +3,11 @@
 A candidate is first planned exactly as ``climb plan`` plans a fixed sequence (``plan_sequence``, which is
 `planner.strategy.attempts.plan_scenario`: the scenario's ``solver.attempts``, the same verification), so its plan
 is the one a user gets by writing that sequence into ``gait.targets``. A failed solve proves nothing, so a
-candidate without a plan and without a certificate is not dropped at once: it is warm-started from the solution
-of the solved candidate that shares the most leading swings with it (`planner.strategy.warm`) or, when no solved
-candidate shares one, retried with the attempts the scenario did not ask for
-(`planner.strategy.attempt_order.remaining_attempts`). A plan that Ipopt did not converge on ("feasible":
-verified, but not a local optimum) that would be the best so far is restarted from its own iterate; the
+candidate without a plan and without a certificate is not dropped at once: it is retried with the attempts the
+scenario did not ask for (`planner.strategy.attempt_order.remaining_attempts`, in their order: so far the
+candidate gets the plan ``climb plan`` gets with every attempt), then warm-started from the solution of the
+solved candidate that shares the most leading swings with it (`planner.strategy.warm`). A plan that Ipopt did
+not converge on ("feasible": verified, but not a local optimum) is restarted from its own iterate; the
 converged plan replaces it when it verifies.
 """
 
@@ -19,12 +19,11 @@ from planner.strategy.attempt_order import remaining_attempts, started_attempt
 from planner.strategy.warm import neighbour, spliced_guess
 
 
-def evaluate(candidate, scenario, listener, plan_sequence, solved, best_cost=None):
+def evaluate(candidate, scenario, listener, plan_sequence, solved):
     """Plan ``candidate`` (its scenario ``scenario``; module docstring) with ``plan_sequence(scenario, listener,
     attempts=None)``, filling its status, cost, detail, solves, iterations and time; the `Outcome` when it has a
     plan, else None. ``solved``: ``[(targets, solution)]`` of the candidates planned so far, in order, for the warm
-    start; ``best_cost``: the least cost planned so far (a feasible plan is restarted only when it costs less: only
-    then would it be chosen)."""
+    start."""
     began = time.perf_counter()
     attempts = []
     try:
@@ -34,7 +33,7 @@ def evaluate(candidate, scenario, listener, plan_sequence, solved, best_cost=Non
             outcome = _retried(plan_sequence, scenario, listener, solved, candidate, attempts)
             if outcome is None:
                 candidate.status = "not solved"
-                candidate.detail = f"{error}; {_retry_note(candidate.targets, solved)}"
+                candidate.detail = f"{error}; {_retry_note(scenario, candidate, solved)}"
                 _count(candidate, attempts, began)
                 return None
     except InfeasibleError as error:       # a certificate: this sequence has no plan
@@ -42,7 +41,7 @@ def evaluate(candidate, scenario, listener, plan_sequence, solved, best_cost=Non
         candidate.status, candidate.detail = "infeasible", str(error)
         _count(candidate, attempts, began)
         return None
-    if outcome.plan.status == "feasible" and (best_cost is None or outcome.plan.cost < best_cost):
+    if outcome.plan.status == "feasible":
         outcome = _polished(plan_sequence, scenario, listener, outcome, attempts, candidate)
     candidate.status, candidate.cost = "planned", outcome.plan.cost
     _count(candidate, attempts, began)
@@ -66,28 +65,33 @@ def _count(candidate, attempts, began):
     candidate.iterations = sum(a["iterations"] for a in attempts)
 
 
-def _retry_note(targets, solved):
-    near = neighbour(targets, solved)
-    return ("retried with every other attempt, none verified" if near is None else
-            f"retried from the solution of the candidate onto {list(solved[near[0]][0])} ({near[2]} swing(s) "
-            f"shared), which did not verify either")
+def _retry_note(scenario, candidate, solved):
+    others = len(remaining_attempts(scenario))
+    near = neighbour(candidate.targets, solved)
+    tried = [f"retried with the {others} other attempt(s)"] if others else []
+    if near is not None:
+        tried.append(f"from the solution of the candidate onto {list(solved[near[0]][0])} ({near[2]} swing(s) shared)")
+    if not tried:
+        return "no other attempt and no solved neighbour to retry from"
+    return " and ".join(tried) + ", none verified"
 
 
 def _retried(plan_sequence, scenario, listener, solved, candidate, attempts):
-    """The verified `Outcome` of the warm start from the neighbour or, without one, of the attempts the scenario did
-    not ask for; None. One warm start rather than every other attempt: on rocky_climb a failed attempt runs to the
-    iteration limit, the other attempts are cold starts like those that failed, and the neighbour's solution
-    already meets the shared knots."""
+    """The verified `Outcome` of the attempts the scenario did not ask for or, when none verifies, of the warm start
+    from the neighbour (module docstring); None. The other attempts first: then a candidate that some attempt plans
+    gets the plan of ``climb plan`` with every attempt, whatever the search solved before it."""
+    tries = remaining_attempts(scenario)
+    if tries:
+        outcome = _planned(plan_sequence, scenario, listener, tries, attempts)
+        if outcome.plan is not None:
+            return outcome
     near = neighbour(candidate.targets, solved)
     if near is None:
-        tries = remaining_attempts(scenario)
-    else:
-        index, solution, shared = near
-        tries = [started_attempt(f"warm start from the candidate onto {list(solved[index][0])} ({shared} swing(s) "
-                                 f"shared)", spliced_guess(scenario, solution, shared))]
-    if not tries:
         return None
-    outcome = _planned(plan_sequence, scenario, listener, tries, attempts)
+    index, solution, shared = near
+    warm = started_attempt(f"warm start from the candidate onto {list(solved[index][0])} ({shared} swing(s) shared)",
+                           spliced_guess(scenario, solution, shared))
+    outcome = _planned(plan_sequence, scenario, listener, [warm], attempts)
     return outcome if outcome.plan is not None else None
 
 

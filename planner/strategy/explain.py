@@ -64,7 +64,7 @@ def explain(search, terrain):
         lines.append(f"    segment {row['segment']:3d} (x {x0:.3f}..{x1:.3f} m, {angle:+.1f} deg, "
                      f"mu {terrain.mu(row['segment']):.3g}): {row['reason']}: {row['detail']}")
     lines.append("  candidates, in the order solved (lower bound: no plan on the sequence costs less; a failed one "
-                 "is retried from its neighbour's solution, or with every attempt):")
+                 "is retried with every other attempt, then from its neighbour's solution):")
     for i, c in enumerate(search["candidates"]):
         mark = "chosen" if i == search["chosen"] else c["status"]
         detail = "" if c["detail"] is None else f"; {c['detail']}"

@@ -19,8 +19,8 @@ The algorithm, and why (docs/cli.md, "Planning to a goal" has the user's view):
    1968; consistent heuristic).
 3. The NLP evaluates them in that order (`planner.strategy.evaluate`): first exactly like ``climb plan``
    with ``gait.targets`` set (``plan_sequence``, `planner.strategy.attempts.plan_scenario`); a candidate without
-   a plan and without a certificate is retried (a warm start from its neighbour's solution, or the other
-   attempts) and, when that fails too, stays *open*: not ruled out, listed by the summary, its lower bound kept
+   a plan and without a certificate is retried (the other attempts, then a warm start from its neighbour's
+   solution) and, when that fails too, stays *open*: not ruled out, listed by the summary, its lower bound kept
    in the gap. The best verified plan is kept. The search stops when the next lower bound is at least the best
    cost, or when the queue is empty: the chosen sequence is then the best of the stated space (up to Ipopt's
    local optima, the same for any evaluation) when no open candidate has a lower bound below its cost, and the
@@ -294,8 +294,7 @@ def plan_to_goal(scenario, listener, plan_sequence):
             continue
         report_stage(listener, f"candidate {len(record.candidates) + 1} of at most {scenario.goal.evaluations}: "
                                f"{len(candidate.targets)} swings onto segments {list(candidate.targets)}")
-        outcome = evaluate(candidate, candidate_scenario, listener, plan_sequence, solved,
-                           None if best is None else best.cost)
+        outcome = evaluate(candidate, candidate_scenario, listener, plan_sequence, solved)
         record.candidates.append(candidate)
         if outcome is not None:
             outcomes[len(record.candidates) - 1] = outcome
@@ -339,7 +338,7 @@ def _no_plan(scenario, record):
         return InfeasibleError(f"{scenario.name}: every one of the {tried} candidate sequences to the goal {goal} "
                                f"is certified infeasible; the first: {first.detail}", family="goal")
     more = (f"every candidate of the graph was tried; {len(record.open)} of them found no plan, even retried with "
-            f"a warm start or every attempt, and have no certificate, so they are not ruled out"
+            f"every attempt and a warm start, and have no certificate, so they are not ruled out"
             if record.stop != "budget" else
             f"goal.evaluations = {scenario.goal.evaluations} candidates were tried and more remain; raise it")
     return SolverError(f"{scenario.name}: no plan to the goal {goal}: {tried} candidate sequence(s) solved, none "
