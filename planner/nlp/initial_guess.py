@@ -140,31 +140,20 @@ def carried_footholds(schedule, knot):
 
 def new_footholds(scenario, schedule, fraction=0.5):
     """Arc parameter of every new foothold: ``fraction`` of the way along its segment (the middle by default),
-    or along the larger free part of it when another pad stands on that segment at touchdown. A leg's last
-    foothold in a goal scenario goes the same way along the part of its segment that the goal and the
-    foothold margin leave (`constraints.goal`): placed on the whole segment, two last footholds on one
-    segment would both be clipped onto the goal's bound, one point, where the three-leg system is singular."""
-    from .constraints.goal import goal_arc, last_footholds    # here: planner.constraints imports this module
-
+    or along the larger free part of it when another pad stands on that segment at touchdown."""
     terrain = scenario.terrain_model
     s_values = [f.s for f in scenario.start]
-    last = set(last_footholds(schedule).values()) if scenario.goal is not None else set()
     for swing, (leg, foothold) in enumerate(schedule.swings):
         segment = schedule.segments[foothold]
-        low, high = 0.0, terrain.length(segment)
-        if foothold in last:
-            margin = scenario.robot.foothold_margin
-            low = max(margin, goal_arc(terrain, segment, scenario.goal.x))
-            high = max(low, high - margin)
+        length = terrain.length(segment)
         touchdown = next(k for k in schedule.knots if k.touchdown and k.swing == swing)
         taken = [s_values[f] for other, f in enumerate(touchdown.footholds)
-                 if other != leg and schedule.segments[f] == segment and low < s_values[f] < high]
+                 if other != leg and schedule.segments[f] == segment]
         if taken:
             # in this form the default fraction 0.5 gives the middle to the last bit (ledge's optimum depends on it)
-            s = (low + fraction * (taken[0] - low) if taken[0] > (low + high) / 2
-                 else (1 - fraction) * taken[0] + fraction * high)
+            s = fraction * taken[0] if taken[0] > length / 2 else (1 - fraction) * taken[0] + fraction * length
         else:
-            s = low + fraction * (high - low)
+            s = fraction * length
         s_values.append(s)
     return np.array(s_values[schedule.start_count:])
 
