@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test bench bench-record plan figures golden screenshot screenshot-record clean corpus-oracle
+.PHONY: test bench bench-record plan figures golden screenshot screenshot-record clean corpus-oracle goal-oracle
 
 DEFAULT_SCENARIO := scenarios/zigzag_30.toml
 
@@ -45,6 +45,11 @@ golden: $(STAMP)
 # the multi-start oracle of the random corpus (about 20 min): tests/corpus_oracle.json, read by `make bench`
 corpus-oracle: $(STAMP)
 	$(BIN)/python -m bench.bench_corpus --oracle
+
+# the exhaustive enumeration of the goal search's small cases (about 15 minutes): tests/goal_oracle.json, read by
+# tests/strategy/test_goal_search.py; written once every case finished (`make goal-oracle CASES=goal_rough7` for one)
+goal-oracle: $(STAMP)
+	$(BIN)/python -m tests.goal_enumeration --update $(CASES)
 
 # `make screenshot` renders the default plan's views into out/screenshots/ (untracked); `make screenshot-record`
 # also replaces the README's pictures in docs/, only after every capture passed the script's check.

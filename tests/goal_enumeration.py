@@ -11,16 +11,20 @@ Ipopt did not converge restarted once from its own iterate (the rule of docs/cli
 replaces it when it verifies), and re-checked by `climb verify --scenario`'s check against that scenario
 (`planner.verify.knots.verify_plan` with ``scenario=``).
 
-The enumerations take minutes, so their results are stored: ``python tests/goal_enumeration.py`` writes
-tests/goal_oracle.json (every sequence of every case with its cost, or null), which the tests read; a slow
-test re-plans a sample of it.
+The enumerations take about 15 minutes, so their results are stored: ``make goal-oracle`` (``python -m
+tests.goal_enumeration --update [CASE ...]``) rewrites tests/goal_oracle.json (every sequence of every case with
+its cost, or null), which the tests read; a slow test re-plans a sample of it. The file is written once, after
+every case asked for finished, and atomically: a run that fails or is interrupted leaves it as it was.
 """
 
+import argparse
 import dataclasses
 import json
 import sys
+import time
 from pathlib import Path
 
+from planner.base.atomic import write_atomically
 from planner.base.errors import InfeasibleError
 from planner.inputs.scenario import MAX_ATTEMPTS, load_scenario
 from planner.strategy.attempt_order import started_attempt
@@ -103,15 +107,28 @@ def _text(stored):
     return "{\n" + ",\n".join(cases) + "\n}\n"
 
 
-def main(names):
-    """Enumerate the cases ``names`` (all of `CASES` when empty) and store them in `ORACLE`, merged."""
+def main(argv=None):
+    """``--update [CASE ...]``: enumerate the cases (all of `CASES` when none is named) and store them in `ORACLE`,
+    merged with the cases not named, after every one finished."""
+    parser = argparse.ArgumentParser(prog="python -m tests.goal_enumeration", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--update", action="store_true", required=True, help="rewrite tests/goal_oracle.json")
+    parser.add_argument("cases", nargs="*", metavar="CASE",
+                        help=f"cases to enumerate (default: all of {', '.join(CASES)})")
+    args = parser.parse_args(argv)
+    unknown = sorted(set(args.cases) - set(CASES))
+    if unknown:
+        parser.error(f"unknown case(s) {', '.join(unknown)}; the cases are {', '.join(CASES)}")
     stored = stored_oracle() if ORACLE.exists() else {}
-    for name in names or CASES:
-        _, _, costs = best_by_enumeration(load_scenario(DATA / f"{name}.toml"))
+    for name in args.cases or CASES:
+        began = time.perf_counter()
+        best, targets, costs = best_by_enumeration(load_scenario(DATA / f"{name}.toml"))
         stored[name] = {"sequences": [[list(t), c] for t, c in costs.items()]}
-        ORACLE.write_text(_text(stored))
-        print(name, len(costs), "sequences", flush=True)
+        planned = sum(c is not None for c in costs.values())
+        print(f"{name}: {len(costs)} sequences, {planned} planned, least {best} on "
+              f"{None if targets is None else list(targets)} ({time.perf_counter() - began:.0f} s)", flush=True)
+    write_atomically(ORACLE, _text({name: stored[name] for name in CASES if name in stored}))
+    print(f"wrote {ORACLE}")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    sys.exit(main())
