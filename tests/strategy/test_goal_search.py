@@ -28,6 +28,7 @@ from planner.nlp.solve import guess_vector, solution_guess, solve
 from planner.plan.document import plan_from_solution, schema_path
 from planner.plan.reader import read_plan
 from planner.plan.schedule import build_schedule
+from planner.strategy.attempt_order import ATTEMPTS
 from planner.strategy.attempts import plan_scenario
 from planner.strategy.explain import explain, search_line
 from planner.strategy.goal_search import SequenceSearch
@@ -79,13 +80,35 @@ def test_the_stored_enumeration_covers_the_stated_space_of_each_case():
         assert set(oracle(name)) == set(all_sequences(scenario))
 
 
+def claim_errors(search, cost, best_cost):
+    """What a search record (``search``, its chosen plan costing ``cost``) claims beyond the truth of the enumeration
+    (``best_cost``, the least cost of the stated space): a gap too small for the true excess, "the best of the
+    stated search space" (stop proved or exhausted, gap 0, in the printed line) where a cheaper plan exists or an
+    open candidate remains. Empty when every claim holds."""
+    errors = []
+    claimed = search["stop"] in ("proved", "exhausted")
+    if cost - search["gap"] > best_cost + 1e-6:
+        errors.append(f"gap {search['gap']:.6g} below the excess {cost - best_cost:.6g} over the enumeration")
+    if claimed and cost > best_cost + 1e-6:
+        errors.append(f"stop {search['stop']} but the enumeration has a plan {cost - best_cost:.6g} cheaper")
+    if claimed and search["open"]:
+        errors.append(f"stop {search['stop']} with open candidates {search['open']}")
+    if (search["gap"] == 0.0) != claimed:
+        errors.append(f"gap {search['gap']} with stop {search['stop']}")
+    if claimed != ("the best of the stated search space" in search_line(search)):
+        errors.append("the printed line says otherwise than stop")
+    cost_of = {i: c["lower_bound"] for i, c in enumerate(search["candidates"])}
+    errors += [f"open candidate {i} has a lower bound {cost_of[i]} not below the cost" for i in search["open"]
+               if not cost_of[i] < cost]
+    return errors
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", CASES)
 def test_the_search_finds_the_best_of_the_stated_space_and_claims_no_more(name):
     """The search's plan costs the least of every sequence of the stated space planned without pruning (to 1e-6),
-    on the same sequence; no claim says more than the enumeration allows: the chosen cost less the gap is at most
-    the true minimum, the gap is 0 only without open candidates, and every open one has a lower bound below the
-    chosen cost. Where nothing plans, the search says it is certified."""
+    on the same sequence; no claim says more than the enumeration allows (`claim_errors`). Where nothing plans, the
+    search says it is certified."""
     best_cost, best_targets = oracle_best(name)
     outcome = searched(name)
     if best_cost is None:
@@ -95,11 +118,28 @@ def test_the_search_finds_the_best_of_the_stated_space_and_claims_no_more(name):
     chosen = search["candidates"][search["chosen"]]
     assert outcome.plan.cost == pytest.approx(best_cost, abs=1e-6, rel=0)
     assert tuple(chosen["targets"]) == best_targets
-    assert outcome.plan.cost - search["gap"] <= best_cost + 1e-6
-    assert search["stop"] in ("proved", "exhausted", "open") and (search["gap"] == 0.0) == (not search["open"])
-    for i in search["open"]:     # listed as not ruled out: failed in the search, below the chosen cost
-        assert search["candidates"][i]["lower_bound"] < outcome.plan.cost
+    assert search["stop"] in ("proved", "exhausted", "open")
+    assert claim_errors(search, outcome.plan.cost, best_cost) == []
     assert len(search["candidates"]) < len(oracle(name))
+
+
+def test_a_claim_stronger_than_the_enumeration_allows_is_caught():
+    """`claim_errors` against forged records of the goal_zigzag25 search: the plan of its second-best sequence
+    claimed as the best of the stated space (gap 0, nothing open), or with a gap below its excess over the
+    enumeration's minimum, is caught; so is "proved" with an open candidate."""
+    best_cost, _ = oracle_best("goal_zigzag25")
+    search = searched("goal_zigzag25").plan.search
+    second = next(i for i, c in enumerate(search["candidates"]) if c["cost"] is not None and c["cost"] > best_cost)
+    cost = search["candidates"][second]["cost"]
+    proved = {**search, "chosen": second, "stop": "proved", "gap": 0.0, "open": []}
+    assert any("cheaper" in e for e in claim_errors(proved, cost, best_cost))
+    short = {**search, "chosen": second, "stop": "budget", "gap": 0.5 * (cost - best_cost), "open": []}
+    assert any("below the excess" in e for e in claim_errors(short, cost, best_cost))
+    if search["open"]:
+        assert any("open candidates" in e for e in claim_errors({**search, "stop": "proved", "gap": 0.0},
+                                                                search["candidates"][search["chosen"]]["cost"],
+                                                                best_cost))
+    assert claim_errors(search, searched("goal_zigzag25").plan.cost, best_cost) == []
 
 
 @pytest.mark.slow
@@ -110,9 +150,8 @@ def test_a_search_stopped_by_its_budget_claims_no_more_than_the_enumeration_allo
     best_cost, _ = oracle_best("goal_zigzag25")
     plan = searched("goal_zigzag25", evaluations=1).plan
     search = plan.search
-    assert search["stop"] == "budget" and len(search["candidates"]) == 1
-    assert plan.cost - search["gap"] <= best_cost + 1e-6 and search["gap"] > 0.0
-    assert "not proved" in search_line(search) and "best of the stated search space" not in search_line(search)
+    assert search["stop"] == "budget" and len(search["candidates"]) == 1 and search["gap"] > 0.0
+    assert claim_errors(search, plan.cost, best_cost) == [] and "not proved" in search_line(search)
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -273,9 +312,13 @@ def test_neighbours_share_the_longest_prefix():
 @pytest.mark.slow
 def test_a_warm_start_takes_the_neighbours_solution_on_the_shared_knots():
     """`solution_guess` inverts `guess_vector`; the spliced start of a candidate equals its neighbour's solution up
-    to the liftoff of the first swing they do not share, and its solve from there verifies."""
+    to the liftoff of the first swing they do not share, and its solve from there verifies. The neighbour is the
+    verified plan of [3, 2, 4] (its early-footholds attempt); from the default guess [3, 2, 3] does not plan."""
     scenario = scenario_of("goal_zigzag25")
-    donor = solve(scenario.with_sequence((3, 2, 4)))
+    early = next(a for a in ATTEMPTS if a.name == "early footholds")
+    donor = solve(scenario.with_sequence((3, 2, 4)), guess_height=early.guess_height,
+                  foothold_fraction=early.foothold_fraction)
+    assert verify_plan(plan_from_solution(donor, status="optimal" if donor.success else "feasible")).ok
     assert guess_vector(donor.transcription, solution_guess(donor)) == pytest.approx(donor.x, abs=1e-12)
     target = scenario.with_sequence((3, 2, 3))
     start = spliced_guess(target, donor, 2)
@@ -284,6 +327,8 @@ def test_a_warm_start_takes_the_neighbours_solution_on_the_shared_knots():
     assert start.foothold_s[:2] == pytest.approx(solution_guess(donor).foothold_s[:2], abs=1e-12)
     solution = solve(target, start=start)
     assert verify_plan(plan_from_solution(solution, status="optimal" if solution.success else "feasible")).ok
+    cold = solve(target)
+    assert not verify_plan(plan_from_solution(cold, status="optimal" if cold.success else "feasible")).ok
 
 
 def test_a_goal_plan_prices_its_swings_and_reaches_the_goal():
