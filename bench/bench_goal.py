@@ -39,7 +39,11 @@ def run():
         try:
             plan = plan_scenario(scenario).plan
         except ClimbError as error:      # reported with its time: a search that ends without a plan
-            rows.append(Result(label, time.perf_counter() - began, "s", note=f"no plan: {str(error)[:300]}"))
+            search = getattr(error, "search", None)
+            done = ("" if search is None else
+                    f"{search['solves']} NLP solves; {len(search['candidates'])} candidates solved, "
+                    f"{search['certified']} certified infeasible, {len(search['open'])} open; stop {search['stop']}; ")
+            rows.append(Result(label, time.perf_counter() - began, "s", note=f"no plan: {done}{str(error)[:300]}"))
             continue
         elapsed = time.perf_counter() - began
         search = plan.search

@@ -271,7 +271,8 @@ def plan_to_goal(scenario, listener, plan_sequence):
     passes itself: the search never imports the attempts, which call it for a ``[goal]``). Raises `InfeasibleError`
     when no candidate exists (a proof: every
     sequence fails a necessary condition) or every candidate of the exhausted graph has a certificate, and
-    `SolverError` when candidates remain unproven but none was planned.
+    `SolverError` when candidates remain unproven but none was planned; either carries the `SearchRecord`'s dict
+    as its ``search`` attribute.
     """
     began = time.perf_counter()
     report_stage(listener, "building the graph of contact sequences")
@@ -308,7 +309,9 @@ def plan_to_goal(scenario, listener, plan_sequence):
     record.dead_states = len(search.dead)
     record.time_s = time.perf_counter() - began
     if chosen is None:
-        raise _no_plan(scenario, record)
+        error = _no_plan(scenario, record)
+        error.search = record.to_dict()      # what the search did, for its callers (bench/bench_goal.py)
+        raise error
     outcome = outcomes[record.chosen]
     return replace(outcome, plan=replace(outcome.plan, search=record.to_dict()))
 

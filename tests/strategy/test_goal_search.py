@@ -113,6 +113,7 @@ def test_the_search_finds_the_best_of_the_stated_space_and_claims_no_more(name):
     outcome = searched(name)
     if best_cost is None:
         assert isinstance(outcome, InfeasibleError) and "certified infeasible" in str(outcome)
+        assert outcome.search["chosen"] is None and outcome.search["certified"] > 0    # what it did, for callers
         return
     search = outcome.plan.search
     chosen = search["candidates"][search["chosen"]]
