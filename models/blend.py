@@ -6,11 +6,12 @@ on the quadratic Bezier curve with control point ``K`` (`bezier`), all bodies at
 body's blend lies in its triangle ``(A, K, B)``, and every point a leg occupies lies in the convex hull of its
 base's and its pad's triangles. So a blend is safe when those polygons are (no sampling):
 
-`triangle_clearance`
-    the slack of a point's triangle against the terrain at a clearance c > 0: the least exact clearance of its
-    three edges (`models.motion_geometry.path_clearance`). The terrain is a connected polyline running past the
-    triangle, so a triangle whose edges all keep c > 0 from it has no terrain inside either.
-`polygon_enters_terrain`
+`triangle_clearances`
+    the slack of each point's triangle against the terrain at a clearance c > 0: the least exact clearance of its
+    three edges (`models.motion_geometry.path_clearances`, every edge in one evaluation). The terrain is a
+    connected polyline running past the triangle, so a triangle whose edges all keep c > 0 from it has no terrain
+    inside either.
+`polygon_enters_terrain`, `polygons_enter_terrain`
     whether any terrain segment enters the open interior of a convex polygon (the hull of a leg's triangles);
     a hull that stays out of the terrain and holds the base, which is above it, is above it all. The foothold
     of a loaded leg is a vertex of its hull and may touch its segment.
@@ -23,9 +24,10 @@ This module owns no physics and never imports ``planner`` or ``viz``.
 
 import numpy as np
 
-from .motion_geometry import path_clearance
+from .motion_geometry import path_clearances
 
-__all__ = ["bezier", "convex_hull", "polygon_enters_terrain", "triangle_clearance", "triangle_distance"]
+__all__ = ["bezier", "convex_hull", "polygon_enters_terrain", "polygons_enter_terrain", "triangle_clearances",
+           "triangle_distance"]
 
 INSIDE = 1e-9    # [m] a terrain point must be this far inside the polygon to count as entering it
 
@@ -44,13 +46,17 @@ def bezier(a, k, b, tau):
     return point, first, second
 
 
-def triangle_clearance(terrain, triangle, clearance):
-    """[m] the least (signed distance - clearance) over the triangle ``(A, K, B)`` (3, 2): its edges' exact minimum.
+def triangle_clearances(terrain, triangles):
+    """[m] for each ``(triangle, clearance)`` of ``triangles``: the least (signed distance - clearance) over the
+    triangle ``(A, K, B)`` (3, 2), its edges' exact minimum; every edge of every triangle in one evaluation.
 
     ``clearance`` > 0 [m] (see the module docstring for why the edges decide the triangle)."""
-    corners = np.asarray(triangle, dtype=float)
-    return min(path_clearance(terrain, corners[i], corners[(i + 1) % 3], clearance, clearance).slack
-               for i in range(3))
+    edges = []
+    for triangle, clearance in triangles:
+        corners = np.asarray(triangle, dtype=float)
+        edges += [(corners[i], corners[(i + 1) % 3], clearance, clearance) for i in range(3)]
+    slacks = [result.slack for result in path_clearances(terrain, edges)] if edges else []
+    return [min(slacks[3 * j:3 * j + 3]) for j in range(len(triangles))]
 
 
 def convex_hull(points):
@@ -82,22 +88,47 @@ def polygon_enters_terrain(terrain, polygon, inside=INSIDE):
     Each terrain segment is clipped against the polygon's edges moved inwards by ``inside`` (Cyrus-Beck): it
     enters when a part of it remains.
     """
-    polygon = np.asarray(polygon, dtype=float)
-    if len(polygon) < 3:
-        return False
-    edges = np.roll(polygon, -1, axis=0) - polygon
-    normals = np.column_stack([edges[:, 1], -edges[:, 0]])                      # outward for ccw
-    normals /= np.hypot(normals[:, 0], normals[:, 1])[:, None]
-    limits = np.einsum("kj,kj->k", normals, polygon) - inside                   # inside: n . x <= limit
+    return bool(polygons_enter_terrain(terrain, [polygon], inside)[0])
+
+
+def polygons_enter_terrain(terrain, polygons, inside=INSIDE):
+    """(n,) `polygon_enters_terrain` of each of ``polygons``, CHUNK polygons at a time against the terrain
+    segments that meet their common bounding box (no other segment can enter them). A chunk's polygons are
+    padded to its most edges with edges that hold everywhere (normal 0, limit +inf)."""
     vertices = np.asarray(terrain.vertices, dtype=float)
-    p0, p1 = vertices[:-1], vertices[1:]
-    rate, at0 = (p1 - p0) @ normals.T, p0 @ normals.T                         # (segments, edges)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (limits - at0) / rate
-    hi = np.min(np.where(rate > 0.0, t, 1.0), axis=1, initial=1.0)
-    lo = np.max(np.where(rate < 0.0, t, 0.0), axis=1, initial=0.0)
-    outside = np.any((rate == 0.0) & (at0 > limits), axis=1)                  # parallel to an edge, beyond it
-    return bool(np.any((lo < hi) & ~outside))
+    starts, ends = vertices[:-1], vertices[1:]
+    low, high = np.minimum(starts, ends), np.maximum(starts, ends)
+    out = np.zeros(len(polygons), dtype=bool)
+    shapes = [np.asarray(polygon, dtype=float).reshape(-1, 2) for polygon in polygons]
+    solid = [i for i, polygon in enumerate(shapes) if len(polygon) >= 3]
+    for chunk in (solid[i:i + CHUNK] for i in range(0, len(solid), CHUNK)):
+        width = max(len(shapes[i]) for i in chunk)
+        normals = np.zeros((len(chunk), width, 2))
+        limits = np.full((len(chunk), width), np.inf)                             # inside: n . x <= limit
+        for row, i in enumerate(chunk):
+            polygon = shapes[i]
+            edges = np.roll(polygon, -1, axis=0) - polygon
+            outward = np.column_stack([edges[:, 1], -edges[:, 0]])                 # outward for ccw
+            outward /= np.hypot(outward[:, 0], outward[:, 1])[:, None]
+            normals[row, :len(polygon)] = outward
+            limits[row, :len(polygon)] = np.einsum("kj,kj->k", outward, polygon) - inside
+        corners = np.concatenate([shapes[i] for i in chunk])
+        near = np.flatnonzero(np.all(low <= corners.max(axis=0), axis=1) & np.all(high >= corners.min(axis=0), axis=1))
+        if not len(near):
+            continue
+        rate = np.einsum("sj,pej->pse", ends[near] - starts[near], normals)          # (polygons, segments, edges)
+        at0 = np.einsum("sj,pej->pse", starts[near], normals)
+        bound = limits[:, None, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (bound - at0) / rate
+        hi = np.min(np.where(rate > 0.0, t, 1.0), axis=2, initial=1.0)
+        lo = np.max(np.where(rate < 0.0, t, 0.0), axis=2, initial=0.0)
+        outside = np.any((rate == 0.0) & (at0 > bound), axis=2)                    # parallel to an edge, beyond it
+        out[chunk] = np.any((lo < hi) & ~outside, axis=1)
+    return out
+
+
+CHUNK = 64    # polygons decided together by `polygons_enter_terrain` (bounds its arrays)
 
 
 def triangle_distance(triangle):

@@ -154,6 +154,22 @@ def _point(value, name):
     return np.array(finite_vector(value, name), dtype=float)
 
 
+def _points(values, name):
+    """(n, 2) the points ``values`` as `_point` checks each; one array operation when all are finite numbers."""
+    array = np.array(values)
+    if array.shape != (len(values), 2) or array.dtype.kind not in "biuf" or not np.isfinite(array).all():
+        array = np.array([_point(value, name) for value in values]).reshape(-1, 2)
+    return array.astype(float)
+
+
+def _clearances(values, name):
+    """(n,) the clearances ``values`` [m] as `finite_scalar` checks each (>= 0); one array operation when all are."""
+    array = np.array(values)
+    if array.shape != (len(values),) or array.dtype.kind not in "biuf" or not (np.isfinite(array) & (array >= 0)).all():
+        array = np.array([finite_scalar(value, name, minimum=0.0) for value in values])
+    return array.astype(float)
+
+
 def _segment_distances(g, points):
     """(M, K) unsigned distances of ``points`` (M, 2) to every terrain segment."""
     rx = points[:, 0, None] - g.starts[:, 0]
@@ -271,10 +287,10 @@ def path_clearances(terrain, paths):
     `path_clearance`'s own computation.
     """
     g = _geometry(terrain)
-    p0 = np.array([_point(start, "start") for start, _, _, _ in paths], dtype=float).reshape(-1, 2)
-    p1 = np.array([_point(end, "end") for _, end, _, _ in paths], dtype=float).reshape(-1, 2)
-    c0 = np.array([finite_scalar(c, "clearance_start", minimum=0.0) for _, _, c, _ in paths], dtype=float)
-    c1 = np.array([finite_scalar(c, "clearance_end", minimum=0.0) for _, _, _, c in paths], dtype=float)
+    p0 = _points([start for start, _, _, _ in paths], "start")
+    p1 = _points([end for _, end, _, _ in paths], "end")
+    c0 = _clearances([c for _, _, c, _ in paths], "clearance_start")
+    c1 = _clearances([c for _, _, _, c in paths], "clearance_end")
     aloft = np.concatenate([_aloft(g, terrain, p0[i:i + _CHUNK], p1[i:i + _CHUNK]) for i in range(0, len(p0), _CHUNK)]
                            or [np.zeros(0, dtype=bool)])
     out = [None] * len(paths)
@@ -318,37 +334,64 @@ def _aloft(g, terrain, p0, p1):
 
 
 def _unsigned_mins(g, p0, p1, c0, c1):
-    """``(slack, t, segment)`` of `_unsigned_min` for paths (n, 2): each on the segments whose distance from its
-    bounding box, less its largest clearance, is at most its value at t = 0 on the nearest segment (the others
-    are farther all along, so the minimum and its first attainer are the same)."""
+    """``(slack, t, segment)`` of `_unsigned_min` for paths (n, 2), all at once: each on the segments whose distance
+    from its bounding box, less its largest clearance, is at most its value at t = 0 on the nearest segment (the
+    others are farther all along, so the minimum and its first attainer are the same), packed per path in terrain
+    order with padding that never attains the minimum."""
     v = p1 - p0
     start = _segment_distances(g, p0).min(axis=1) - c0
     beyond = np.maximum(0.0, g.box_lo[None] - np.maximum(p0, p1)[:, None])      # (paths, K, 2): per axis, the
     before = np.maximum(0.0, np.minimum(p0, p1)[:, None] - g.box_hi[None])      # segment's box past the path's
     gap = np.hypot(*np.maximum(beyond, before).transpose(2, 0, 1))                # box to box
-    out = []
-    for i in range(len(p0)):
-        keep = np.flatnonzero(gap[i] - max(c0[i], c1[i]) <= start[i] + NEAR)
-        dc, speed = c1[i] - c0[i], math.hypot(v[i, 0], v[i, 1])
-        m, t, k = _unsigned_min(_Subset(g, keep), p0[i], v[i], c0[i], dc, speed)
-        out.append((m, t, int(keep[k])))
-    return out
+    near = gap - np.maximum(c0, c1)[:, None] <= start[:, None] + NEAR
+    keep = np.argsort(~near, axis=1, kind="stable")[:, :max(int(near.sum(axis=1).max(initial=0)), 1)]
+    return _unsigned_min(g, keep, np.take_along_axis(near, keep, axis=1), p0, v, c0, c1)
 
 
-class _Subset:
-    """Some segments of a `_Geometry` (``keep``, in terrain order), with the arrays `_unsigned_min` reads."""
-
-    def __init__(self, g, keep):
-        self.starts, self.ends, self.lengths = g.starts[keep], g.ends[keep], g.lengths[keep]
-        self.units, self.normals = g.units[keep], g.normals[keep]
-        self.count = len(keep)
+def _unsigned_min(g, keep, valid, p0, v, c0, c1):
+    """``[(slack, t, segment)]``: min_t min_k (d_k(P(t)) - c(t)) over the closed-form candidates (step 1 of the
+    notes) of each path (p0, v = P'(t): (n, 2)) on its segments ``keep`` (n, kept) where ``valid``, and its first
+    attainer in the order of ``keep``."""
+    n = len(p0)
+    starts, ends, lengths = g.starts[keep], g.ends[keep], g.lengths[keep]
+    ux, uy, nx, ny = g.units[keep, 0], g.units[keep, 1], g.normals[keep, 0], g.normals[keep, 1]
+    vx, vy, x0, y0 = v[:, 0, None], v[:, 1, None], p0[:, 0, None], p0[:, 1, None]
+    dc = c1 - c0
+    speed = np.array([math.hypot(x, y) for x, y in v.tolist()]).reshape(n)
+    rx, ry = x0 - starts[..., 0], y0 - starts[..., 1]
+    s0, sv = rx * ux + ry * uy, vx * ux + vy * uy
+    h0, hv = rx * nx + ry * ny, vx * nx + vy * ny
+    columns = [np.zeros_like(s0), np.ones_like(s0), _linear_roots(s0, sv), _linear_roots(s0 - lengths, sv),
+               _linear_roots(h0, hv)]
+    curved = (speed > 0.0) & (np.abs(dc) < speed)      # else only the five columns above (t = 0 pads the rest)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = dc / speed
+        lean = (kappa / np.sqrt(1.0 - kappa * kappa) / speed)[:, None]
+        for w in (starts, ends):
+            qx, qy = x0 - w[..., 0], y0 - w[..., 1]
+            closest = -(qx * vx + qy * vy) / (speed * speed)[:, None]
+            offset = np.abs(vx * qy - vy * qx) / speed[:, None]
+            columns.append(np.where(curved[:, None], closest + lean * offset, 0.0))
+    t = np.stack(columns, axis=-1)                                                # (paths, kept, candidates)
+    t = np.where(np.isfinite(t), np.clip(t, 0.0, 1.0), 0.0)
+    px = x0[..., None] + t * vx[..., None] - starts[..., 0, None]
+    py = y0[..., None] + t * vy[..., None] - starts[..., 1, None]
+    s = np.clip(px * ux[..., None] + py * uy[..., None], 0.0, lengths[..., None])
+    d = np.hypot(px - s * ux[..., None], py - s * uy[..., None])
+    f = np.where(valid[..., None], d - (c0[:, None, None] + dc[:, None, None] * t), np.inf)
+    first = np.argmin(f.reshape(n, -1), axis=1)
+    k, j = np.divmod(first, f.shape[2])
+    rows = np.arange(n)
+    return list(zip(f[rows, k, j].tolist(), t[rows, k, j].tolist(), keep[rows, k].tolist()))
 
 
 def _path_clearance(g, terrain, p0, p1, c0, c1):
     v = p1 - p0
     dc = c1 - c0
     speed = math.hypot(v[0], v[1])
-    m, t_m, seg_m = _unsigned_min(g, p0, v, c0, dc, speed)
+    every = np.arange(g.count)[None]
+    (m, t_m, seg_m), = _unsigned_min(g, every, np.ones(every.shape, dtype=bool), p0[None], v[None],
+                                     np.array([c0]), np.array([c1]))
     ground = _ground_pieces(g, terrain, p0, p1, v, speed)
     if not ground:
         return m, t_m, seg_m
@@ -356,36 +399,6 @@ def _path_clearance(g, terrain, p0, p1, c0, c1):
     if m <= value:
         return m, t_m, seg_m
     return value, t_g, seg_g
-
-
-def _unsigned_min(g, p0, v, c0, dc, speed):
-    """min_t min_k (d_k(P(t)) - c(t)) over the closed-form candidates (step 1 of the notes)."""
-    rx = p0[0] - g.starts[:, 0]
-    ry = p0[1] - g.starts[:, 1]
-    ux, uy = g.units[:, 0], g.units[:, 1]
-    nx, ny = g.normals[:, 0], g.normals[:, 1]
-    s0, sv = rx * ux + ry * uy, v[0] * ux + v[1] * uy
-    h0, hv = rx * nx + ry * ny, v[0] * nx + v[1] * ny
-    count = g.count
-    columns = [np.zeros(count), np.ones(count), _linear_roots(s0, sv), _linear_roots(s0 - g.lengths, sv),
-               _linear_roots(h0, hv)]
-    if speed > 0.0 and abs(dc) < speed:
-        kappa = dc / speed
-        lean = kappa / math.sqrt(1.0 - kappa * kappa) / speed
-        for w in (g.starts, g.ends):
-            qx, qy = p0[0] - w[:, 0], p0[1] - w[:, 1]
-            closest = -(qx * v[0] + qy * v[1]) / (speed * speed)
-            offset = np.abs(v[0] * qy - v[1] * qx) / speed
-            columns.append(closest + lean * offset)
-    t = np.column_stack(columns)
-    t = np.where(np.isfinite(t), np.clip(t, 0.0, 1.0), 0.0)
-    px = p0[0] + t * v[0] - g.starts[:, 0, None]
-    py = p0[1] + t * v[1] - g.starts[:, 1, None]
-    s = np.clip(px * ux[:, None] + py * uy[:, None], 0.0, g.lengths[:, None])
-    d = np.hypot(px - s * ux[:, None], py - s * uy[:, None])
-    f = d - (c0 + dc * t)
-    k, j = np.unravel_index(int(np.argmin(f)), f.shape)
-    return float(f[k, j]), float(t[k, j]), int(k)
 
 
 def _cross_lines(ha, hb, sa, sb, lengths):

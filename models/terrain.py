@@ -128,16 +128,15 @@ class Terrain:
         Raises when no segment spans ``x`` (outside the terrain or in a vertical gap).
         """
         x = finite_scalar(x, "x")
-        best = -math.inf
-        for (x0, y0), (x1, y1) in zip(self._vertices[:-1], self._vertices[1:]):
-            lo, hi = min(x0, x1), max(x0, x1)
-            if lo - 1e-12 <= x <= hi + 1e-12:
-                y = max(y0, y1) if hi - lo < 1e-12 else y0 + (y1 - y0) * (x - x0) / (x1 - x0)
-                best = max(best, y)
-        if best == -math.inf:
+        (x0, y0), (x1, y1) = self._vertices[:-1].T, self._vertices[1:].T
+        lo, hi = np.minimum(x0, x1), np.maximum(x0, x1)
+        spans = (lo - 1e-12 <= x) & (x <= hi + 1e-12)
+        if not spans.any():
             xs = self._vertices[:, 0]
             raise ModelInputError(f"x = {x} is outside the terrain's span [{xs.min():.6g}, {xs.max():.6g}] m")
-        return float(best)
+        with np.errstate(divide="ignore", invalid="ignore"):      # a vertical segment takes its upper end
+            y = np.where(hi - lo < 1e-12, np.maximum(y0, y1), y0 + (y1 - y0) * (x - x0) / (x1 - x0))
+        return float(y[spans].max())
 
     def signed_distance(self, points):
         """Signed distance [m] of point(s) to the polyline, positive on the body's side.

@@ -20,7 +20,7 @@ timing_samples   times increase from 0; s increases through every moving interva
                  at touchdown
 blend_geometry   every blend fraction in [0, BLEND]; 0 at the knots where the      every knot
                  robot rests; every blended corner passes the exact geometry of
-                 `planner.plan.timing.blends.corner_failures` (terrain clearances,
+                 `planner.plan.timing.blends.blend_failures` (terrain clearances,
                  legs, reach)
 ===============  ===============================================================  ===========================
 """
@@ -28,7 +28,7 @@ blend_geometry   every blend fraction in [0, BLEND]; 0 at the knots where the   
 import numpy as np
 
 from planner.plan.motion import intervals
-from planner.plan.timing.blends import BLEND, corner_failures
+from planner.plan.timing.blends import BLEND, blend_failures
 from planner.plan.timing.durations import masses_of
 from planner.plan.timing.path import moving_index, moving_parameter, runs
 
@@ -71,16 +71,18 @@ def _check_blends(plan, scenario, motions, check):
                 f"knot {k} (plan order): blend fraction {fractions[bad[0]]:g} must be in [0, {BLEND:g}], and 0 where "
                 f"the robot rests"))
             return None
-        run = type(run)(intervals=run.intervals, starts=run.starts, knots=run.knots, blends=fractions)
+        out.append(type(run)(intervals=run.intervals, starts=run.starts, knots=run.knots, blends=fractions))
+    failing = blend_failures(out, scenario, {(r, k): run.blends[k] for r, run in enumerate(out)
+                                             for k in range(1, run.length) if run.blends[k] > 0})
+    for r, run in enumerate(out):
         for k in range(1, run.length):
-            if fractions[k] > 0:
-                failures = corner_failures(run, k, scenario)
+            if run.blends[k] > 0:
+                failures = failing[(r, k)]
                 if failures:
                     check.fail("blend_geometry", None, f"knot {run.plan_knots()[k]} (plan order), blend fraction "
-                                                       f"{fractions[k]:g}: {failures[0]}")
+                                                       f"{run.blends[k]:g}: {failures[0]}")
                 else:
                     check.match("blend_geometry", 0.0, lambda: "")
-        out.append(run)
     return out
 
 

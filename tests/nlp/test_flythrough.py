@@ -99,7 +99,7 @@ def test_a_forged_time_law_is_refused(default, tmp_path, capsys):
 
 def test_a_blend_larger_than_its_geometry_allows_is_refused(default, tmp_path, capsys):
     """A corner whose blend the planner shrank: its largest blend fails the exact geometry
-    (`planner.plan.timing.blends.corner_failures`), and a plan file that claims it is rejected."""
+    (`planner.plan.timing.blends.blend_failures`), and a plan file that claims it is rejected."""
     data = default.to_dict()
     shrunk = [k for k, b in enumerate(data["timing"]["blends"]) if 0 < b < 0.4]
     assert shrunk

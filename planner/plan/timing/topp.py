@@ -61,15 +61,27 @@ def speed_limits(rows):
     bound (alpha_l > 0), and ``beta_j x <= gamma_j`` where alpha_j = 0. Each pair (k, l) reads ``D x >= E`` with
     ``D = beta_l alpha_k - beta_k alpha_l``, ``E = gamma_l alpha_k - gamma_k alpha_l``: an upper bound on x where
     D < 0, a lower one where D > 0."""
+    n, width = rows.alpha.shape[0], rows.alpha.shape[2]
+    # where the path is smooth, both cells see the same rows at their common point: one copy decides alone
+    twice = np.zeros(n + 1, dtype=bool)
+    twice[1:-1] = np.all((rows.alpha[:-1, 1] == rows.alpha[1:, 0]) & (rows.beta[:-1, 1] == rows.beta[1:, 0])
+                         & (rows.gamma[:-1, 1] == rows.gamma[1:, 0]), axis=-1)
+    limits = np.empty(n + 1)
+    for points, columns in ((twice, slice(0, width)), (~twice, slice(None))):
+        where = np.flatnonzero(points)
+        for chunk in (where[i:i + CHUNK] for i in range(0, len(where), CHUNK)):
+            limits[chunk] = _largest_speeds(*(part[:, columns] for part in _rows_at_points(rows, chunk)))
+    return limits
+
+
+def _rows_at_points(rows, points):
+    """``(alpha, beta, gamma)`` (len(points), 2 R) of the grid ``points``: the right end's rows of the cell before
+    each point, then the left end's rows of the cell after it (none past the grid's ends: 0 u + 0 x <= inf)."""
     n = rows.alpha.shape[0]
-    alpha = np.concatenate([np.concatenate([np.zeros((1,) + rows.alpha.shape[2:]), rows.alpha[:, 1]]),
-                            np.concatenate([rows.alpha[:, 0], np.zeros((1,) + rows.alpha.shape[2:])])], axis=1)
-    beta = np.concatenate([np.concatenate([np.zeros((1,) + rows.beta.shape[2:]), rows.beta[:, 1]]),
-                           np.concatenate([rows.beta[:, 0], np.zeros((1,) + rows.beta.shape[2:])])], axis=1)
-    gamma = np.concatenate([np.concatenate([np.full((1,) + rows.gamma.shape[2:], np.inf), rows.gamma[:, 1]]),
-                            np.concatenate([rows.gamma[:, 0], np.full((1,) + rows.gamma.shape[2:], np.inf)])], axis=1)
-    return np.concatenate([_largest_speeds(alpha[i:i + CHUNK], beta[i:i + CHUNK], gamma[i:i + CHUNK])
-                           for i in range(0, n + 1, CHUNK)])
+    before, after = np.maximum(points - 1, 0), np.minimum(points, n - 1)
+    first, last = (points == 0)[:, None], (points == n)[:, None]
+    return tuple(np.concatenate([np.where(first, pad, part[before, 1]), np.where(last, pad, part[after, 0])], axis=1)
+                 for part, pad in ((rows.alpha, 0.0), (rows.beta, 0.0), (rows.gamma, np.inf)))
 
 
 CHUNK = 256   # grid points per batch of `speed_limits`: its (points, R, R) pair arrays stay in the cache
@@ -79,21 +91,29 @@ def _largest_speeds(alpha, beta, gamma):
     """`speed_limits` of the grid points whose rows (both cells') are ``alpha, beta, gamma`` (points, R)."""
     finite = np.isfinite(gamma)
     gamma = np.where(finite, gamma, 0.0)
-    down = (alpha < 0) & finite
-    up = (alpha > 0) & finite
     fixed = (alpha == 0) & finite
-    d = beta[:, None, :] * alpha[:, :, None] - beta[:, :, None] * alpha[:, None, :]     # (points, k, l)
-    e = gamma[:, None, :] * alpha[:, :, None] - gamma[:, :, None] * alpha[:, None, :]
+    a_down, b_down, g_down, down = _rows_where((alpha < 0) & finite, alpha, beta, gamma)
+    a_up, b_up, g_up, up = _rows_where((alpha > 0) & finite, alpha, beta, gamma)
+    d = b_up[:, None, :] * a_down[:, :, None] - b_down[:, :, None] * a_up[:, None, :]     # (points, k down, l up)
+    e = g_up[:, None, :] * a_down[:, :, None] - g_down[:, :, None] * a_up[:, None, :]
     pair = down[:, :, None] & up[:, None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = e / d
-        upper = np.min(np.where(pair & (d < 0), ratio, np.inf), axis=(1, 2))
-        lower = np.max(np.where(pair & (d > 0), ratio, -np.inf), axis=(1, 2))
+        upper = np.min(np.where(pair & (d < 0), ratio, np.inf), axis=(1, 2), initial=np.inf)
+        lower = np.max(np.where(pair & (d > 0), ratio, -np.inf), axis=(1, 2), initial=-np.inf)
         upper = np.minimum(upper, np.min(np.where(fixed & (beta > 0), gamma / beta, np.inf), axis=1))
         lower = np.maximum(lower, np.max(np.where(fixed & (beta < 0), gamma / beta, -np.inf), axis=1))
     never = (np.any(pair & (d == 0) & (e > 0), axis=(1, 2)) | np.any(fixed & (beta == 0) & (gamma < 0), axis=1)
              | (lower > upper) | (upper < 0))
     return np.where(never, 0.0, np.minimum(upper, LARGEST))
+
+
+def _rows_where(chosen, *arrays):
+    """``(*arrays', valid)``: per point (first axis), the rows where ``chosen`` holds packed to the front of a
+    (points, K) array, K the most any point has; ``valid`` marks the packed rows (the rest is padding). Pairing
+    only a lower bound's rows with an upper bound's keeps `_largest_speeds`' pair arrays a quarter of R x R."""
+    order = np.argsort(~chosen, axis=1, kind="stable")[:, :max(int(chosen.sum(axis=1).max(initial=0)), 1)]
+    return (*(np.take_along_axis(array, order, axis=1) for array in arrays), np.take_along_axis(chosen, order, axis=1))
 
 
 LARGEST = 1e12   # [1/s^2] a path speed squared beyond any motion
@@ -112,12 +132,13 @@ def time_optimal(grid, rows, rests=()):
     steps = np.diff(grid)
     limit = speed_limits(rows)
     limit[list(rests)] = 0.0
+    forward, backward = _Cells(rows, steps, FORWARD), _Cells(rows, steps, BACKWARD)
+    scale = max((np.max(np.abs(part[np.isfinite(part)]), initial=1.0) for part in rows.gamma), default=1.0)
     for _ in range(REPAIRS):
-        x = np.minimum(_forward(rows, steps, limit), _backward(rows, steps, limit))
+        x = np.minimum(_forward(forward, steps, limit), _backward(backward, steps, limit))
         x[0] = x[-1] = 0.0
         u = np.diff(x) / (2 * steps)
-        bad = np.flatnonzero(cell_slack(rows, x, u) < -SLACK * np.max(np.abs(rows.gamma[np.isfinite(rows.gamma)]),
-                                                                       initial=1.0))
+        bad = np.flatnonzero(cell_slack(rows, x, u) < -SLACK * scale)
         if not len(bad):
             stuck = np.flatnonzero((x[:-1] <= 0.0) & (x[1:] <= 0.0))
             if len(stuck):
@@ -132,51 +153,96 @@ REPAIRS = 20
 SLACK = 1e-9    # [-] of the rows' largest bound: a cell within this of its rows holds them
 
 
-def _forward(rows, steps, limit):
-    """The fastest profile from rest, accelerating as hard as each cell allows (capped by ``limit``)."""
+def _forward(cells, steps, limit):
+    """The fastest profile from rest, accelerating as hard as each cell allows (capped by ``limit``).
+
+    A cell entered at its left end's limit that lets the speed reach its right end's limit (or admits no u there)
+    ends at that limit: those cells are found for all at once (`_Cells.intervals`), and the pass steps through
+    the others only; the same arithmetic as the step itself, so the profile is the same."""
+    lo, hi = cells.intervals(limit[:-1])
+    with np.errstate(invalid="ignore"):
+        at_limit = (lo > hi) | (limit[:-1] + 2 * steps * hi >= limit[1:])
     x = np.zeros(len(steps) + 1)
-    a, b, g = rows.alpha, rows.beta, rows.gamma
-    cells = _Cells(np.concatenate([a[:, 0], a[:, 1] + 2 * steps[:, None] * b[:, 1]], axis=1),
-                   np.concatenate([b[:, 0], b[:, 1]], axis=1), np.concatenate([g[:, 0], g[:, 1]], axis=1))
     for i, h in enumerate(steps):            # known x_i; the right end's x is x_i + 2 h u
+        if at_limit[i] and x[i] == limit[i]:
+            x[i + 1] = limit[i + 1]
+            continue
         lo, hi = cells.interval(i, x[i])
         x[i + 1] = limit[i + 1] if lo > hi else min(limit[i + 1], max(0.0, x[i] + 2 * h * hi))
     return x
 
 
-def _backward(rows, steps, limit):
-    """The fastest profile into rest, decelerating as hard as each cell allows (capped by ``limit``)."""
+def _backward(cells, steps, limit):
+    """The fastest profile into rest, decelerating as hard as each cell allows (capped by ``limit``); cells left at
+    their right end's limit are decided for all at once, as in `_forward`."""
+    lo, hi = cells.intervals(limit[1:])
+    with np.errstate(invalid="ignore"):
+        at_limit = (lo > hi) | (limit[1:] - 2 * steps * lo >= limit[:-1])
     x = np.zeros(len(steps) + 1)
-    a, b, g = rows.alpha, rows.beta, rows.gamma
-    cells = _Cells(np.concatenate([a[:, 0] - 2 * steps[:, None] * b[:, 0], a[:, 1]], axis=1),
-                   np.concatenate([b[:, 0], b[:, 1]], axis=1), np.concatenate([g[:, 0], g[:, 1]], axis=1))
     for i in range(len(steps) - 1, -1, -1):   # known x_{i+1}; the left end's x is x_{i+1} - 2 h u
+        if at_limit[i] and x[i + 1] == limit[i + 1]:
+            x[i] = limit[i]
+            continue
         lo, hi = cells.interval(i, x[i + 1])
         x[i] = limit[i] if lo > hi else min(limit[i], max(0.0, x[i + 1] - 2 * steps[i] * lo))
     return x
 
 
-class _Cells:
-    """Every cell's rows ``alpha u + beta x <= gamma`` in (u, the known end's x), split once by the sign of alpha,
-    so that a pass's step (`interval`) costs a few small array operations."""
+FORWARD, BACKWARD = "forward", "backward"
 
-    def __init__(self, alpha, beta, gamma):
-        self._parts = []
-        for a, b, g in zip(alpha, beta, gamma):
-            up, down, fixed = a > 0, a < 0, a == 0
-            self._parts.append((a[up], b[up], g[up], a[down], b[down], g[down], b[fixed], g[fixed]))
+
+class _Cells:
+    """Every cell's rows ``alpha u + beta x <= gamma`` in (u, the known end's x), for a pass in ``direction``: going
+    forward the right end's x is x_i + 2 h u, going backward the left end's x is x_{i+1} - 2 h u. Built from the
+    cells' rows when asked (a few cells at a time), so that a long path's rows are not copied; `interval` splits a
+    cell's rows by the sign of alpha on first use, so that a pass's step costs a few small array operations."""
+
+    def __init__(self, rows, steps, direction):
+        self._rows, self._steps, self._direction = rows, steps, direction
+        self._parts = {}
+
+    def _of(self, cells):
+        """``(alpha, beta, gamma)`` (len(cells), 2 R) of ``cells`` (an index array or a slice)."""
+        a, b, g = self._rows.alpha[cells], self._rows.beta[cells], self._rows.gamma[cells]
+        h = 2 * self._steps[cells][..., None]
+        if self._direction == FORWARD:
+            alpha = np.concatenate([a[..., 0, :], a[..., 1, :] + h * b[..., 1, :]], axis=-1)
+        else:
+            alpha = np.concatenate([a[..., 0, :] - h * b[..., 0, :], a[..., 1, :]], axis=-1)
+        beta = np.concatenate([b[..., 0, :], b[..., 1, :]], axis=-1)
+        return alpha, beta, np.concatenate([g[..., 0, :], g[..., 1, :]], axis=-1)
+
+    def intervals(self, x):
+        """``(lo, hi)`` (N,) of every cell at its known end's speed ``x`` (N,) (`u_interval`), CHUNK cells at a time."""
+        lo, hi = np.empty(len(x)), np.empty(len(x))
+        for i in range(0, len(x), CHUNK):
+            part = slice(i, i + CHUNK)
+            lo[part], hi[part] = u_interval(*self._of(part), x[part])
+        return lo, hi
 
     def interval(self, i, x):
         """(lo, hi) of u in cell i at the known end's speed ``x`` (lo > hi when none)."""
-        a_up, b_up, g_up, a_down, b_down, g_down, b_fixed, g_fixed = self._parts[i]
-        if len(g_fixed) and np.any(g_fixed - b_fixed * x < 0):
+        parts = self._parts.get(i)
+        if parts is None:
+            a, b, g = self._of(i)
+            up, down, fixed = a > 0, a < 0, a == 0
+            parts = self._parts[i] = (a[up], b[up], g[up], a[down], b[down], g[down], b[fixed], g[fixed])
+        a_up, b_up, g_up, a_down, b_down, g_down, b_fixed, g_fixed = parts
+        # the arrays' own methods: np.min's dispatch would cost more than these few-element reductions
+        if len(g_fixed) and (g_fixed - b_fixed * x < 0).any():
             return np.inf, -np.inf
-        hi = np.min((g_up - b_up * x) / a_up) if len(a_up) else np.inf
-        lo = np.max((g_down - b_down * x) / a_down) if len(a_down) else -np.inf
+        hi = ((g_up - b_up * x) / a_up).min() if len(a_up) else np.inf
+        lo = ((g_down - b_down * x) / a_down).max() if len(a_down) else -np.inf
         return lo, hi
 
 
 def cell_slack(rows, x, u):
-    """(N,) the least slack ``gamma - alpha u - beta x`` of every cell's rows at both of its ends (>= 0 holds)."""
+    """(N,) the least slack ``gamma - alpha u - beta x`` of every cell's rows at both of its ends (>= 0 holds),
+    CHUNK cells at a time."""
     ends = np.stack([x[:-1], x[1:]], axis=1)[..., None]          # (N, 2, 1)
-    return np.min(rows.gamma - rows.alpha * u[:, None, None] - rows.beta * ends, axis=(1, 2))
+    slack = np.empty(len(u))
+    for i in range(0, len(u), CHUNK):
+        part = slice(i, i + CHUNK)
+        slack[part] = np.min(rows.gamma[part] - rows.alpha[part] * u[part, None, None] - rows.beta[part] * ends[part],
+                             axis=(1, 2))
+    return slack
