@@ -8,6 +8,7 @@ import rerun.blueprint as rrb
 
 from . import entities as E
 
+WORLD_ROW_SHARES = [3, 2]         # the spatial view's height against the phase text's and plots' below it
 LEGEND_CORNER = "LeftTop"         # where every plot puts its legend; `viz.recording.series_ranges` leaves it room
 
 
@@ -36,7 +37,8 @@ def _ipopt_panel():
 
 
 def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None, first=()):
-    """The blueprint: spatial view left; phase text and plots right; time panel collapsed to its controls.
+    """The blueprint: the spatial view across the top (climbs are wider than tall); the phase text and the plots
+    under it; the time panel collapsed to its controls.
 
     ``frame`` is the world box the spatial view shows (the regions' box and the colour key above it);
     ``ranges`` ({plot origin: (lo, hi)}) the y ranges of the per-knot plots. A plan opens paused at its
@@ -66,15 +68,15 @@ def default_blueprint(frame, live=False, planned=True, timed=False, ranges=None,
         plots[:0] = first
         shown = first[0]
     timeline = E.IPOPT_TIMELINE if not planned else E.TIME_TIMELINE if timed else E.KNOT_TIMELINE
-    side = rrb.Vertical(
+    below = rrb.Horizontal(
         rrb.TextDocumentView(name="phase", origin=E.PHASE),
         rrb.Tabs(*plots, rrb.BarChartView(name="cost terms (weighted)", origin=E.COST,
                                           plot_legend=rrb.PlotLegend(corner="RightTop", visible=True)),
                  rrb.TextDocumentView(name="summary and colour key", origin=E.SUMMARY),
                  active_tab=plots.index(shown)),
-        row_shares=[2, 3])
+        column_shares=[2, 3])
     return rrb.Blueprint(
-        rrb.Horizontal(world, side, column_shares=[3, 2]),
+        rrb.Vertical(world, below, row_shares=WORLD_ROW_SHARES),
         rrb.TimePanel(state="collapsed", timeline=timeline, play_state="paused" if planned else "following"),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
         collapse_panels=False)

@@ -2,6 +2,9 @@
 
 WORLD = "world"                               # static transform: flips y so gravity points down the screen
 TERRAIN = "world/terrain"                     # static polyline, one strip per segment, coloured by friction
+GROUND = "world/ground"                       # static: the solid ground under the terrain, an opaque picture that
+#                                               hides the regions' parts below the surface (no COM goes there)
+FRAME = "world/frame"                         # static: the box the regions are clipped to, drawn (they close on it)
 BASE = "world/robot/base"
 BASE_PATH = "world/robot/base/path"           # the base path up to the current knot (straight lines between knots)
 LEGS = "world/robot/legs"                     # base-to-pad lines
@@ -16,8 +19,12 @@ ROBUST = "world/regions/robust"               # robust polygon of the current st
 STRIP = "world/regions/strip"                 # nominal frictional strip (Thm. 1), clipped to the view
 STABLE = "world/regions/stable"               # three-leg strip or two-leg stable half-line (Rimon et al. Sec. V)
 SLIDING_CONE = "world/regions/sliding_cone"   # bounded-sliding cone during swings (Lemma 6.2)
+FILL = "fill"                                 # child of each region: its transparent fill (a picture, viz/raster.py)
 ITERATE = "world/solve"                       # the current Ipopt iterate's geometry (live solves)
-LEGEND = "world/legend"                       # static colour key: one labelled marker per kind of drawing
+LEGEND = "world/legend"                       # static colour key right of the frame: a marker per kind of drawing,
+LEGEND_LABELS = "world/legend/labels"         #   its name in dark text under it,
+FRICTION_KEY = "world/legend/friction"        #   and the terrain's friction colour bar (the terrain's own mu marked),
+FRICTION_TICKS = "world/legend/friction/ticks"   # its mu values in dark text
 SIM = "world/sim"                             # climb simulate, on `time` only: the simulated robot over the plan's
 SIM_BASE = "world/sim/base"                   #   its base,
 SIM_LEGS = "world/sim/legs"                   #   legs (base to ankle),

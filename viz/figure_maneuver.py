@@ -30,7 +30,8 @@ from matplotlib.patches import Patch, Polygon  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import regions as R  # noqa: E402
-from .palette import REDDISH_PURPLE, VERMILLION, leg_hex, to_hex  # noqa: E402
+from .palette import (BASE_COLOR, COM_COLOR, FILL_ALPHA, FORCE_COLOR, FRICTION_CONE_COLOR, SLIDING_CONE_COLOR,  # noqa: E402
+                      STABLE_COLOR, leg_hex, to_mpl)
 from .plan_figure import HALO, draw_pose, draw_terrain  # noqa: E402
 from .png import save_png  # noqa: E402
 
@@ -39,18 +40,15 @@ NAME = "rimon_fig10"
 PANEL_WIDTH = 6.0         # [in]
 CONE_LENGTH = 0.22        # [m] drawn length of a friction-cone edge
 FORCE_SCALE = 0.45        # [m] arrow length of a force equal to the robot's weight
-# the rerun view's colours for the same things (its colour key): E^S reddish purple, A(theta_max) vermillion,
-# the COM black; none of them is a leg's
-STABLE_HEX = to_hex(REDDISH_PURPLE)
-SLIDING_HEX = to_hex(VERMILLION)
-COM_HEX = "black"
-CONE_HEX = "0.55"
-FORCE_HEX = "black"
+# the palette's colours, as in the rerun view and the plan figure (viz/palette.py)
+STABLE, SLIDING, COM_RGBA = to_mpl(STABLE_COLOR), to_mpl(SLIDING_CONE_COLOR), to_mpl(COM_COLOR)
+CONE_RGBA, FORCE_RGBA = to_mpl(FRICTION_CONE_COLOR), to_mpl(FORCE_COLOR)
 
 CONE = r"cone $A(\theta_{max})$"
 
 # gid of the artists that tests find
-COM, COM_PATH, SWING_GHOST = "com", "com_path", "swing_ghost"
+COM, COM_PATH, SWING_GHOST, STABLE_REGION, SLIDING_CONE, FRICTION_CONE, FORCE = (
+    "com", "com_path", "swing_ghost", "stable_region", "sliding_cone", "friction_cone", "force")
 
 
 @dataclass(frozen=True)
@@ -96,14 +94,15 @@ def _draw_contacts(ax, knot, box, weight):
     for contact in R.contacts_of(knot):
         x = np.asarray(contact.point)
         wedge = [x, x + CONE_LENGTH * np.asarray(contact.edges[0]), x + CONE_LENGTH * np.asarray(contact.edges[1])]
-        ax.add_patch(Polygon(wedge, closed=True, fc=CONE_HEX, alpha=0.35, ec=CONE_HEX, lw=0.8, zorder=3.2))
+        ax.add_patch(Polygon(wedge, closed=True, fc=to_mpl(FRICTION_CONE_COLOR, FILL_ALPHA), ec=CONE_RGBA, lw=0.8,
+                             zorder=3.2, gid=FRICTION_CONE))
     forces = R.nominal_forces(knot, box, weight)
     if forces is None:
         return
     for contact, force in zip(knot.contacts, forces):
         vector = np.asarray(force) * (FORCE_SCALE / weight)
         ax.annotate("", contact.point + vector, contact.point, zorder=8,
-                    arrowprops=dict(arrowstyle="-|>", color=FORCE_HEX, lw=1.3, shrinkA=0, shrinkB=0))
+                    arrowprops=dict(arrowstyle="-|>", color=FORCE_RGBA, lw=1.3, shrinkA=0, shrinkB=0), gid=FORCE)
 
 
 def _draw_stable(ax, knot, bounds):
@@ -111,16 +110,18 @@ def _draw_stable(ax, knot, bounds):
     if not len(shape):
         return
     if kind == "line":
-        ax.plot(*shape.T, color=STABLE_HEX, lw=4, alpha=0.9, solid_capstyle="butt", zorder=2.5)
+        ax.plot(*shape.T, color=STABLE, lw=4, solid_capstyle="butt", zorder=2.5, gid=STABLE_REGION)
     else:
-        ax.add_patch(Polygon(shape, closed=True, fc=STABLE_HEX, alpha=0.25, ec=STABLE_HEX, lw=1.0, zorder=1))
+        ax.add_patch(Polygon(shape, closed=True, fc=to_mpl(STABLE_COLOR, FILL_ALPHA), ec=STABLE, lw=1.0, zorder=1,
+                             gid=STABLE_REGION))
 
 
 def _draw_sliding_cone(ax, liftoff, plan, bounds):
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
     cone = R.sliding_polygon(liftoff, tolerance, bounds)
     if len(cone):
-        ax.add_patch(Polygon(cone, closed=True, fc=SLIDING_HEX, alpha=0.3, ec=SLIDING_HEX, lw=1.0, zorder=1.5))
+        ax.add_patch(Polygon(cone, closed=True, fc=to_mpl(SLIDING_CONE_COLOR, FILL_ALPHA), ec=SLIDING, lw=1.0,
+                             zorder=1.5, gid=SLIDING_CONE))
 
 
 def _draw_excursions(ax, knots, along):
@@ -152,14 +153,14 @@ def draw_panel(ax, plan, panel, bounds):
                     color=leg_hex(panel.leg), lw=0.8, alpha=0.35, zorder=3.5, gid=SWING_GHOST)
         ax.plot(*np.array([k.pads[panel.leg] for k in swing]).T, "-", color=leg_hex(panel.leg), lw=1.0,
                 marker="o", ms=2.5, zorder=6)
-        ax.plot(*np.array([k.com for k in swing]).T, "-", color=COM_HEX, lw=1.4, marker=".", ms=4, zorder=7,
+        ax.plot(*np.array([k.com for k in swing]).T, "-", color=COM_RGBA, lw=1.4, marker=".", ms=4, zorder=7,
                 gid=COM_PATH)
         _draw_excursions(ax, knots, panel.knots)
     _draw_contacts(ax, knot, R.box_of(plan), R.weight(plan))
     draw_pose(ax, knot, lifted=panel.leg if panel.kind == "liftoff" else None)
     loaded = np.array([c.point for c in knot.contacts], dtype=float)
     ax.plot(*loaded.T, "o", mfc="white", mec="black", ms=5, zorder=6)
-    ax.plot(*knot.com, "o", color=COM_HEX, mec="black", ms=8, zorder=9, gid=COM)
+    ax.plot(*knot.com, "o", color=COM_RGBA, mec="black", ms=8, zorder=9, gid=COM)
     ax.set_xlim(bounds.xmin, bounds.xmax)
     ax.set_ylim(bounds.ymin, bounds.ymax)
     ax.set_aspect("equal")
@@ -174,13 +175,14 @@ def legend_handles(plan):
     return ([Line2D([], [], color=leg_hex(leg), lw=1.6, label=f"leg {leg}") for leg in range(legs)]
             + [Line2D([], [], color="0.25", lw=1.6, ls=":", label="lifting leg at liftoff (dotted)"),
                Line2D([], [], color="0.25", lw=0.8, alpha=0.5, label="swinging leg at its air knots"),
-               Line2D([], [], color="#333333", ls="none", marker="s", ms=6, label="base"),
-               Line2D([], [], color=COM_HEX, mec="black", ls="none", marker="o", ms=8, label="COM"),
-               Line2D([], [], color=COM_HEX, lw=1.4, marker=".", label="COM path during the swing"),
-               Patch(fc=STABLE_HEX, alpha=0.4, ec=STABLE_HEX, label="stable region $E^S$ (strip or half-line)"),
-               Patch(fc=SLIDING_HEX, alpha=0.4, ec=SLIDING_HEX, label=r"bounded-sliding cone $A(\theta_{max})$"),
-               Patch(fc=CONE_HEX, alpha=0.5, label="friction cone"),
-               Line2D([], [], color=FORCE_HEX, lw=1.3, marker=">", ms=5, label="contact force (weight alone)")])
+               Line2D([], [], ls="none", marker="s", mfc="none", mec=to_mpl(BASE_COLOR), mew=1.8, ms=7, label="base"),
+               Line2D([], [], color=COM_RGBA, mec="black", ls="none", marker="o", ms=8, label="COM"),
+               Line2D([], [], color=COM_RGBA, lw=1.4, marker=".", label="COM path during the swing"),
+               Patch(fc=to_mpl(STABLE_COLOR, FILL_ALPHA), ec=STABLE, label="stable region $E^S$ (strip or half-line)"),
+               Patch(fc=to_mpl(SLIDING_CONE_COLOR, FILL_ALPHA), ec=SLIDING,
+                     label=r"bounded-sliding cone $A(\theta_{max})$"),
+               Patch(fc=to_mpl(FRICTION_CONE_COLOR, FILL_ALPHA), ec=CONE_RGBA, label="friction cone"),
+               Line2D([], [], color=FORCE_RGBA, lw=1.3, marker=">", ms=5, label="contact force (weight alone)")])
 
 
 def maneuver_figure(plan):

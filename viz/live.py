@@ -21,8 +21,8 @@ import rerun as rr
 from . import entities as E
 from .blueprint import default_blueprint
 from .options import add_viewer_arguments, wants_viewer  # noqa: F401  (re-exported for callers)
-from .recording import (BASE_COLOR, BLACK, BLUE, COM_COLOR, SKY_BLUE, VERMILLION, AtomicRrd, log_plan, log_world,
-                        new_recording, plan_blueprint)
+from .palette import BASE_COLOR, BLACK, BLUE, COM_COLOR, SKY_BLUE, VERMILLION
+from .recording import AtomicRrd, log_plan, log_world, new_recording, plan_blueprint
 from .regions import Bounds
 from .viewer import HOST, ViewerError, WebViewer, free_port, rerun_binary, viewer_environment
 
@@ -137,8 +137,9 @@ class LiveRecorder:
         self.rec = new_recording(recording_id)
         self.sink = Sink(self.rec, rrd=rrd, spawn=spawn, serve=serve, out=out)
         try:
-            self.rec.send_blueprint(default_blueprint(scenario_bounds(scenario), live=True, planned=False))
-            log_world(self.rec, scenario.to_dict())
+            bounds = scenario_bounds(scenario)
+            self.rec.send_blueprint(default_blueprint(bounds, live=True, planned=False))
+            log_world(self.rec, scenario.to_dict(), bounds)
             for name, radius, color in (("com", 0.008, COM_COLOR), ("base", 0.03, BASE_COLOR),
                                         ("pads", 0.025, PAD_COLOR)):
                 archetype = rr.LineStrips2D if name == "com" else rr.Points2D

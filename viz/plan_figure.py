@@ -32,14 +32,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.patheffects as pe  # noqa: E402  (the backend must be chosen first)
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.colors import to_rgba  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 from matplotlib.transforms import blended_transform_factory  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import regions as R  # noqa: E402
-from .palette import BASE_COLOR, BASE_HEX, COM_HEX, ROBUST_EDGE_HEX, ROBUST_HEX, friction_color, leg_hex  # noqa: E402
+from .palette import (BASE_COLOR, COM_COLOR, FILL_ALPHA, GROUND_COLOR, ROBUST_COLOR, friction_color, leg_hex,  # noqa: E402
+                      to_mpl)
 from .png import save_png  # noqa: E402
 
 DPI = 160
@@ -54,10 +54,10 @@ HALO = [pe.withStroke(linewidth=2.5, foreground="white")]    # keeps a label rea
 SWING_PATH, BASE_PATH, GHOST_LEG, POSE_LEG, POSE_BASE, LIFT_LABEL = (
     "swing_path", "base_path", "ghost_leg", "pose_leg", "pose_base", "lift_label")
 PROFILE_POINTS = "profile_points"   # the measured points of a terrain profile
-
-
-def _rgb(color):
-    return tuple(c / 255 for c in color)
+ROBUST, COM_PATH, TERRAIN, GROUND = "robust", "com_path", "terrain", "ground"
+# the ground covers the regions below the surface (no COM goes there), as in the rerun view; the terrain line,
+# the profile's points and everything of the robot are drawn over it
+REGION_Z, GROUND_Z, TERRAIN_Z, PROFILE_Z = 3.0, 3.3, 3.35, 3.4
 
 
 def _at(points, s):
@@ -85,7 +85,7 @@ def is_detailed(plan):
 def _draw_motion(plan, ax, detailed):
     """Base path, swing paths and ghost legs (module doc)."""
     bases = np.array([k.base for _, _, k in plan.knots], dtype=float)
-    ax.plot(*bases.T, "-", color=_rgb(BASE_COLOR), lw=0.8, alpha=0.55, marker=".", ms=2.5, zorder=5,
+    ax.plot(*bases.T, "-", color=to_mpl(BASE_COLOR), lw=0.8, alpha=0.55, marker=".", ms=2.5, zorder=5,
             gid=BASE_PATH, label="base path")
     first_ghost = True
     for n, (leg, base, pads) in enumerate(_swings(plan)):
@@ -110,9 +110,9 @@ def draw_terrain(plan, ax, floor):
     with a measured profile, its points as small dots over the simplified polyline (`draw_profile_points`)."""
     vertices = np.asarray(plan.scenario["terrain"]["vertices"], dtype=float)
     ax.fill(np.r_[vertices[:, 0], vertices[-1, 0], vertices[0, 0]], np.r_[vertices[:, 1], floor, floor],
-            color="#e8e2d8", zorder=0)
+            color=to_mpl(GROUND_COLOR), zorder=GROUND_Z, gid=GROUND)
     for i, m in enumerate(plan.scenario["terrain"]["mu"]):
-        ax.plot(*vertices[i:i + 2].T, color=_rgb(friction_color(m)), lw=3, zorder=2,
+        ax.plot(*vertices[i:i + 2].T, color=to_mpl(friction_color(m)), lw=3, zorder=TERRAIN_Z, gid=TERRAIN,
                 label="terrain (colour: friction)" if i == 0 else None)
     profile = plan.scenario["terrain"].get("profile")
     if profile is not None:
@@ -128,15 +128,15 @@ def profile_label(profile):
 def draw_profile_points(ax, profile):
     """The measured points of ``profile`` (a plan's scenario.terrain.profile) as small dark dots."""
     points = np.asarray(profile["points"], dtype=float)
-    ax.plot(*points.T, ".", color="0.15", ms=1.5, zorder=2.5, gid=PROFILE_POINTS, label=profile_label(profile))
+    ax.plot(*points.T, ".", color="0.15", ms=1.5, zorder=PROFILE_Z, gid=PROFILE_POINTS, label=profile_label(profile))
 
 
 def draw_pose(ax, knot, lifted=None, alpha=1.0, lw=1.6):
-    """The legs of ``knot`` (base to pad, in the leg's colour; leg ``lifted`` dotted) and its base square."""
+    """The legs of ``knot`` (base to pad, in the leg's colour; leg ``lifted`` dotted) and its base, a hollow square."""
     for leg, pad in enumerate(knot.pads):
         ax.plot([knot.base[0], pad[0]], [knot.base[1], pad[1]], ":" if leg == lifted else "-",
                 color=leg_hex(leg), lw=lw, alpha=alpha, zorder=4, gid=POSE_LEG)
-    ax.plot(*knot.base, "s", color=BASE_HEX, ms=6, alpha=alpha, zorder=5, gid=POSE_BASE)
+    ax.plot(*knot.base, "s", mfc="none", mec=to_mpl(BASE_COLOR), mew=1.8, ms=7, alpha=alpha, zorder=5, gid=POSE_BASE)
 
 
 def key_poses(plan):
@@ -157,7 +157,7 @@ def legend_handles(plan):
     handles = [Line2D([], [], color=leg_hex(leg), lw=1.6, label=f"leg {leg}") for leg in range(legs)]
     handles.append(Line2D([], [], color="0.25", lw=1.6, ls=":", label="lifting leg, at its liftoff (dotted)"))
     pale = "touchdowns and ends" if is_detailed(plan) else "start and end"
-    handles.append(Line2D([], [], color=BASE_HEX, ls="none", marker="s", ms=6,
+    handles.append(Line2D([], [], ls="none", marker="s", mfc="none", mec=to_mpl(BASE_COLOR), mew=1.8, ms=7,
                           label=f"base: at liftoff (dark), at {pale} (pale)"))
     return handles
 
@@ -180,8 +180,9 @@ def draw_plan(plan, ax, xlim=None, ylim=None, title=True, legend=True):
             continue
         polygon = R.robust_polygon(knot, box, bounds)
         if len(polygon):
-            ax.add_patch(Polygon(polygon, closed=True, fc=to_rgba(ROBUST_HEX, 0.25), ec=ROBUST_EDGE_HEX, lw=1.0,
-                                 zorder=3, gid="robust", label="robust region at liftoff" if first_liftoff else None))
+            ax.add_patch(Polygon(polygon, closed=True, fc=to_mpl(ROBUST_COLOR, FILL_ALPHA), ec=to_mpl(ROBUST_COLOR),
+                                 lw=1.0, zorder=REGION_Z, gid=ROBUST,
+                                 label="robust region at liftoff" if first_liftoff else None))
         where = (knot.base[0] - xlim[0]) / (xlim[1] - xlim[0])
         if 0.0 <= where <= 1.0:         # a pose of another row is labelled there
             align = "left" if where < 0.05 else "right" if where > 0.95 else "center"    # never cut at an edge
@@ -192,7 +193,7 @@ def draw_plan(plan, ax, xlim=None, ylim=None, title=True, legend=True):
     footholds = np.array([f["point"] for f in plan.footholds], dtype=float)
     ax.plot(*footholds.T, "o", mfc="white", mec="black", ms=6, zorder=6, label="footholds")
     com = np.array([k.com for _, _, k in plan.knots], dtype=float)
-    ax.plot(*com.T, "-", color=COM_HEX, lw=1.8, zorder=7, marker=".", ms=4, label="COM path")
+    ax.plot(*com.T, "-", color=to_mpl(COM_COLOR), lw=1.8, zorder=7, marker=".", ms=4, gid=COM_PATH, label="COM path")
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
     ax.set_aspect("equal")

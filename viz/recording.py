@@ -1,13 +1,13 @@
 """Log a `Plan` to a rerun recording along the `knot` timeline, in the fixed tree of `viz.entities`.
 
 Static: the y-flip of `world` (gravity down the screen), the terrain (friction as colour, segment
-ids as labels; a measured profile's points as dots, `TERRAIN_POINTS`), the colour key (`LEGEND`,
-labelled markers above the drawings), the plan summary, the
-weighted cost terms (a bar per term) and every series' colour and name. Per knot: the robot (base and its
+ids as labels; a measured profile's points as dots, `TERRAIN_POINTS`) over the solid ground, the frame the
+view shows (`view_box`: the robot and the terrain under it), right of it the colour key (`LEGEND`, labelled
+markers) and the friction colour bar, the plan summary, the weighted cost terms (a bar per term) and every series' colour and name. Per knot: the robot (base and its
 path, legs, pads, COM and its path), during a swing and at its touchdown the swinging pad's whole
 path (liftoff foothold, air knots, touchdown foothold; cleared at the other knots), the supporting
-contacts' friction cones and nominal forces, the regions of `viz.regions` clipped to
-`viz.regions.region_box`, the margins, lambdas, kappa_G and predicted sliding (a gap where one does
+contacts' friction cones and nominal forces, the regions of `viz.regions` clipped to the frame
+(`view_box`) and filled (`viz.raster`), the margins, lambdas, kappa_G and predicted sliding (a gap where one does
 not apply), and a text on the phase (0-based). Paths are polylines through the knots: the
 plan's motion model puts every body on a straight line between consecutive knots (planner/plan/motion.py).
 
@@ -38,36 +38,35 @@ from planner.plan.timing.summary import motion_text
 from . import entities as E
 from . import regions as R
 from .blueprint import default_blueprint
-from .palette import (BASE_COLOR, BLACK, BLUE, BLUISH_GREEN, LEG_COLORS, ORANGE, REDDISH_PURPLE, SKY_BLUE, VERMILLION,
-                      friction_color)
+from .palette import (BASE_COLOR, BLACK, BLUE, BLUISH_GREEN, COM_COLOR, FILL_ALPHA, FORCE_COLOR, FRICTION_CONE_COLOR,
+                      GROUND_COLOR, LEG_COLORS, MU_RANGE, STRIP_ALPHA, ORANGE, REDDISH_PURPLE, ROBUST_COLOR, SKY_BLUE,
+                      SLIDING_CONE_COLOR, STABLE_COLOR, STRIP_COLOR, TEXT_COLOR, VERMILLION, friction_color, shade)
+from .raster import Raster
 
-# one hue per kind of drawing, from the colour-blind-safe palette of viz.palette
-COM_COLOR = BLACK
-CONE_COLOR = (170, 150, 0)      # friction-cone edges at the contacts (a dark yellow)
-FORCE_COLOR = (140, 70, 20)     # nominal contact forces (brown)
-ROBUST_COLOR = BLUE
-STRIP_COLOR = (150, 150, 150)
-STABLE_COLOR = REDDISH_PURPLE
-CONE_REGION_COLOR = VERMILLION
 SERIES_COLORS = (BLUE, VERMILLION, BLUISH_GREEN, REDDISH_PURPLE, ORANGE, SKY_BLUE, BLACK, (170, 150, 0))
 INERTIAL_COLOR = BLUE
 BOX_COLOR = VERMILLION          # the disturbance box's bounds in the inertial plots
 BUDGET_COLOR = ORANGE           # the inertial budget's (box minus external)
+PAD_COLORS = tuple(map(shade, LEG_COLORS))     # a pad in its leg's hue, dark enough for its label to read
+FRAME_COLOR = (70, 70, 70)
 # the colour key drawn in the world view (`log_legend`) and checked in screenshots: (colour, label)
 LEGEND = ((ROBUST_COLOR, "robust region"), (STRIP_COLOR, "frictional strip"), (STABLE_COLOR, "stable region"),
-          (CONE_REGION_COLOR, "sliding cone"), (CONE_COLOR, "friction cones"), (FORCE_COLOR, "contact forces"),
-          (COM_COLOR, "COM"), (BASE_COLOR, "base"),
+          (SLIDING_CONE_COLOR, "sliding cone"), (FRICTION_CONE_COLOR, "friction cones"),
+          (FORCE_COLOR, "contact forces"), (COM_COLOR, "COM"), (BASE_COLOR, "base (square)"),
           *((color, f"leg {leg}") for leg, color in enumerate(LEG_COLORS)))
-LEGEND_COLUMNS = 4
-KEY = (("robust region", "blue outline", "COM positions held against every wrench of the disturbance box "
+KEY = (("robust region", "blue", "COM positions held against every wrench of the disturbance box "
         "(Or & Rimon Thm. 2)"),
-       ("frictional strip", "grey lines", "COM positions the stance holds with friction, nominal wrench (Thm. 1)"),
-       ("stable region", "reddish-purple", "three-leg strip, or the two-leg stable half-line at liftoff "
+       ("frictional strip", "olive", "COM positions the stance holds with friction, nominal wrench (Thm. 1)"),
+       ("stable region", "reddish purple", "three-leg strip, or the two-leg stable half-line at liftoff "
         "(Rimon et al. Sec. V)"),
        ("sliding cone", "vermillion", "where the COM may go during a swing with bounded sliding (Lemma 6.2)"),
-       ("friction cones", "dark yellow", "cone edges at each supporting contact"),
-       ("contact forces", "brown arrows", "forces holding the weight alone"),
-       ("legs", "orange, sky blue, bluish green", "legs 0, 1, 2; a swinging leg's line is pale"))
+       ("regions", "filled, see-through", "clipped to the grey frame and hidden under the ground"),
+       ("friction cones", "grey", "cone edges at each supporting contact"),
+       ("contact forces", "crimson arrows", "forces holding the weight alone"),
+       ("COM, base", "black disc, grey square", "the centre of mass and the base, each with its path so far"),
+       ("legs", "orange, sky blue, bluish green", "legs 0, 1, 2; a swinging leg's line is pale"),
+       ("terrain", "ice blue, sand, dark earth", "friction mu 0 (ice), 0.5, 1 and more: the colour bar right of "
+        "the frame, this terrain's values marked"))
 CURVATURE_MARGIN = "liftoff_curvature"     # the margin -kappa_G - kappa_margin: plotted beside the value kappa_G
 EQUILIBRIUM_MARGINS = ("robust_equilibrium", "strong_equilibrium", "three_leg_lambda")   # [-]; the others are [m]
 CONE_LENGTH = 0.25        # [m] drawn length of a friction-cone edge
@@ -83,23 +82,60 @@ def new_recording(recording_id=None):
 
 
 TERRAIN_POINTS = f"{E.TERRAIN}/measured"   # a terrain profile's measured points (static)
+# draw orders, bottom to top: region fills, region outlines, the ground (hiding both under the surface), its
+# hatching and the terrain line, then the contacts and the robot (`_log_body`), the frame and the key
+FILL_ORDER, OUTLINE_ORDER, GROUND_ORDER, HATCH_ORDER, TERRAIN_ORDER = 12.0, 15.0, 18.0, 18.5, 19.0
+FRAME_ORDER, KEY_ORDER = 55.0, 60.0
 
 
-def log_world(rec, scenario):
-    """Static: the y-flip of `world` and the terrain of ``scenario`` (a scenario dict, as in plan files)."""
+def view_box(plan):
+    """The box the view frames and the regions are clipped to: the robot and the terrain under it (`plan_bounds`,
+    a little ground below the lowest of them)."""
+    return R.plan_bounds(plan, below=GROUND_DEPTH)
+
+
+GROUND_DEPTH = 0.15       # [m] of ground shown under the lowest knot or terrain vertex
+
+
+def log_world(rec, scenario, box):
+    """Static: the y-flip of `world`, and inside the frame ``box`` (drawn) the terrain of ``scenario`` (a scenario
+    dict, as in plan files) over the solid ground."""
     rec.log(E.WORLD, rr.Transform3D(mat3x3=[[1, 0, 0], [0, -1, 0], [0, 0, 1]]), static=True)
     vertices = np.asarray(scenario["terrain"]["vertices"], dtype=float)
     mu = scenario["terrain"]["mu"]
-    strips = [vertices[i:i + 2] for i in range(len(mu))]
-    rec.log(E.TERRAIN, rr.LineStrips2D(strips, radii=0.015, colors=[friction_color(m) for m in mu],
-                                       labels=[f"s{i} mu={m:g}" for i, m in enumerate(mu)], show_labels=False,
-                                       class_ids=list(range(len(mu))), draw_order=10.0), static=True)
-    rec.log(f"{E.TERRAIN}/ground", rr.LineStrips2D(_hatch(vertices), radii=0.004, colors=[(150, 130, 110)],
-                                                   draw_order=9.0), static=True)
+    inside = [(i, part) for i in range(len(mu)) for part in R.clip_polyline(vertices[i:i + 2], box)]
+    rec.log(E.TERRAIN, rr.LineStrips2D([part for _, part in inside], radii=0.015,
+                                       colors=[friction_color(mu[i]) for i, _ in inside],
+                                       labels=[f"s{i} mu={mu[i]:g}" for i, _ in inside], show_labels=False,
+                                       class_ids=[i for i, _ in inside], draw_order=TERRAIN_ORDER), static=True)
+    strokes = [s for s in _hatch(vertices) if box.xmin <= min(s[0][0], s[1][0]) and max(s[0][0], s[1][0]) <= box.xmax
+               and box.ymin <= min(s[0][1], s[1][1])]
+    rec.log(f"{E.TERRAIN}/ground", rr.LineStrips2D(strokes, radii=0.004, colors=[(150, 130, 110)],
+                                                   draw_order=HATCH_ORDER), static=True)
     profile = scenario["terrain"].get("profile")
     if profile is not None:         # the measured points the polyline simplifies, over it
-        rec.log(TERRAIN_POINTS, rr.Points2D(profile["points"], radii=0.006, colors=[(40, 40, 40)], draw_order=11.0),
-                static=True)
+        rec.log(TERRAIN_POINTS, rr.Points2D(profile["points"], radii=0.006, colors=[(40, 40, 40)],
+                                            draw_order=TERRAIN_ORDER + 0.5), static=True)
+    raster = Raster.over(box)
+    below = box.ymin - 1.0
+    ground = np.vstack([vertices, [[vertices[-1, 0], below], [vertices[0, 0], below]]])
+    _place(rec, E.GROUND, raster)
+    rec.log(E.GROUND, _picture(raster.png(raster.mask(ground), GROUND_COLOR, 1.0), GROUND_ORDER), static=True)
+    corners = [(box.xmin, box.ymin), (box.xmax, box.ymin), (box.xmax, box.ymax), (box.xmin, box.ymax),
+               (box.xmin, box.ymin)]
+    rec.log(E.FRAME, rr.LineStrips2D([corners], radii=0.004, colors=[FRAME_COLOR], draw_order=FRAME_ORDER),
+            static=True)
+
+
+def _place(rec, path, raster):
+    """Static: the transform that lays the pictures of ``raster`` logged at ``path`` over its box."""
+    translation, scale = raster.transform()
+    rec.log(path, rr.Transform3D(translation=translation, scale=scale), static=True)
+
+
+def _picture(png, draw_order):
+    """A PNG picture of a raster (`viz.raster.Raster.png`), its own alpha channel its opacity."""
+    return rr.EncodedImage(contents=png, media_type="image/png", opacity=1.0, draw_order=draw_order)
 
 
 def _hatch(vertices, spacing=0.08, depth=0.06):
@@ -114,13 +150,12 @@ def _hatch(vertices, spacing=0.08, depth=0.06):
 
 
 def log_plan(rec, plan, box=None):
-    """Log ``plan`` (a `planner.plan.document.Plan`): static summary, cost terms, colour key and series styles, then
-    every
-    knot (on `knot`, and on `time` at the knot's instant when timed), then a timed plan's trajectory. Regions are
-    clipped to ``box`` (default `viz.regions.region_box`)."""
-    box = box or R.region_box(plan)
-    log_world(rec, plan.scenario)
-    log_legend(rec, box)
+    """Log ``plan`` (a `planner.plan.document.Plan`): static world, frame, summary, cost terms, colour key and series
+    styles, then every knot (on `knot`, and on `time` at the knot's instant when timed), then a timed plan's
+    trajectory. Regions are clipped to ``box`` (default `view_box`)."""
+    box = box or view_box(plan)
+    log_world(rec, plan.scenario, box)
+    log_legend(rec, box, plan.scenario["terrain"]["mu"])
     rec.log(E.SUMMARY, rr.TextDocument(summary_markdown(plan), media_type=rr.MediaType.MARKDOWN), static=True)
     for i, (name, term) in enumerate(plan.cost_terms.items()):      # one bar per term, named in the legend
         rec.log(f"{E.COST}/{name}", rr.BarChart([term["weighted"]], abscissa=[i], color=SERIES_COLORS[i % 8]),
@@ -129,6 +164,10 @@ def log_plan(rec, plan, box=None):
     liftoffs = R.swing_liftoffs(plan)
     box_of, weight = R.box_of(plan), R.weight(plan)
     tolerance = plan.scenario["stability"]["sliding_tolerance"]
+    raster = Raster.over(box)
+    for region in REGIONS:
+        _place(rec, f"{region}/{E.FILL}", raster)
+    fills = {}                  # the picture each region's fill shows now: a stance keeps its regions for a phase
     knots = plan.knots
     com_path = np.array([k.com for _, _, k in knots], dtype=float)
     base_path = np.array([k.base for _, _, k in knots], dtype=float)
@@ -146,7 +185,7 @@ def log_plan(rec, plan, box=None):
         _log_paths(rec, com_path[:g + 1], base_path[:g + 1])
         _log_swing_path(rec, plan, swing_of.get(g))
         _log_contacts(rec, knot, box_of, weight)
-        _log_regions(rec, knot, box_of, box, liftoffs.get(g), tolerance)
+        _log_regions(rec, knot, box_of, raster, liftoffs.get(g), tolerance, fills)
         _log_series(rec, knot, liftoffs.get(g))
         rec.log(E.PHASE, rr.TextDocument(phase_markdown(plan, g, p, i), media_type=rr.MediaType.MARKDOWN))
     rec.disable_timeline(E.TIME_TIMELINE)     # later rows of the caller (live solves) are no plan instants
@@ -154,33 +193,89 @@ def log_plan(rec, plan, box=None):
         log_trajectory(rec, plan)
 
 
-def legend_rows():
-    """Rows of the colour key: `LEGEND_COLUMNS` markers to a row."""
-    return -(-len(LEGEND) // LEGEND_COLUMNS)
+KEY_WIDTH = 0.5           # the key column's width, relative to the box's height, and
+KEY_MIN_SHARE = 0.2       # at least this share of the box's width (a long climb's box is low and wide)
+KEY_COLUMNS, KEY_ROWS = 2, 6          # markers of `LEGEND`, under one another, top to bottom then left to right
+KEY_TOP, KEY_ROW = 0.05, 0.085        # of the box's height: the first marker below its top, one marker's row
+BAR_BOTTOM, BAR_TOP = 0.06, 0.36      # of the box's height: the friction colour bar
+BAR_STEPS = 20
+
+
+def key_width(box):
+    """[m] the width of the key column right of ``box``."""
+    return max(KEY_WIDTH * (box.ymax - box.ymin), KEY_MIN_SHARE * (box.xmax - box.xmin))
 
 
 def view_frame(box):
-    """The world box the view shows: ``box`` (the regions' box) and above it the band of the colour key."""
-    return R.Bounds(box.xmin, box.xmax, box.ymin, box.ymax + _legend_row(box) * (legend_rows() + 0.5))
+    """The world box the view shows: ``box`` (the regions' frame) and the key column right of it, with `VIEW_PAD`
+    to spare above and below (the view's title bar covers the top of it)."""
+    pad = VIEW_PAD * (box.ymax - box.ymin)
+    return R.Bounds(box.xmin, box.xmax + key_width(box), box.ymin - pad, box.ymax + pad)
 
 
-def _legend_row(box):
-    return 0.05 * (box.xmax - box.xmin)      # [m] a marker and its label, at any zoom that fits the box
+VIEW_PAD = 0.04
 
 
 def legend_positions(box):
-    """World positions of the `LEGEND` markers: `LEGEND_COLUMNS` to a row, in the band above ``box``."""
-    row, column = _legend_row(box), (box.xmax - box.xmin) / LEGEND_COLUMNS
-    rows = legend_rows()
-    return np.array([(box.xmin + column * (k % LEGEND_COLUMNS + 0.5), box.ymax + row * (rows - k // LEGEND_COLUMNS))
-                     for k in range(len(LEGEND))])
+    """World positions of the `LEGEND` markers, in `KEY_COLUMNS` columns of `KEY_ROWS` right of ``box``."""
+    height, width = box.ymax - box.ymin, key_width(box)
+    return np.array([(box.xmax + width * (k // KEY_ROWS + 0.5) / KEY_COLUMNS,
+                      box.ymax - height * (KEY_TOP + KEY_ROW * (k % KEY_ROWS))) for k in range(len(LEGEND))])
 
 
-def log_legend(rec, box):
-    """Static: the colour key, a labelled marker per kind of drawing above the regions' ``box`` (always shown)."""
-    rec.log(E.LEGEND, rr.Points2D(legend_positions(box), radii=0.012 * (box.xmax - box.xmin),
-                                  colors=[color for color, _ in LEGEND], labels=[label for _, label in LEGEND],
-                                  show_labels=True, draw_order=60.0), static=True)
+def marker_radius(box):
+    """[m] a key marker's radius: about 8 px when the box fills the view's height."""
+    return 0.015 * (box.ymax - box.ymin)
+
+
+def log_legend(rec, box, mu):
+    """Static, right of ``box``: the colour key, a marker per kind of drawing with its name in dark text under it,
+    and the friction colour bar from mu = 0 (ice) to 1 and more, the terrain's own values ``mu`` marked on it."""
+    positions, radius = legend_positions(box), marker_radius(box)
+    rec.log(E.LEGEND, rr.Points2D(positions, radii=radius, colors=[color for color, _ in LEGEND],
+                                  labels=[label for _, label in LEGEND], show_labels=False, draw_order=KEY_ORDER),
+            static=True)
+    rec.log(E.LEGEND_LABELS, rr.Points2D(positions - (0, 1.2 * radius), radii=1e-4, colors=[TEXT_COLOR],
+                                         labels=[label for _, label in LEGEND], show_labels=True,
+                                         draw_order=KEY_ORDER), static=True)
+    height, width = box.ymax - box.ymin, key_width(box)
+    x = box.xmax + 0.2 * width
+    lo, hi = box.ymin + BAR_BOTTOM * height, box.ymin + BAR_TOP * height
+
+    def at(m):          # [m] the bar's height of friction m
+        return lo + (min(max(m, MU_RANGE[0]), MU_RANGE[1]) - MU_RANGE[0]) / (MU_RANGE[1] - MU_RANGE[0]) * (hi - lo)
+    values = np.linspace(*MU_RANGE, BAR_STEPS + 1)
+    strips = [[(x, at(a)), (x, at(b))] for a, b in zip(values[:-1], values[1:])]
+    colors = [friction_color(0.5 * (a + b)) for a, b in zip(values[:-1], values[1:])]
+    marks = sorted(set(mu))                      # the terrain's own values: a dark tick across the bar
+    strips += [[(x - 2 * radius, at(m)), (x + 2 * radius, at(m))] for m in marks]
+    colors += [TEXT_COLOR] * len(marks)
+    rec.log(E.FRICTION_KEY, rr.LineStrips2D(strips, radii=[radius] * BAR_STEPS + [0.25 * radius] * len(marks),
+                                            colors=colors, draw_order=KEY_ORDER), static=True)
+    labels = [((x, hi + 5 * radius), "terrain friction")]
+    groups = mu_groups(marks)
+    ends = [(MU_RANGE[0], f"mu {MU_RANGE[0]:g}: ice"), (MU_RANGE[1], f"mu {MU_RANGE[1]:g}+: grip")]
+    labels += [((x + 0.4 * width, at(m)), text) for m, text in ends
+               if all(abs(m - 0.5 * (g[0] + g[-1])) > MU_LABEL_GAP for g in groups)]
+    labels += [((x + 0.4 * width, at(0.5 * (g[0] + g[-1]))),
+                f"here: mu {g[0]:g}" + (f"-{g[-1]:g}" if len(g) > 1 else "")) for g in groups]
+    rec.log(E.FRICTION_TICKS, rr.Points2D([p for p, _ in labels], radii=1e-4, colors=[TEXT_COLOR],
+                                          labels=[text for _, text in labels], show_labels=True,
+                                          draw_order=KEY_ORDER), static=True)
+
+
+MU_LABEL_GAP = 0.12       # friction values closer than this share one label on the bar
+
+
+def mu_groups(values):
+    """Sorted ``values`` in runs whose neighbours are closer than `MU_LABEL_GAP` (each run gets one label)."""
+    groups = []
+    for m in values:
+        if groups and m - groups[-1][-1] < MU_LABEL_GAP:
+            groups[-1].append(m)
+        else:
+            groups.append([m])
+    return groups
 
 
 def knot_times(plan):
@@ -216,30 +311,33 @@ def _each_row(archetype, n, **style):
     return archetype.columns(**{name: [value] * n for name, value in style.items()})
 
 
+BASE_HALF_SIZE = 0.05     # [m] the base's square
+BASE_STYLE = dict(half_sizes=(BASE_HALF_SIZE, BASE_HALF_SIZE), radii=0.012, colors=BASE_COLOR, draw_order=40.0)
+PAD_STYLE = dict(radii=0.04, draw_order=35.0)
+COM_STYLE = dict(radii=0.045, colors=COM_COLOR, labels="COM", draw_order=50.0)
+
+
 def _log_sampled_body(rec, samples, index):
     """Base, legs, pads and COM per sample; a leg whose pad is off its foothold (not ``loaded``) is drawn pale, its
-    pad keeps the leg's colour (a readable label, "leg i (swinging)")."""
+    pad keeps its colour (a readable label, "leg i (swinging)")."""
     n = len(samples)
     base, pads = samples.base, samples.pads
     legs = pads.shape[1]
     per_row = [legs] * n                            # pads and legs: one instance per leg in every row
     leg_of = [leg for _ in range(n) for leg in range(legs)]
     lifted = (~samples.loaded).ravel().tolist()
-    pad_colors = np.array([LEG_COLORS[leg % 3] for leg in leg_of], dtype=np.uint8)
+    pad_colors = np.array([PAD_COLORS[leg % 3] for leg in leg_of], dtype=np.uint8)
     leg_colors = np.array([_pale(LEG_COLORS[leg % 3]) if up else LEG_COLORS[leg % 3]
                            for leg, up in zip(leg_of, lifted)], dtype=np.uint8)
     labels = [f"leg {leg}" + (" (swinging)" if up else "") for leg, up in zip(leg_of, lifted)]
     strips = np.stack([np.repeat(base, legs, axis=0), pads.reshape(-1, 2)], axis=1)      # base -> pad, per leg
-    rec.send_columns(E.BASE, index, [*rr.Points2D.columns(positions=base),
-                                     *_each_row(rr.Points2D, n, radii=0.06, colors=BASE_COLOR, draw_order=40.0)])
+    rec.send_columns(E.BASE, index, [*rr.Boxes2D.columns(centers=base), *_each_row(rr.Boxes2D, n, **BASE_STYLE)])
     rec.send_columns(E.LEGS, index, [*rr.LineStrips2D.columns(strips=strips, colors=leg_colors).partition(per_row),
                                      *_each_row(rr.LineStrips2D, n, radii=0.012, draw_order=30.0)])
     rec.send_columns(E.PADS, index, [
         *rr.Points2D.columns(positions=pads.reshape(-1, 2), colors=pad_colors, labels=labels).partition(per_row),
-        *_each_row(rr.Points2D, n, radii=0.04, draw_order=35.0)])
-    rec.send_columns(E.COM, index, [*rr.Points2D.columns(positions=samples.com),
-                                    *_each_row(rr.Points2D, n, radii=0.05, colors=COM_COLOR, labels="COM",
-                                               draw_order=50.0)])
+        *_each_row(rr.Points2D, n, **PAD_STYLE)])
+    rec.send_columns(E.COM, index, [*rr.Points2D.columns(positions=samples.com), *_each_row(rr.Points2D, n, **COM_STYLE)])
 
 
 def _log_inertial(rec, plan, index):
@@ -287,15 +385,15 @@ def _pale(color):
 
 
 def _log_body(rec, knot, lifted):
-    """The robot at a knot; the ``lifted`` (swinging) leg's line pale, its pad in the leg's colour (readable label)."""
+    """The robot at a knot; the ``lifted`` (swinging) leg's line pale, its pad as dark as the others (readable label)."""
     base, pads = np.asarray(knot.base, dtype=float), np.asarray(knot.pads, dtype=float)
     legs = range(len(pads))
-    rec.log(E.BASE, rr.Points2D([base], radii=0.06, colors=[BASE_COLOR], draw_order=40.0))
+    rec.log(E.BASE, rr.Boxes2D(centers=[base], **BASE_STYLE))
     rec.log(E.LEGS, rr.LineStrips2D([[base, pad] for pad in pads], radii=0.012, draw_order=30.0, colors=[
         _pale(LEG_COLORS[leg % 3]) if leg == lifted else LEG_COLORS[leg % 3] for leg in legs]))
-    rec.log(E.PADS, rr.Points2D(pads, radii=0.04, colors=[LEG_COLORS[leg % 3] for leg in legs], labels=[
-        f"leg {leg}" + (" (swinging)" if leg == lifted else "") for leg in legs], draw_order=35.0))
-    rec.log(E.COM, rr.Points2D([knot.com], radii=0.05, colors=[COM_COLOR], labels=["COM"], draw_order=50.0))
+    rec.log(E.PADS, rr.Points2D(pads, colors=[PAD_COLORS[leg % 3] for leg in legs], labels=[
+        f"leg {leg}" + (" (swinging)" if leg == lifted else "") for leg in legs], **PAD_STYLE))
+    rec.log(E.COM, rr.Points2D([knot.com], **COM_STYLE))
 
 
 def _log_paths(rec, com_path, base_path):
@@ -310,7 +408,7 @@ def _log_contacts(rec, knot, box, weight):
         x = np.asarray(contact.point)
         cones.append([x + ccw, x, x + cw])
         origins.append(x)
-    rec.log(E.CONES, rr.LineStrips2D(cones, radii=0.006, colors=[CONE_COLOR], draw_order=20.0))
+    rec.log(E.CONES, rr.LineStrips2D(cones, radii=0.006, colors=[FRICTION_CONE_COLOR], draw_order=20.0))
     forces = R.nominal_forces(knot, box, weight)
     if forces is None:
         rec.log(E.FORCES, rr.Clear(recursive=False))
@@ -319,32 +417,47 @@ def _log_contacts(rec, knot, box, weight):
                                       colors=[FORCE_COLOR], draw_order=25.0))
 
 
-def _log_polygon(rec, path, polygon, box, color, radius, label):
-    """A region clipped to ``box``, drawn without the cuts along the box's sides (`viz.regions.outline_parts`)."""
-    parts = R.outline_parts(polygon, box)
-    if not parts:
+def _log_region(rec, path, polygon, raster, color, outline, label, order, shown, alpha=FILL_ALPHA):
+    """A region: its fill (``polygon``, cut to the raster's box, at opacity ``alpha``; a transparent picture where there
+    is none: rerun 0.41's web viewer kept showing a cleared picture) and its ``outline`` (polylines, the region's
+    own edges inside the box), cleared when empty. The fill is logged only when it differs from the one ``shown``
+    ({path: PNG} of the fills logged so far, updated): every new picture costs the web viewer a decode and an upload,
+    which in software rendering made loading and screenshots minutes slower."""
+    fill = raster.mask(polygon) if len(polygon) else np.zeros((raster.height, raster.width), dtype=bool)
+    png = raster.png(fill, color, alpha)
+    if shown.get(path) != png:
+        shown[path] = png
+        rec.log(f"{path}/{E.FILL}", _picture(png, FILL_ORDER + order))
+    if not outline:
         rec.log(path, rr.Clear(recursive=False))
     else:
-        rec.log(path, rr.LineStrips2D(parts, radii=radius, colors=[color], labels=[label], show_labels=False,
-                                      draw_order=15.0))
+        rec.log(path, rr.LineStrips2D(outline, radii=0.008, colors=[color], labels=[label], show_labels=False,
+                                      draw_order=OUTLINE_ORDER + order))
 
 
-def _log_regions(rec, knot, disturbance, box, liftoff, tolerance):
-    """The regions of the knot's stance, clipped to ``box``: their ends inside it are drawn where they are."""
-    _log_polygon(rec, E.ROBUST, R.robust_polygon(knot, disturbance, box), box, ROBUST_COLOR, 0.012, "robust region")
-    _log_polygon(rec, E.STRIP, R.strip_polygon(knot, box), box, STRIP_COLOR, 0.006, "frictional strip")
+REGIONS = (E.STRIP, E.STABLE, E.ROBUST, E.SLIDING_CONE)
+
+
+def _log_regions(rec, knot, disturbance, raster, liftoff, tolerance, shown):
+    """The regions of the knot's stance in the raster's box, filled and closed by the frame: the nominal strip
+    under the stable region under the robust polygon (which the strip holds), the sliding cone on top (``shown``:
+    see `_log_region`)."""
+    box = raster.bounds
+    strip = R.strip_polygon(knot, box)
+    _log_region(rec, E.STRIP, strip, raster, STRIP_COLOR, R.outline_parts(strip, box), "frictional strip", 0.0,
+                shown, STRIP_ALPHA)
     kind, shape = R.stable_shape(knot, box)
-    if kind == "line":
-        rec.log(E.STABLE, rr.LineStrips2D([shape], radii=0.014, colors=[STABLE_COLOR], labels=["stable half-line"],
-                                          show_labels=False, draw_order=16.0))
+    if kind == "line":          # the two-leg half-line: a thick line, nothing to fill
+        _log_region(rec, E.STABLE, R.EMPTY, raster, STABLE_COLOR, [shape], "stable half-line", 1.0, shown)
     else:
-        _log_polygon(rec, E.STABLE, shape, box, STABLE_COLOR, 0.006, "stable strip")
-    cone = [] if liftoff is None else R.clip_polyline(R.sliding_polygon(liftoff, tolerance, box), box)
-    if not cone:
-        rec.log(E.SLIDING_CONE, rr.Clear(recursive=False))
-    else:
-        rec.log(E.SLIDING_CONE, rr.LineStrips2D(cone, radii=0.008, colors=[CONE_REGION_COLOR],
-                                                labels=["sliding cone"], show_labels=False, draw_order=17.0))
+        _log_region(rec, E.STABLE, shape, raster, STABLE_COLOR, R.outline_parts(shape, box), "stable strip", 1.0,
+                    shown)
+    robust = R.robust_polygon(knot, disturbance, box)
+    _log_region(rec, E.ROBUST, robust, raster, ROBUST_COLOR, R.outline_parts(robust, box), "robust region", 2.0,
+                shown)
+    cone = R.EMPTY if liftoff is None else R.sliding_polygon(liftoff, tolerance, box)
+    _log_region(rec, E.SLIDING_CONE, cone, raster, SLIDING_CONE_COLOR, R.clip_polyline(cone, box) if len(cone) else [],
+                "sliding cone", 2.5, shown)
 
 
 GAP = rr.Clear(recursive=False)     # a series without a value at a knot: the plot's line breaks there
@@ -515,7 +628,7 @@ class AtomicRrd:
 def plan_blueprint(plan, live=False):
     """The default blueprint of ``plan``'s recording: the view framing the regions' box and the colour key,
     the plots' ranges leaving room for their legends."""
-    return default_blueprint(view_frame(R.region_box(plan)), live=live, timed=plan.trajectory is not None,
+    return default_blueprint(view_frame(view_box(plan)), live=live, timed=plan.trajectory is not None,
                              ranges=series_ranges(plan))
 
 

@@ -35,45 +35,16 @@ class Bounds:
         return self.xmin, self.xmax, self.ymin, self.ymax
 
 
-def plan_bounds(plan, margin=0.4):
-    """The box around every knot's base, pads and COM, and the terrain under them, plus ``margin`` [m]."""
+def plan_bounds(plan, margin=0.4, below=None):
+    """The box around every knot's base, pads and COM, and the terrain under them, plus ``margin`` [m]
+    (``below`` [m] under the lowest of them, default ``margin``)."""
     points = np.array([p for _, _, k in plan.knots for p in (k.com, k.base, *k.pads)], dtype=float)
     vertices = np.array(plan.scenario["terrain"]["vertices"], dtype=float)
     xmin, xmax = points[:, 0].min() - margin, points[:, 0].max() + margin
     under = vertices[(vertices[:, 0] >= xmin) & (vertices[:, 0] <= xmax)]
     ys = np.concatenate([points[:, 1], under[:, 1], np.interp([xmin, xmax], vertices[:, 0], vertices[:, 1])])
-    return Bounds(float(xmin), float(xmax), float(ys.min() - margin), float(ys.max() + margin))
-
-
-def region_box(plan, margin=0.4):
-    """The box the regions are clipped to, and the view frames: `plan_bounds` raised to hold the apex of every
-    swing's sliding cone (Lemma 6.2) and the top of its stable half-line (Rimon et al. Sec. V), both above the
-    robot, with ``margin`` / 2 to spare; a top more than the plan box's own height above it stays outside
-    (clipped), and the box never grows taller than twice the plan box."""
-    bounds = plan_bounds(plan, margin)
-    limit = bounds.ymax + (bounds.ymax - bounds.ymin)
-    tolerance = plan.scenario["stability"]["sliding_tolerance"]
-    tops = [top for liftoff in {id(k): k for k in swing_liftoffs(plan).values()}.values()
-            for top in _swing_tops(liftoff, tolerance) if bounds.ymax < top <= limit]
-    top = min(max(tops) + margin / 2, limit) if tops else bounds.ymax
-    return Bounds(bounds.xmin, bounds.xmax, bounds.ymin, top)
-
-
-def _swing_tops(liftoff, tolerance):
-    """[m] heights of the sliding cone's apex and of the stable half-line's top of a swing's liftoff knot."""
-    contacts, tops = contacts_of(liftoff), []
-    try:
-        theta_max = theta_max_from_tolerance(contacts, liftoff.com, tolerance)
-        tops.append(float(sliding_cone(contacts, liftoff.com, min(theta_max, math.pi)).apex[1]))
-    except ModelInputError:
-        pass
-    try:
-        region = stable_region(contacts)
-    except ModelInputError:
-        return tops
-    if not region.is_empty and math.isfinite(region.y_max):
-        tops.append(float(region.y_max))
-    return tops
+    return Bounds(float(xmin), float(xmax), float(ys.min() - (margin if below is None else below)),
+                  float(ys.max() + margin))
 
 
 def contacts_of(knot):

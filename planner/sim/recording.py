@@ -16,10 +16,9 @@ import rerun.blueprint as rrb
 from planner.sim import report
 
 from viz import entities as E
-from viz import regions as R
 from viz.blueprint import default_blueprint, plot_view
 from viz.palette import BLACK, LEG_COLORS, VERMILLION
-from viz.recording import FORCE_SCALE, AtomicRrd, log_plan, nanos, new_recording, series_ranges, view_frame
+from viz.recording import FORCE_SCALE, AtomicRrd, log_plan, nanos, new_recording, series_ranges, view_box, view_frame
 
 DRAW_EVERY = 5            # records between drawings of the simulated robot
 SOLE_SEGMENTS = 12        # straight pieces of a drawn sole arc
@@ -48,7 +47,7 @@ def simulation_blueprint(sim):
              *(plot_view(f"simulated {name}", f"{E.SIM_PLOTS}/{name}", None)
                for name in ("base_error", "angle", "slip", "travel", "gap", "normal_force")),
              plot_view("servo forces", E.SIM_SERVOS, None)]
-    return default_blueprint(view_frame(R.region_box(plan)), timed=True, ranges=series_ranges(plan), first=views)
+    return default_blueprint(view_frame(view_box(plan)), timed=True, ranges=series_ranges(plan), first=views)
 
 
 def log_simulation(rec, sim):

@@ -176,12 +176,31 @@ def test_base_path_so_far(plan, plan_rrd):
         np.testing.assert_allclose(np.array(logged[g][0], dtype=float), bases[:g + 1], atol=1e-6)
 
 
+def cone_edges(strips):
+    """The two edges of a drawn sliding cone, each as (foot, apex): a polyline foot, apex, foot when the apex is in
+    the frame, else two straight pieces cut by its top, extended here to where they meet."""
+    pieces = [np.array(strip, dtype=float) for strip in strips]
+    if len(pieces) == 1 and len(pieces[0]) == 3:
+        foot_l, apex, foot_r = pieces[0]
+        return (foot_l, apex), (foot_r, apex)
+    (a0, a1), (b0, b1) = sorted(((p[np.argmin(p[:, 1])], p[np.argmax(p[:, 1])]) for p in pieces), key=lambda e: e[0][0])
+    da, db = a1 - a0, b1 - b0
+
+    def cross(u, v):
+        return u[0] * v[1] - u[1] * v[0]
+    assert len(pieces) == 2 and cross(da, db) != 0
+    t = cross(b0 - a0, db) / cross(da, db)
+    apex = a0 + t * da
+    assert t > 1                                            # they meet above the frame
+    return (a0, apex), (b0, apex)
+
+
 def test_sliding_cone_only_during_swings(plan, plan_rrd):
     chunks = read_chunks(plan_rrd)
     cones = rows_by_time(chunks, E.SLIDING_CONE, E.KNOT_TIMELINE, "LineStrips2D:strips")
     swing = {g for g, (p, _, knot) in enumerate(plan.knots) if plan.phases[p].kind == "swing" or knot.touchdown}
     assert {g for g, strips in cones.items() if strips} == swing
-    assert all(len(strips) == 1 and len(strips[0]) == 3 for g, strips in cones.items() if g in swing)  # apex, 2 feet
+    edges = {g: cone_edges(strips) for g, strips in cones.items() if g in swing}
     assert set(timeline_values({"cone": chunks[E.SLIDING_CONE]}, E.KNOT_TIMELINE)) == set(range(len(plan.knots)))
     # the drawn cone is the quasi-static one (recomputed with models): it leaves the COM at least the horizontal
     # room the planner's CasADi constraint reports as the sliding margin, which tilts it by every inertial wrench
@@ -192,7 +211,7 @@ def test_sliding_cone_only_during_swings(plan, plan_rrd):
     checked = 0
     for g, (p, _, knot) in enumerate(plan.knots):
         if knot.margins["bounded_sliding"] is not None:
-            (lx, ly), (ax, ay), _ = np.array(cones[g][0], dtype=float)
+            (lx, ly), (ax, ay) = edges[g][0]
             half = (ax - lx) * (ay - knot.com[1]) / (ay - ly)
             room = half - abs(knot.com[0] - ax)
             assert room >= knot.margins["bounded_sliding"] - 1e-4, g
@@ -341,7 +360,7 @@ def test_drawn_regions_hold_the_plan_com(plan, plan_rrd):
             assert len(stable) == 2 and np.allclose(stable[:, 0], knot.com[0], atol=1e-5), g
             assert stable[:, 1].min() < knot.com[1] < stable[:, 1].max(), g
     # the logged robust polygon is the robust region of the knot's own stance and the plan's box, by the LP
-    view = regions.region_box(plan).box
+    view = recording.view_box(plan).box
     kinds = {"stance": 0, "liftoff": 4, "swing": 6, "touchdown": 9}
     assert plan.knots[4][2].liftoff and plan.knots[9][2].touchdown and not plan.knots[6][2].liftoff
     for g in kinds.values():

@@ -52,15 +52,15 @@ def chunks(plan, tmp_path_factory):
 def test_robot_has_one_row_per_sample_on_time(plan, chunks):
     samples = plan.trajectory["samples"]
     assert len(samples) > 1000
-    component = {E.BASE: "Points2D:positions", E.LEGS: "LineStrips2D:strips", E.PADS: "Points2D:positions",
+    component = {E.BASE: "Boxes2D:centers", E.LEGS: "LineStrips2D:strips", E.PADS: "Points2D:positions",
                  E.COM: "Points2D:positions"}
     for entity in ROBOT:
         rows = time_rows(chunks, entity, component[entity])
         assert [t for t, _ in rows] == [nanos(t) for t in samples.t], entity
     last = time_rows(chunks, E.COM, "Points2D:positions")[-1][0]
     assert last * 1e-9 == pytest.approx(plan.timing["total"], abs=1e-9)
-    for entity, key in ((E.BASE, "base"), (E.COM, "com")):
-        logged = np.array([v[0] for _, v in time_rows(chunks, entity, "Points2D:positions")], dtype=float)
+    for entity, key, positions in ((E.BASE, "base", "Boxes2D:centers"), (E.COM, "com", "Points2D:positions")):
+        logged = np.array([v[0] for _, v in time_rows(chunks, entity, positions)], dtype=float)
         np.testing.assert_allclose(logged, getattr(samples, key), atol=1e-6)              # float32 in rerun
     pads = np.array([v for _, v in time_rows(chunks, E.PADS, "Points2D:positions")], dtype=float)
     np.testing.assert_allclose(pads, samples.pads, atol=1e-6)
@@ -71,7 +71,7 @@ def test_robot_has_one_row_per_sample_on_time(plan, chunks):
 
 def test_swinging_legs_are_drawn_apart_from_the_loaded_ones(plan, chunks):
     """A leg whose pad is off its foothold has one line colour per leg, different from that leg's loaded one; its
-    pad keeps the leg's colour (a readable label, which says "swinging")."""
+    pad keeps its one colour, darker than the loaded line (a readable label, which says "swinging")."""
     samples = plan.trajectory["samples"]
     pads = [v for _, v in time_rows(chunks, E.PADS, "Points2D:colors")]
     labels = [v for _, v in time_rows(chunks, E.PADS, "Points2D:labels")]
@@ -88,7 +88,8 @@ def test_swinging_legs_are_drawn_apart_from_the_loaded_ones(plan, chunks):
     assert all(len(c) == 1 for c in by_state.values()) and all(len(c) == 1 for c in pad_colors.values())
     for leg in swung:
         assert by_state[leg, True] != by_state[leg, False]
-        assert pad_colors[leg] == by_state[leg, True]
+        ((pad,), (line,)) = pad_colors[leg], by_state[leg, True]
+        assert sum(pad.to_bytes(4, "big")[:3]) < sum(line.to_bytes(4, "big")[:3])
     assert len({c for colors in pad_colors.values() for c in colors}) == len(pad_colors)   # legs told apart
 
 
