@@ -7,7 +7,8 @@ Serves the .rrd with ``rerun --serve-web`` on 127.0.0.1 and opens it in headless
 WebGL, `viz.chromium`); one viewer load serves every picture. For each picture it waits until the viewer
 reports the whole recording loaded (every timeline with the range it has in the file), moves the time
 cursor to the knot (on `time` at the knot's instant for timed plans, else on `knot`), paused, reads the
-cursor back, and captures once two captures in a row agree (the view has settled). A capture is written,
+cursor back, and captures once two captures in a row agree (the view has settled); the loading and each picture
+have a time budget of their own (``--timeout``). A capture is written,
 atomically, only if it shows a rendered view (`rendering_problem`): the light viewer with the colour key
 and the legs drawn, not the dark loading screen or an empty viewer. A failure leaves an existing picture
 as it was and names the reason.
@@ -170,26 +171,34 @@ def settled_capture(browser, deadline):
         raise ViewerError(f"{error}" + (f": {reason}" if reason else "")) from None
 
 
-def screenshots(rrd, shots, size=(1600, 1000), timeout=300.0):
+def screenshots(rrd, shots, size=(1600, 1000), timeout=300.0, report=None):
     """Render ``rrd`` once and write each ``(knot choice, PNG path)`` of ``shots``; returns the paths.
 
     Every knot is resolved before the viewer starts; each PNG is written atomically after its check,
-    so a failure leaves the pictures not yet written as they were.
+    so a failure leaves the pictures not yet written as they were. ``timeout`` [s] bounds each step on its own:
+    the loading of the recording, then each picture (cursor moved, view settled), so that a slow load on a busy
+    machine leaves the pictures their whole budget (a single budget for all of it once ran out under load).
+    ``report`` (a callable taking a line of text) hears how long each step took.
     """
     rrd = Path(rrd).resolve()
     if not rrd.is_file():
         raise ViewerError(f"{rrd}: no such recording")
     instants = Instants(rrd)
-    plan = [(instants.cursor(instants.knot(str(choice))), Path(out)) for choice, out in shots]
-    deadline = time.monotonic() + timeout
+    plan = [(instants.knot(str(choice)), Path(out)) for choice, out in shots]
     written = []
     with WebViewer(rrd) as viewer, HeadlessChromium(viewer.url, size) as browser:
-        wait_loaded(browser, instants.ranges, deadline)
-        for (timeline, at), out in plan:
-            move_cursor(browser, timeline, at, deadline)
-            png = settled_capture(browser, deadline)
+        started = time.monotonic()
+        wait_loaded(browser, instants.ranges, started + timeout)
+        if report:
+            report(f"the viewer loaded {rrd.name} in {time.monotonic() - started:.0f} s")
+        for g, out in plan:
+            started = time.monotonic()
+            move_cursor(browser, *instants.cursor(g), started + timeout)
+            png = settled_capture(browser, started + timeout)
             write_atomically(out, png)
             written.append(out)
+            if report:
+                report(f"screenshot of plan knot {g} written to {out} ({time.monotonic() - started:.0f} s)")
     return written
 
 
@@ -201,7 +210,8 @@ def main(argv=None):
     parser.add_argument("--shot", nargs=2, action="append", metavar=("KNOT", "PNG"), default=[],
                         help="a knot and the PNG to write; repeat for several pictures of one viewer load")
     parser.add_argument("--size", default="1600x1000", help="viewport WIDTHxHEIGHT in pixels (default 1600x1000)")
-    parser.add_argument("--timeout", type=float, default=300.0, help="seconds for all pictures (default 300)")
+    parser.add_argument("--timeout", type=float, default=300.0,
+                        help="seconds for each step: loading the recording, then each picture (default 300)")
     args = parser.parse_args(argv)
     shots = ([(args.knot, args.out)] if args.out else []) + [tuple(s) for s in args.shot]
     if not shots:
@@ -211,8 +221,7 @@ def main(argv=None):
     except ValueError:
         parser.error(f"--size {args.size}: expected WIDTHxHEIGHT, e.g. 1600x1000")
     try:
-        for path in screenshots(args.rrd, shots, (width, height), args.timeout):
-            print(f"screenshot written to {path}", file=sys.stderr)
+        screenshots(args.rrd, shots, (width, height), args.timeout, report=lambda line: print(line, file=sys.stderr))
     except ClimbError as error:          # the viewer, Chromium, a missing package or an output path
         print(f"viz.screenshot: {error}; no picture was changed by the failed capture", file=sys.stderr)
         return 2 if isinstance(error, MissingExtraError) else 1

@@ -152,6 +152,43 @@ def test_rendered_capture_is_written_at_the_chosen_knot(monkeypatch, plan_rrd, t
     assert browser.cursor == (E.TIME_TIMELINE, instants.time_of[21])          # the last shot's knot
 
 
+class SlowClock:
+    """`time` for `viz.screenshot`: each look at the clock takes one second, and sleeping takes none."""
+
+    def __init__(self):
+        self.now = 0.0
+
+    def monotonic(self):
+        self.now += 1.0
+        return self.now
+
+    def sleep(self, seconds):
+        pass
+
+
+def test_a_slow_load_leaves_every_picture_its_whole_budget(monkeypatch, plan_rrd, tmp_path):
+    """Loading takes most of the budget (as `make screenshot` once did under load); then three pictures, each within
+    the budget on its own but not all within what the load left, are still taken."""
+    browser = fake_viewer(monkeypatch, plan_rrd, rendered_view())
+    clock = SlowClock()
+    monkeypatch.setattr(screenshot, "time", clock)
+    loading, answer = {"polls": 0}, browser.evaluate
+
+    def slow_state(expression, timeout=60.0):
+        if expression == screenshot.STATE_JS:
+            loading["polls"] += 1
+            if loading["polls"] < 28:           # half-loaded: the knot timeline not complete yet
+                return base64.b64encode(state_bytes({E.KNOT_TIMELINE: (0, 3)})).decode()
+        return answer(expression, timeout)
+    monkeypatch.setattr(browser, "evaluate", slow_state)
+    shots = [(choice, tmp_path / f"{choice}.png") for choice in ("0", "liftoff", "last")]
+    assert screenshot.screenshots(plan_rrd, shots, timeout=30) == [out for _, out in shots]
+    assert clock.now > 1 + 30                  # the load and the pictures took more than one budget in all
+    with pytest.raises(ViewerError, match="finish loading"):
+        loading["polls"] = 0
+        screenshot.screenshots(plan_rrd, shots, timeout=20)    # a load longer than the budget still fails
+
+
 def test_knot_choices_resolve_on_the_recording(plan_rrd):
     plan = solved("zigzag_30")[1]
     instants = screenshot.Instants(plan_rrd)
