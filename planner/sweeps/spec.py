@@ -24,6 +24,7 @@ not hold, or that is not a number there, is an error of the sweep file (exit 2) 
 """
 
 import copy
+import difflib
 import hashlib
 import itertools
 import json
@@ -244,6 +245,19 @@ def _linked(table, base):
     return Linked(key, table.number("factor", default=1.0), table.number("offset", default=0.0))
 
 
+def number_keys(node, prefix=""):
+    """Every key of ``node`` (a scenario's data) that holds a number, as an axis writes it (``terrain.mu``,
+    ``terrain.segments[0][1]``): what a misspelt axis key is matched against."""
+    if isinstance(node, dict):
+        for name, child in node.items():
+            yield from number_keys(child, f"{prefix}.{name}" if prefix else str(name))
+    elif isinstance(node, list):
+        for i, child in enumerate(node):
+            yield from number_keys(child, f"{prefix}[{i}]")
+    elif isinstance(node, (int, float)) and not isinstance(node, bool):
+        yield prefix
+
+
 def _number_key(table, field, key, base):
     """``key`` when it names a number of the base scenario; a `ScenarioError` saying why not otherwise."""
     parts = parse_key(key)
@@ -252,7 +266,9 @@ def _number_key(table, field, key, base):
                                  f"indexed from 0, e.g. terrain.mu or terrain.segments[0][1]")
     node = _container(base, parts)
     if node is None:
-        raise table.error(field, f"'{key}' is not in the base scenario; an axis can only vary a key the base "
+        close = difflib.get_close_matches(key, list(number_keys(base)), n=1, cutoff=0.8)   # a slip, not a guess
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        raise table.error(field, f"'{key}' is not in the base scenario{hint}; an axis can only vary a key the base "
                                  f"scenario sets (add it there first)")
     value = node[parts[-1]]
     if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -87,7 +87,9 @@ def test_the_sweep_settings_have_defaults_and_are_read(tmp_path):
 BAD_FILES = {
     "misspelt top-level key": (MU_ANGLE.replace("[[axes]]", "[[axis]]", 1), "key 'axis': is not a known key; did you mean 'axes'?"),
     "misspelt axis key": (MU_ANGLE.replace("values =", "valuse ="), "key 'axes[0].valuse': is not a known key"),
-    "a key not in the base": (MU_ANGLE.replace('"terrain.mu"', '"robot.pad_mas"'), "'robot.pad_mas' is not in the base scenario"),
+    "a key not in the base": (MU_ANGLE.replace('"terrain.mu"', '"robot.wings"'), "'robot.wings' is not in the base scenario; an axis"),
+    "a misspelt key": (MU_ANGLE.replace('"terrain.mu"', '"terrain.muu"'), "'terrain.muu' is not in the base scenario (did you mean terrain.mu?)"),
+    "a misspelt robot key": (MU_ANGLE.replace('"terrain.mu"', '"robot.pad_mas"'), "(did you mean robot.pad_mass?)"),
     "an index past the end": (MU_ANGLE.replace("segments[1][1]", "segments[2][1]"), "'terrain.segments[2][1]' is not in the base scenario"),
     "a list key": (MU_ANGLE.replace('"terrain.mu"', '"disturbance.p"'), "sweep one of its items, e.g. disturbance.p[0]"),
     "values and range": (MU_ANGLE.replace("range = [20.0, 30.0, 3]", "range = [20.0, 30.0, 3]\nvalues = [1.0]"), "give exactly one of 'values'"),
