@@ -114,8 +114,10 @@ def log_world(rec, scenario, box):
                                                    draw_order=HATCH_ORDER), static=True)
     profile = scenario["terrain"].get("profile")
     if profile is not None:         # the measured points the polyline simplifies, over it
-        rec.log(TERRAIN_POINTS, rr.Points2D(profile["points"], radii=0.006, colors=[(40, 40, 40)],
-                                            draw_order=TERRAIN_ORDER + 0.5), static=True)
+        points = np.asarray(profile["points"], dtype=float)
+        inside = points[(points[:, 0] >= box.xmin) & (points[:, 0] <= box.xmax)]
+        rec.log(TERRAIN_POINTS, rr.Points2D(inside, radii=0.006, colors=[(40, 40, 40)], draw_order=TERRAIN_ORDER + 0.5),
+                static=True)
     raster = Raster.over(box)
     below = box.ymin - 1.0
     ground = np.vstack([vertices, [[vertices[-1, 0], below], [vertices[0, 0], below]]])
@@ -208,9 +210,9 @@ def key_width(box):
 
 def view_frame(box):
     """The world box the view shows: ``box`` (the regions' frame) and the key column right of it, with `VIEW_PAD`
-    to spare above and below (the view's title bar covers the top of it)."""
+    of the box's height to spare around (the view's title bar covers the top of it)."""
     pad = VIEW_PAD * (box.ymax - box.ymin)
-    return R.Bounds(box.xmin, box.xmax + key_width(box), box.ymin - pad, box.ymax + pad)
+    return R.Bounds(box.xmin - pad, box.xmax + key_width(box) + pad, box.ymin - pad, box.ymax + pad)
 
 
 VIEW_PAD = 0.04
@@ -247,13 +249,15 @@ def log_legend(rec, box, mu):
     values = np.linspace(*MU_RANGE, BAR_STEPS + 1)
     strips = [[(x, at(a)), (x, at(b))] for a, b in zip(values[:-1], values[1:])]
     colors = [friction_color(0.5 * (a + b)) for a, b in zip(values[:-1], values[1:])]
-    marks = sorted(set(mu))                      # the terrain's own values: a dark tick across the bar
-    strips += [[(x - 2 * radius, at(m)), (x + 2 * radius, at(m))] for m in marks]
+    groups = mu_groups(sorted(set(mu)))      # the terrain's own values: a dark tick across the bar at each end of
+    marks = [[(x + 2 * radius, at(g[0])), (x - 2 * radius, at(g[0])), (x - 2 * radius, at(g[-1])),
+              (x + 2 * radius, at(g[-1]))] if len(g) > 1 else [(x - 2 * radius, at(g[0])), (x + 2 * radius, at(g[0]))]
+             for g in groups]               # each run of close values, joined along the bar's left side
+    strips += marks
     colors += [TEXT_COLOR] * len(marks)
     rec.log(E.FRICTION_KEY, rr.LineStrips2D(strips, radii=[radius] * BAR_STEPS + [0.25 * radius] * len(marks),
                                             colors=colors, draw_order=KEY_ORDER), static=True)
     labels = [((x, hi + 5 * radius), "terrain friction")]
-    groups = mu_groups(marks)
     ends = [(MU_RANGE[0], f"mu {MU_RANGE[0]:g}: ice"), (MU_RANGE[1], f"mu {MU_RANGE[1]:g}+: grip")]
     labels += [((x + 0.4 * width, at(m)), text) for m, text in ends
                if all(abs(m - 0.5 * (g[0] + g[-1])) > MU_LABEL_GAP for g in groups)]

@@ -106,26 +106,30 @@ def test_colour_key_and_friction_bar_sit_right_of_the_frame_inside_the_view(plan
 
 
 def test_friction_bar_marks_the_terrain_values_in_the_terrain_colours(plan, plan_rrd):
-    """The bar's colours run from the ice colour to the grip colour; each of the terrain's friction values has a
-    tick across the bar at the height where the bar has that segment's colour, and a label naming it."""
+    """The bar's colours run from the ice colour to the grip colour; the terrain's friction values are marked by
+    dark ticks across the bar (a run of close values by one at each end), each at the height where the bar has
+    the colour of the terrain's segments, and named by a label."""
     chunks = read_chunks(plan_rrd)
     (bar,) = chunks[E.FRICTION_KEY]
     strips = [np.array(s, dtype=float) for s in column(bar, "LineStrips2D:strips")[0]]
     colors = [unpack(c) for c in column(bar, "LineStrips2D:colors")[0]]
-    steps = [(s, c) for s, c in zip(strips, colors) if s[0, 0] == s[1, 0]]     # the bar: vertical pieces
-    ticks = [s for s in strips if s[0, 1] == s[1, 1]]                         # the marks: horizontal
+    steps = [(s, c) for s, c in zip(strips, colors) if len(s) == 2 and s[0, 0] == s[1, 0]]   # the bar's pieces
+    ticks = [(a, b) for s in strips for a, b in zip(s[:-1], s[1:]) if a[1] == b[1]]           # across it
+    assert steps and ticks
     (terrain,) = chunks[E.TERRAIN]
-    segment_colors = {int(i): unpack(c) for i, c in zip(column(terrain, "LineStrips2D:class_ids")[0],
-                                                         column(terrain, "LineStrips2D:colors")[0])}
+    segment_colors = [unpack(c) for c in column(terrain, "LineStrips2D:colors")[0]]
+    for a, _ in ticks:
+        (step_color,) = [c for s, c in steps if min(s[:, 1]) <= a[1] <= max(s[:, 1])][:1]
+        closest = min(segment_colors, key=lambda c: np.linalg.norm(np.subtract(c, step_color)))
+        assert np.linalg.norm(np.subtract(closest, step_color)) < 12, (a, step_color, closest)
     mu = plan.scenario["terrain"]["mu"]
-    assert len(ticks) == len(set(mu))
-    for tick in ticks:
-        y = tick[0, 1]
-        (step_color,) = [c for s, c in steps if min(s[:, 1]) <= y <= max(s[:, 1])][:1]
-        closest = min(segment_colors.values(), key=lambda c: np.linalg.norm(np.subtract(c, step_color)))
-        assert np.linalg.norm(np.subtract(closest, step_color)) < 12, (y, step_color, closest)
     labels = column(chunks[E.FRICTION_TICKS][0], "Points2D:labels")[0]
     assert any(f"mu {min(mu):g}" in label for label in labels)
+
+
+def test_close_friction_values_share_one_label():
+    assert recording.mu_groups([0.485, 0.5, 0.55, 0.6, 0.765, 0.8, 0.95]) == [[0.485, 0.5, 0.55, 0.6], [0.765, 0.8],
+                                                                              [0.95]]
 
 
 def test_regions_are_clipped_to_the_frame_and_closed_on_it(plan, plan_rrd):
