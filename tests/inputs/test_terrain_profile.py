@@ -295,11 +295,15 @@ def test_a_figure_without_a_profile_has_no_dots():
 
 
 def test_the_recording_logs_the_raw_points_under_the_terrain(plan_file, tmp_path):
+    """Those in the view's frame (the terrain stops at it), as read."""
     plan = read_plan(plan_file)
     path = recording.write_rrd(plan, tmp_path / "plan.rrd")
     reader = rc.RrdReader(str(path))
     chunks = [c for c in reader.stream() if str(c.entity_path).lstrip("/") == recording.TERRAIN_POINTS]
     assert len(chunks) == 1 and chunks[0].is_static
     positions = chunks[0].to_record_batch().column("Points2D:positions").to_pylist()
-    assert np.array_equal(np.array(positions[0], dtype=float),
-                          np.array(plan.scenario["terrain"]["profile"]["points"], dtype=np.float32))
+    points = np.array(plan.scenario["terrain"]["profile"]["points"], dtype=float)
+    box = recording.view_box(plan)
+    inside = points[(box.xmin <= points[:, 0]) & (points[:, 0] <= box.xmax)]
+    assert 0 < len(inside) < len(points)
+    assert np.array_equal(np.array(positions[0], dtype=float), inside.astype(np.float32))
