@@ -1,5 +1,7 @@
 """Planning to a goal on the shipped measured profile (issues 15, 28): the time of `climb plan` on
-scenarios/rocky_climb.toml as shipped, and with its goal moved 10 m beyond the rear start pad.
+scenarios/rocky_climb.toml as shipped, with its goal moved 10 m beyond the rear start pad, and the whole search
+of tests/data/goal_rocky_cut.toml (the suite stops it after 5 candidates), its plan against the least cost of the
+exhaustive enumeration stored in tests/goal_oracle.json.
 
 The start footholds are at x = 0.24 - 1.32 m, so the 10 m goal makes every pad climb at least 8.9 m. Each
 goal is planned once (a single sample: the longer one takes minutes), in one process, with the scenario's own
@@ -10,6 +12,7 @@ stopped and its gap.
 """
 
 import dataclasses
+import json
 import time
 from pathlib import Path
 
@@ -20,6 +23,8 @@ from planner.strategy.attempts import plan_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "rocky_climb.toml"
+CUT = ROOT / "tests" / "data" / "goal_rocky_cut.toml"
+ORACLE = ROOT / "tests" / "goal_oracle.json"
 FAR = 10.0   # [m] beyond the rear start foothold
 
 
@@ -29,7 +34,17 @@ def _goals():
     rear = min(shipped.terrain_model.point(f.segment, f.s)[0] for f in shipped.start)
     far = dataclasses.replace(shipped.goal, x=rear + FAR, max_swings=30, evaluations=12)
     return [(f"rocky_climb to its goal x = {shipped.goal.x:g} m", shipped),
-            (f"rocky_climb to a goal {FAR:g} m ahead (x = {far.x:.2f} m)", dataclasses.replace(shipped, goal=far))]
+            (f"rocky_climb to a goal {FAR:g} m ahead (x = {far.x:.2f} m)", dataclasses.replace(shipped, goal=far)),
+            ("goal_rocky_cut, the whole search", load_scenario(CUT))]
+
+
+def _oracle_note(scenario, plan):
+    """What the exhaustive enumeration says of ``plan`` where it holds ``scenario``'s case, else ''."""
+    cases = json.loads(ORACLE.read_text())
+    if scenario.name not in cases:
+        return ""
+    best = min(c for _, c in cases[scenario.name]["sequences"] if c is not None)
+    return f"; the enumeration's least cost {best:.6g} (plan {plan.cost - best:+.2g})"
 
 
 def run():
@@ -53,5 +68,5 @@ def run():
             note=f"{search['solves']} NLP solves; {len(chosen['targets'])} swings, {plan.status}, cost "
                  f"{plan.cost:.6g}; {len(search['candidates'])} candidates solved, {search['certified']} certified "
                  f"infeasible, {len(search['open'])} open; stop {search['stop']}, gap {search['gap']:.3g}; graph "
-                 f"{search['states']} stances in {search['graph_time_s']:.2f} s"))
+                 f"{search['states']} stances in {search['graph_time_s']:.2f} s{_oracle_note(scenario, plan)}"))
     return rows
