@@ -18,10 +18,13 @@ m, 1000 iterations), each from the guess and, in strong scenarios, weak first; i
 `climb verify --scenario` accepts it. A certificate is *false* when a plan exists: every certified scenario
 is solved again by the oracle (whose starts include the planner's first ones) with the first-liftoff
 certificate switched off (`planner.nlp.solve.check_first_liftoff`); a plan that `climb verify` accepts there would
-prove the certificate false (normals that cannot hold the robot, Prop. 5.1, stay refused). Times are CPU
-seconds of this process (a loaded machine stretches the wall time, not the CPU time).
+prove the certificate false (normals that cannot hold the robot, Prop. 5.1, stay refused). The scenarios are shared over
+``BENCH_WORKERS`` processes (default 2), each with its checks; times are CPU seconds of the process that
+planned the scenario (a loaded machine stretches the wall time, not the CPU time).
 """
 
+import multiprocessing
+import os
 import tempfile
 import time
 from collections import Counter
@@ -46,6 +49,7 @@ ORACLE_STARTS = tuple((fraction, height) for fraction in (0.3, 0.5, 0.7) for hei
 ORACLE_MAX_ITER = 1000
 TARGET = 98.0          # [%] planned share of the known-feasible scenarios
 GIVE_UP_P90 = 30.0     # [s CPU] 90th percentile of the time to give up
+WORKERS = int(os.environ.get("BENCH_WORKERS", "2"))   # processes the scenarios are shared over (2-core machines)
 
 
 def _p90(values):
@@ -116,19 +120,34 @@ def _plan_despite_certificate(case, folder):
                                                   folder)
 
 
-def run() -> list[Result]:
-    rows = []
+def _evaluate(named):
+    """The record of one scenario ``(name, text)`` (`_case`), with what the checks of the module docstring found:
+    ``rejected`` (a plan `climb verify --scenario` refuses), ``oracle`` (an unknown one the oracle plans), ``false``
+    (a certified one planned with the certificate off). Runs in a worker process of its own folder."""
+    name, text = named
     with tempfile.TemporaryDirectory(prefix="bench-unseen-") as tmp:
         folder = Path(tmp)
-        started = time.perf_counter()
-        cases = [_case(name, text, folder) for name, text in corpus()]
-        elapsed = time.perf_counter() - started
-        counts = Counter(c["outcome"] for c in cases)
-        planned = [c for c in cases if c["outcome"] == PLANNED]
-        rejected = [c["name"] for c in planned if not _climb_verify(c["plan"], c["path"], folder)]
-        oracle = [c["name"] for c in cases if c["outcome"] == UNKNOWN and _oracle_verified(c, folder)]
-        false = [c["name"] for c in cases if c["outcome"] == CERTIFIED and _plan_despite_certificate(c, folder)]
-        unkeyed = [c["name"] for c in cases if c["outcome"] == REFUSED and "key '" not in c["message"]]
+        case = _case(name, text, folder)
+        case.update(rejected=case["outcome"] == PLANNED and not _climb_verify(case["plan"], case["path"], folder),
+                    oracle=case["outcome"] == UNKNOWN and _oracle_verified(case, folder),
+                    false=case["outcome"] == CERTIFIED and _plan_despite_certificate(case, folder))
+    del case["plan"], case["path"]
+    return case
+
+
+def run() -> list[Result]:
+    rows = []
+    started = time.perf_counter()
+    # one scenario per task, in corpus order; each worker's CPU times are its own (time.process_time)
+    with multiprocessing.get_context("spawn").Pool(WORKERS) as pool:
+        cases = list(pool.imap(_evaluate, corpus(), chunksize=1))
+    elapsed = time.perf_counter() - started
+    counts = Counter(c["outcome"] for c in cases)
+    planned = [c for c in cases if c["outcome"] == PLANNED]
+    rejected = [c["name"] for c in cases if c["rejected"]]
+    oracle = [c["name"] for c in cases if c["oracle"]]
+    false = [c["name"] for c in cases if c["false"]]
+    unkeyed = [c["name"] for c in cases if c["outcome"] == REFUSED and "key '" not in c["message"]]
     share = 100.0 * len(planned) / (len(planned) + len(oracle)) if planned or oracle else float("nan")
     attempts = Counter(c["attempt"] for c in planned)
     plan_cpu = [c["cpu_s"] for c in planned]
@@ -136,7 +155,8 @@ def run() -> list[Result]:
     rows += [
         Result("unseen corpus scenarios", len(cases), "scenarios",
                note=f"bench/unseen_corpus.py, seeds {SEEDS.start}-{SEEDS.stop - 1}, frozen before tuning and reported "
-                    f"here once (never tuned on); whole corpus {elapsed:.0f} s wall"),
+                    f"here once (never tuned on); whole corpus with its checks {elapsed:.0f} s wall on {WORKERS} "
+                    f"worker processes"),
         Result("refused before solving (bad input, exit 2)", counts[REFUSED], "scenarios",
                note="; ".join(c["message"][:160] for c in cases if c["outcome"] == REFUSED) or "none"),
         at_most("refused without naming a key", len(unkeyed), "scenarios", 0, ", ".join(unkeyed) or "none"),

@@ -37,7 +37,7 @@ MAX_KNOTS = 50            # knots.stance and knots.swing
 EQUILIBRIA = ("strong", "weak")   # stability.equilibrium
 MU_STRATEGIES = ("adaptive", "monotone")   # solver.mu_strategy: Ipopt's barrier parameter update
 TIMING_PROFILES = ("fly-through", "stop-and-go")   # timing.profile (`planner.plan.timing`)
-MAX_ATTEMPTS = 6          # solver.attempts: the length of `planner.strategy.attempt_order.ATTEMPTS`
+MAX_ATTEMPTS = 7          # solver.attempts: the length of `planner.strategy.attempt_order.ATTEMPTS`
 MAX_RATE = 1000.0         # [Hz] timing.rate (a 100 s climb at 1 kHz is 10^5 samples)
 MAX_PLAN_KNOTS = 3000     # knots of the whole plan (the default knots give 9 per swing)
 MAX_EVALUATIONS = 1000    # goal.evaluations: candidate sequences solved by the search
@@ -309,14 +309,44 @@ class Scenario:
     # of the box is the inertial budget of a timed plan (`planner.plan.timing`)
     timing: TimingOptions = field(default_factory=TimingOptions)
     goal: Goal | None = None  # with a goal, the search chooses gait.swings and gait.targets (`planner.strategy`)
+    motion_budget: WrenchBox | None = None   # not a file key: the part of `available_budget` a plan's motion may
+    # use, chosen by a solve attempt (`planner.strategy.attempt_order`) and stored in the plan's
+    # ``timing.inertial_budget``; None: all of it
 
     @property
-    def inertial_budget(self):
+    def available_budget(self):
         """The `WrenchBox` of inertial wrenches whose sum with every external one stays in the box: for each side,
         the box's bound minus the external part's bound on that side (the Minkowski difference; it holds 0)."""
         box, external = self.disturbance, self.external
         return WrenchBox(p=(box.p[0] - external.p[0], box.p[1] - external.p[1]),
                          q=(box.q[0] - external.q[0], box.q[1] - external.q[1]))
+
+    @property
+    def inertial_budget(self):
+        """The inertial wrenches a plan's motion may take (the bounded-sliding cones are tilted by its corners, the
+        time law keeps the motion inside it): `motion_budget`, or all of `available_budget`."""
+        return self.available_budget if self.motion_budget is None else self.motion_budget
+
+    @property
+    def motion_external(self):
+        """The external part of the box the motion leaves: the box minus `inertial_budget` side by side (the
+        declared ``external`` when the motion takes the whole available budget)."""
+        if self.motion_budget is None:
+            return self.external
+        box, budget = self.disturbance, self.motion_budget
+        return WrenchBox(p=(box.p[0] - budget.p[0], box.p[1] - budget.p[1]),
+                         q=(box.q[0] - budget.q[0], box.q[1] - budget.q[1]))
+
+    def with_motion_budget(self, budget):
+        """A copy whose motion takes the inertial wrenches of ``budget`` (a `WrenchBox` inside `available_budget`),
+        leaving the rest of the box to outside pushes."""
+        return dataclasses.replace(self, motion_budget=budget)
+
+    def with_motion_share(self, share):
+        """A copy whose motion takes ``share`` (in (0, 1]) of `available_budget` on every side."""
+        budget = self.available_budget
+        return self.with_motion_budget(WrenchBox(p=(share * budget.p[0], share * budget.p[1]),
+                                                 q=(share * budget.q[0], share * budget.q[1])))
 
     def __post_init__(self):
         if self.terrain.profile is not None:   # the clearances hold against the polyline; the rock is within tolerance
@@ -332,6 +362,11 @@ class Scenario:
             _require(box_lo <= lo and hi <= box_hi, f"disturbance.external_{name}",
                      f"must lie within disturbance.{name} = [{box_lo:g}, {box_hi:g}] (the external part of the "
                      f"box; the rest is the inertial budget), got [{lo:g}, {hi:g}]")
+        if self.motion_budget is not None:
+            _require(budget_inside(self.motion_budget, self.available_budget), "timing.inertial_budget",
+                     f"must hold 0 and lie inside the box minus its external part, p "
+                     f"{list(self.available_budget.p)}, q {list(self.available_budget.q)}; got p "
+                     f"{list(self.motion_budget.p)}, q {list(self.motion_budget.q)}")
         robot = self.robot
         _require(not (robot.point_mass and self.stability.equilibrium == "strong" and robot.base_clearance == 0
                       and robot.reach[0] == 0), "robot.base_clearance",
@@ -466,11 +501,18 @@ class Scenario:
     def to_dict(self):
         """The scenario as plain JSON-ready data (embedded in plan files)."""
         data = dataclasses.asdict(self)
+        del data["motion_budget"]       # the plan's choice, stored in its timing: the embedded scenario is the file's
         data["disturbance"] = {"p": list(self.disturbance.p), "q": list(self.disturbance.q)}
         data["external"] = {"p": list(self.external.p), "q": list(self.external.q)}
         data["timing"] = {k: None if isinstance(v, float) and math.isinf(v) else v
                           for k, v in data["timing"].items()}   # JSON: no inf
         return _jsonable(data)
+
+
+def budget_inside(budget, available):
+    """Whether the `WrenchBox` ``budget`` holds the zero wrench and lies inside ``available``."""
+    return all(outer[0] <= inner[0] <= 0.0 <= inner[1] <= outer[1]
+               for inner, outer in ((budget.p, available.p), (budget.q, available.q)))
 
 
 def _enclosing_radius(points):

@@ -287,7 +287,9 @@ def _timing(node, phases):
             "phases": [{"kind": ph["kind"].string(PHASE_KINDS), "swing_leg": ph["swing_leg"].integer(allow_null=True),
                         "duration": _unlimited(ph["duration"].number(allow_null=True, minimum=0.0))}
                        for ph in node["phases"].items(length=phases)],
-            "total": total, "untimed": None if untimed is None else untimed.string(), **summary}
+            "total": total, "untimed": None if untimed is None else untimed.string(), **summary,
+            **({} if node.get("inertial_budget") is None else {"inertial_budget": {
+                side: list(node["inertial_budget"][side].vector(2)) for side in ("p", "q")}})}
 
 
 def _trajectory(node, legs, phases, schema):

@@ -24,10 +24,20 @@ class Attempt:
     start: object = None      # a `Guess` or `Solution` Ipopt starts from instead of the guess
                               # (`planner.nlp.solve.solve`): the goal search's warm starts and restarts; None for
                               # every attempt of `ATTEMPTS`
+    budget_share: float = 1.0  # [-] the share of the inertial budget the plan's motion takes
+                              # (`planner.inputs.scenario.Scenario.with_motion_share`); the rest of it stays for outside
+                              # pushes, so the bounded-sliding cones tilt less and the plan moves slower
 
     def applies(self, scenario):
-        """Whether the attempt is tried on ``scenario`` (a weak-first attempt only on strong scenarios)."""
-        return not self.weak_first or scenario.stability.equilibrium == "strong"
+        """Whether the attempt is tried on ``scenario``: a weak-first attempt only on strong scenarios, a smaller
+        budget only where the box leaves an inertial budget to share."""
+        budget = scenario.available_budget
+        return ((not self.weak_first or scenario.stability.equilibrium == "strong")
+                and (self.budget_share == 1.0 or budget.p != (0.0, 0.0) or budget.q != (0.0, 0.0)))
+
+    def scenario_of(self, scenario):
+        """``scenario`` as this attempt solves it: its motion taking `budget_share` of the inertial budget."""
+        return scenario if self.budget_share == 1.0 else scenario.with_motion_share(self.budget_share)
 
 
 # Chosen on the random corpus (tests/random_scenarios.py, bench/bench_corpus.py): the high guess at 1.2 m
@@ -35,7 +45,10 @@ class Attempt:
 # two scenarios of seeds 150-249 that only the oracle's starts at 30 % planned. The other barrier update
 # planned none of the 250 (the default is the adaptive one): it is last, for scenarios that choose monotone.
 # Weak first (issue 31): on 40 never-seen terrains it reached two of the three feasible strong scenarios the
-# other attempts missed; it costs two solves, so it comes after the single-solve guesses.
+# other attempts missed; it costs two solves, so it comes after the single-solve guesses. Half the inertial budget
+# (issue 31): seeds 9 and 12 of the corpus, whose boxes keep no external part, plan with no attempt while their
+# motion may take the whole box (the bounded-sliding cones tilted by its corners), and at once with half of it; a
+# slower plan, so it is last, after every attempt at the whole budget.
 ATTEMPTS = (
     Attempt("default", NOMINAL_HEIGHT, False),
     Attempt("low COM guess", 0.35, False),
@@ -43,6 +56,7 @@ ATTEMPTS = (
     Attempt("early footholds", 0.9, False, foothold_fraction=0.3),
     Attempt("weak first", NOMINAL_HEIGHT, False, weak_first=True),
     Attempt("other barrier update", NOMINAL_HEIGHT, True),
+    Attempt("half the inertial budget", NOMINAL_HEIGHT, False, budget_share=0.5),
 )
 assert len(ATTEMPTS) == MAX_ATTEMPTS
 

@@ -106,6 +106,7 @@ def _solve_attempt(scenario, attempt, listener, barrier):
     Ipopt iterations and times of both solves are counted)."""
     guess = {"guess_height": attempt.guess_height, "foothold_fraction": attempt.foothold_fraction,
              "start": attempt.start}
+    scenario = attempt.scenario_of(scenario)
     if not attempt.weak_first:
         return solve(scenario, listener, mu_strategy=barrier, **guess)
     weak = solve(weak_problem(scenario), listener, mu_strategy=barrier, **guess)

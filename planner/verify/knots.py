@@ -86,7 +86,7 @@ from planner.verify.cost import check_cost
 from planner.verify.motion import MOTION_CONDITIONS, check_equilibrium, check_motion, equilibrium_ranges
 from planner.verify.stored import check_stored, knot_clearances, stored_knots, strong_stances
 from planner.verify.strong import StrongDecisions, check_strong
-from planner.verify.timing import TIMING_CONDITIONS, check_timing
+from planner.verify.timing import TIMING_CONDITIONS, check_timing, with_planned_budget
 
 MATCH_TOL = 1e-6  # [m] / [-] a stored copy of a derived number must match its recomputed value to this
 
@@ -244,6 +244,7 @@ def verify_plan(plan, tol=TOL, scenario=None):
             scenario = _with_chosen_sequence(scenario, embedded)
         report.scenario_source, report.differences = "file", differences(embedded, scenario)
     check = _Checker(report, tol)
+    scenario = with_planned_budget(plan, scenario, check)
     if plan.status not in ("optimal", "feasible"):
         check.fail("status", None, f"the plan is marked {plan.status!r}, not 'optimal' or 'feasible'")
     box = scenario.disturbance

@@ -38,12 +38,13 @@ import math
 
 import numpy as np
 
-from models import Contact
+from models import Contact, WrenchBox
 from models.contact import check_contacts
 from models.errors import ModelInputError
 from models.inertial import homogeneous_coordinates
 from models.sliding import theta_max_from_tolerance, tilted_cone_margins, tilted_excursion
 
+from planner.inputs.scenario import budget_inside
 from planner.plan.motion import intervals
 from planner.plan.timing import profile
 from planner.plan.timing.durations import displacement, external_vertices, masses_of, moves
@@ -55,6 +56,24 @@ TIMING_CONDITIONS = ("timing_samples", "blend_geometry", "inertial_budget", "tim
 ON_MOTION = 1e-6      # [m] a sample this far from its interval's straight motion is off it
 PROFILE_TOL = 1e-6    # [-] a sample's path parameter against the profile's at its time
 TIME_TOL = 1e-9       # [s] (relative past 1 s) a knot's sample time against the sum of the durations before it
+
+
+def with_planned_budget(plan, scenario, check):
+    """``scenario`` with the inertial budget ``plan`` was tilted and timed for (``timing.inertial_budget``: a solve
+    attempt that keeps part of the budget for outside pushes, `planner.strategy.attempt_order`), once it is found
+    inside the scenario's own (the box minus its external part); else, or for a plan that took all of it, the
+    scenario as it is, so that every check below holds the plan to the file's budget."""
+    stored = (plan.timing or {}).get("inertial_budget")
+    if stored is None:
+        return scenario
+    budget, available = WrenchBox(p=tuple(stored["p"]), q=tuple(stored["q"])), scenario.available_budget
+    if not budget_inside(budget, available):
+        check.fail("inertial_budget", None, (
+            f"the plan's inertial budget (timing.inertial_budget) p {list(budget.p)}, q {list(budget.q)} must hold 0 "
+            f"and lie inside its scenario's, disturbance.p/q minus disturbance.external_p/q: p {list(available.p)}, "
+            f"q {list(available.q)}"))
+        return scenario
+    return scenario.with_motion_budget(budget)
 
 
 def check_timing(plan, scenario, check):

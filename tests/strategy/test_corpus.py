@@ -21,16 +21,15 @@ from tests.random_scenarios import (CERTIFIED, KINDS, MAX_SWINGS, ORACLE_MAX_ITE
                               UNKNOWN, corpus, kind_of, load_text, plan_case, random_scenario, scenario_name)
 
 SEEDS = range(50)
-# A fixed subset for the slow test (about 20 s CPU), each seed held at its outcome measured when main 6ee0aab
+# A fixed subset for the slow test (about 35 s CPU), each seed held at its outcome measured when main 6ee0aab
 # was merged (issue 31) or a better one: planned stays planned (and verifies), certified stays certified, unknown
 # may become either. Planned: 1 (irregular, weak, 1 swing), 7 (irregular, strong, 2), 11 (stairs, weak, 5), 144
-# (zigzag, strong; once planned only by the low COM guess, now by the default). Certified before solving: 2, 8.
-# Unknown: 28 (irregular), and 9 (zigzag, strong, 3 swings), planned when PLANNED_SEEDS was chosen and unknown
-# on main at 6ee0aab too (its first attempt ends on bounded_sliding; 10 s CPU over every attempt). Left out: 12
-# (zigzag, weak, 6 swings), likewise planned when chosen and unknown at 6ee0aab, 50 s CPU to give up; 0, 3 and 5
-# (4 to 6 swings, up to 12 s each). No certificate may refuse any of PLANNED_SEEDS: tests/nlp/test_certificates.py
-# checks their first and later liftoffs.
-EXPECTED = {1: PLANNED, 7: PLANNED, 11: PLANNED, 144: PLANNED, 2: CERTIFIED, 8: CERTIFIED, 9: UNKNOWN, 28: UNKNOWN}
+# (zigzag, strong; once planned only by the low COM guess, now by the default), 9 (zigzag, strong, 3 swings; its
+# box has no external part, and only the last attempt, half the inertial budget, plans it: 14 s CPU). Certified
+# before solving: 2, 8. Unknown: 28 (irregular). Left out: 12 (zigzag, weak, 6 swings), likewise planned by half
+# the budget only, 65 s CPU; 0, 3 and 5 (4 to 6 swings, up to 12 s each). No certificate may refuse any of
+# PLANNED_SEEDS: tests/nlp/test_certificates.py checks their first and later liftoffs.
+EXPECTED = {1: PLANNED, 7: PLANNED, 11: PLANNED, 144: PLANNED, 9: PLANNED, 2: CERTIFIED, 8: CERTIFIED, 28: UNKNOWN}
 CERTIFIED_SUBSET = tuple(seed for seed, outcome in EXPECTED.items() if outcome == CERTIFIED)
 
 

@@ -31,7 +31,7 @@ def test_a_later_attempt_plans_what_the_default_cannot_in_its_iterations(tmp_pat
     path = _with_solver(tmp_path, "stairs", max_iter=30)     # stairs' attempts take 36, 59 and 29 iterations
     out = tmp_path / "plan.json"
     assert cli.main(["plan", str(path), "-o", str(out)]) == 0
-    assert "attempt 3 of 6 (high COM guess) verified" in capsys.readouterr().out
+    assert "attempt 3 of 7 (high COM guess) verified" in capsys.readouterr().out
     attempts = json.loads(out.read_text())["solver"]["attempts"]
     assert [(a["name"], a["return_status"], a["verified"]) for a in attempts] == [
         ("default", "Maximum_Iterations_Exceeded", False), ("low COM guess", "Maximum_Iterations_Exceeded", False),
@@ -109,8 +109,8 @@ def test_an_iterate_that_stops_moving_stops_the_solve_after_stall_repeats():
 
 @pytest.mark.parametrize("options, key, allowed", [
     ({"mu_strategy": '"fast"'}, "solver.mu_strategy", "one of 'adaptive', 'monotone'"),
-    ({"attempts": 0}, "solver.attempts", "integer in [1, 6], got 0"),
-    ({"attempts": 9}, "solver.attempts", "integer in [1, 6], got 9"),
+    ({"attempts": 0}, "solver.attempts", "integer in [1, 7], got 0"),
+    ({"attempts": 9}, "solver.attempts", "integer in [1, 7], got 9"),
 ])
 def test_bad_solver_options_exit_2_naming_the_key(tmp_path, capsys, options, key, allowed):
     path = _with_solver(tmp_path, "zigzag_30", **options)

@@ -39,6 +39,9 @@ def time_plan(plan, scenario):
                                            f"at timing.rate = {scenario.timing.rate:g} Hz exceed {MAX_SAMPLES:g}; "
                                            f"lower timing.rate"))
         motion = None
+    if scenario.motion_budget is not None:
+        budget = scenario.motion_budget
+        timing["inertial_budget"] = {"p": list(budget.p), "q": list(budget.q)}
     if motion is None:
         return timing, None
     samples, velocity, acceleration = motion

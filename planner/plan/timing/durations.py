@@ -39,8 +39,10 @@ def masses_of(robot):
 
 
 def external_vertices(scenario):
-    """[(p_e, q_e)] the corners of the box's external part ([disturbance] external_p, external_q)."""
-    return [(p, q) for p in scenario.external.p for q in scenario.external.q]
+    """[(p_e, q_e)] the corners of the box's external part the motion leaves (`Scenario.motion_external`: [disturbance]
+    external_p, external_q, or more where the plan's motion takes less than the whole inertial budget)."""
+    external = scenario.motion_external
+    return [(p, q) for p in external.p for q in external.q]
 
 
 def displacement(interval):

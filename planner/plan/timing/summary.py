@@ -34,11 +34,16 @@ def motion_summary(scenario, times, positions, velocity, acceleration):
 
 def motion_text(timing):
     """One line of a timed plan's peaks and reserve (``timing["peaks"]``, ``timing["reserve"]``, as
-    `motion_summary` makes them) for the summary and the viewer; None for a timing without them (older plans)."""
+    `motion_summary` makes them), and the inertial budget its motion takes when less than the whole one
+    (``timing["inertial_budget"]``), for the summary and the viewer; None for a timing without them (older plans)."""
     peaks, reserve = timing.get("peaks"), timing.get("reserve")
     if peaks is None:
         return None
+    budget = timing.get("inertial_budget")
+    taken = "" if budget is None else (
+        f"; the motion takes the inertial budget p [{budget['p'][0]:.3g}, {budget['p'][1]:.3g}], q "
+        f"[{budget['q'][0]:.3g}, {budget['q'][1]:.3g}] m (timing.inertial_budget), less than the box leaves it")
     return (f"peaks: base {peaks['base_speed']:.3g} m/s, {peaks['base_acceleration']:.3g} m/s^2; swinging pad "
             f"{peaks['pad_speed']:.3g} m/s, {peaks['pad_acceleration']:.3g} m/s^2; reserve for outside pushes at the "
             f"worst instant: p {reserve['p']:.3g} (t = {reserve['t_p']:.3g} s), q {reserve['q']:.3g} m "
-            f"(t = {reserve['t_q']:.3g} s)")
+            f"(t = {reserve['t_q']:.3g} s){taken}")
