@@ -317,9 +317,7 @@ class Scenario:
     def available_budget(self):
         """The `WrenchBox` of inertial wrenches whose sum with every external one stays in the box: for each side,
         the box's bound minus the external part's bound on that side (the Minkowski difference; it holds 0)."""
-        box, external = self.disturbance, self.external
-        return WrenchBox(p=(box.p[0] - external.p[0], box.p[1] - external.p[1]),
-                         q=(box.q[0] - external.q[0], box.q[1] - external.q[1]))
+        return _side_difference(self.disturbance, self.external)
 
     @property
     def inertial_budget(self):
@@ -331,11 +329,7 @@ class Scenario:
     def motion_external(self):
         """The external part of the box the motion leaves: the box minus `inertial_budget` side by side (the
         declared ``external`` when the motion takes the whole available budget)."""
-        if self.motion_budget is None:
-            return self.external
-        box, budget = self.disturbance, self.motion_budget
-        return WrenchBox(p=(box.p[0] - budget.p[0], box.p[1] - budget.p[1]),
-                         q=(box.q[0] - budget.q[0], box.q[1] - budget.q[1]))
+        return self.external if self.motion_budget is None else _side_difference(self.disturbance, self.motion_budget)
 
     def with_motion_budget(self, budget):
         """A copy whose motion takes the inertial wrenches of ``budget`` (a `WrenchBox` inside `available_budget`),
@@ -363,7 +357,8 @@ class Scenario:
                      f"must lie within disturbance.{name} = [{box_lo:g}, {box_hi:g}] (the external part of the "
                      f"box; the rest is the inertial budget), got [{lo:g}, {hi:g}]")
         if self.motion_budget is not None:
-            _require(budget_inside(self.motion_budget, self.available_budget), "timing.inertial_budget",
+            _require(budget_inside(self.motion_budget.p, self.motion_budget.q, self.available_budget),
+                     "timing.inertial_budget",
                      f"must hold 0 and lie inside the box minus its external part, p "
                      f"{list(self.available_budget.p)}, q {list(self.available_budget.q)}; got p "
                      f"{list(self.motion_budget.p)}, q {list(self.motion_budget.q)}")
@@ -509,10 +504,15 @@ class Scenario:
         return _jsonable(data)
 
 
-def budget_inside(budget, available):
-    """Whether the `WrenchBox` ``budget`` holds the zero wrench and lies inside ``available``."""
-    return all(outer[0] <= inner[0] <= 0.0 <= inner[1] <= outer[1]
-               for inner, outer in ((budget.p, available.p), (budget.q, available.q)))
+def budget_inside(p, q, available):
+    """Whether the box of ``p`` and ``q`` ([lo, hi] pairs, not yet a `WrenchBox`: a plan file's may have lo > hi)
+    holds the zero wrench and lies inside the `WrenchBox` ``available``."""
+    return all(outer[0] <= inner[0] <= 0.0 <= inner[1] <= outer[1] for inner, outer in ((p, available.p), (q, available.q)))
+
+
+def _side_difference(box, part):
+    """The `WrenchBox` of ``box``'s bounds minus ``part``'s, side by side (the Minkowski difference of two boxes)."""
+    return WrenchBox(p=(box.p[0] - part.p[0], box.p[1] - part.p[1]), q=(box.q[0] - part.q[0], box.q[1] - part.q[1]))
 
 
 def _enclosing_radius(points):

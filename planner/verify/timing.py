@@ -66,14 +66,14 @@ def with_planned_budget(plan, scenario, check):
     stored = (plan.timing or {}).get("inertial_budget")
     if stored is None:
         return scenario
-    budget, available = WrenchBox(p=tuple(stored["p"]), q=tuple(stored["q"])), scenario.available_budget
-    if not budget_inside(budget, available):
+    available = scenario.available_budget
+    if not budget_inside(stored["p"], stored["q"], available):     # checked before a WrenchBox: lo > hi is a violation
         check.fail("inertial_budget", None, (
-            f"the plan's inertial budget (timing.inertial_budget) p {list(budget.p)}, q {list(budget.q)} must hold 0 "
-            f"and lie inside its scenario's, disturbance.p/q minus disturbance.external_p/q: p {list(available.p)}, "
-            f"q {list(available.q)}"))
+            f"the plan's inertial budget (timing.inertial_budget) p {list(stored['p'])}, q {list(stored['q'])} must "
+            f"hold 0 and lie inside its scenario's, disturbance.p/q minus disturbance.external_p/q: p "
+            f"{list(available.p)}, q {list(available.q)}"))
         return scenario
-    return scenario.with_motion_budget(budget)
+    return scenario.with_motion_budget(WrenchBox(p=tuple(stored["p"]), q=tuple(stored["q"])))
 
 
 def check_timing(plan, scenario, check):

@@ -87,6 +87,10 @@ def test_a_stored_budget_beyond_the_files_is_refused(scenario, plan):
     assert "timing.inertial_budget" in failure.detail and "must hold 0 and lie inside" in failure.detail
     # the embedded scenario is held to the same rule: a forged budget is not a plan without --scenario either
     assert "inertial_budget" in conditions(verify_plan(with_budget(plan, forged)))
+    # a pair with lo > hi is a violation like any other, not an error of the check
+    upside_down = {"p": [0.5 * box.p[1], 0.5 * box.p[0]], "q": list(box.q)}
+    report = verify_plan(with_budget(plan, upside_down), scenario=scenario)
+    assert any(v.condition == "inertial_budget" and v.phase is None for v in report.violations)
 
 
 def test_a_stored_budget_smaller_than_the_motion_took_fails_at_the_samples(scenario, plan):
